@@ -23,7 +23,11 @@ Two transformations make the integrators' inner functions cheap:
   law during a ramp) is memoised in two more slots of q: the right-hand side, the
   Jacobian and the time derivative compute it only when its argument differs
   from that of the previous call, so a constant throttle costs one exponential
-  per segment.  The values are those of computing it every time.
+  per segment.  The values are those of computing it every time.  Likewise a
+  power ``b**e`` with a positive base b of time and parameters and a
+  state-dependent exponent (the engine map's throttle term raised to a power of
+  the engine speed) becomes ``exp(e * log(b))`` with log(b) memoised: one
+  exponential per call instead of a general power.
 - Every function body is the output of ``sympy.cse``.
 
 The inner functions never allocate and are compiled without numba's reference
@@ -46,7 +50,7 @@ __all__ = ["GENERATOR_VERSION", "SymbolicSystem", "generate_source", "hoist_para
 
 #: Part of every generated module, so that a change of the generator changes the
 #: hash of the source and therefore the cache entry.
-GENERATOR_VERSION = "5"
+GENERATOR_VERSION = "6"
 
 _LEAF = '@njit(cache=True, error_model="numpy", _nrt=False)'
 _PUBLIC = '@njit(cache=True, error_model="numpy")'
@@ -91,7 +95,8 @@ class _Hoister:
         self.params = frozenset(params)
         self.derived: dict[sympy.Expr, sympy.Symbol] = {}
         self.time = time
-        self.memo: dict[sympy.Expr, sympy.Symbol] = {}
+        # (function name, argument) -> symbol; "exp" or "log" of time and parameters.
+        self.memo: dict[tuple[str, sympy.Expr], sympy.Symbol] = {}
 
     def _param_only(self, e: sympy.Basic) -> bool:
         return e.free_symbols <= self.params
@@ -132,12 +137,7 @@ class _Hoister:
         ):
             # exp of time and parameters only (a throttle law): the same argument
             # as at the previous call (a constant throttle) gives the same value.
-            arg = self(e.args[0])
-            sym = self.memo.get(arg)
-            if sym is None:
-                sym = sympy.Symbol(f"_dtm{len(self.memo)}", real=True)
-                self.memo[arg] = sym
-            return sym
+            return self._memoised("exp", self(e.args[0]))
         if (
             isinstance(e, sympy.Pow)
             and self._param_only(e.base)
@@ -146,7 +146,25 @@ class _Hoister:
         ):
             # Parameter factors of the exponent merge with log(b) into one q.
             return sympy.exp(self(sympy.Mul(e.exp, sympy.log(e.base))), evaluate=False)
+        if (
+            self.time is not None
+            and isinstance(e, sympy.Pow)
+            and not e.exp.is_number
+            and e.base.free_symbols <= self.params | {self.time}
+            and e.base.is_positive
+        ):
+            # b(t, p)**e(x): exp(e * log b) with log b memoised like exp above.
+            log_b = self._memoised("log", self(e.base))
+            return sympy.exp(sympy.Mul(self(e.exp), log_b), evaluate=False)
         return e.func(*[self(a) for a in e.args], evaluate=False)
+
+    def _memoised(self, func: str, arg: sympy.Expr) -> sympy.Symbol:
+        # Arguments may contain earlier memo symbols: creation order is evaluation order.
+        sym = self.memo.get((func, arg))
+        if sym is None:
+            sym = sympy.Symbol(f"_dtm{len(self.memo)}", real=True)
+            self.memo[(func, arg)] = sym
+        return sym
 
 
 def hoist_parameters(
@@ -173,10 +191,10 @@ def hoist_parameters(
 
 
 def _hoist(groups, params, time=None, memo_groups=()):
-    """:func:`hoist_parameters`, and memo symbols of exp(time, parameters) in `memo_groups`.
+    """:func:`hoist_parameters`, and memo symbols of exp/log(time, parameters) in `memo_groups`.
 
-    Returns the groups, the derived symbols and ``[(symbol, argument), ...]`` of the
-    memoised exponentials.
+    Returns the groups, the derived symbols and ``[(symbol, function, argument), ...]``
+    of the memoised exponentials and logarithms, in evaluation order.
     """
     plain = _Hoister(params)
     memo = _Hoister(params, time)
@@ -186,7 +204,7 @@ def _hoist(groups, params, time=None, memo_groups=()):
         for i, g in enumerate(groups)
     ]
     derived = [(sym, expr) for expr, sym in plain.derived.items()]
-    return new, derived, [(sym, arg) for arg, sym in memo.memo.items()]
+    return new, derived, [(sym, func, arg) for (func, arg), sym in memo.memo.items()]
 
 
 def _body(
@@ -197,7 +215,7 @@ def _body(
     inner_loads: dict[sympy.Symbol, str] | None = None,
     loop: str | None = None,
     zero_dirac: bool = False,
-    memo: Sequence[tuple[sympy.Symbol, sympy.Expr, int]] = (),
+    memo: Sequence[tuple[sympy.Symbol, str, sympy.Expr, int]] = (),
 ) -> list[str]:
     """Lines of a function body assigning `exprs` to `targets` after CSE.
 
@@ -217,18 +235,20 @@ def _body(
         used |= e.free_symbols
     for e in reduced:
         used |= e.free_symbols
+    # A memo argument may use an earlier memo symbol: close `used` over them.
+    for sym, _, arg, _ in reversed(memo):
+        if sym in used:
+            used |= arg.free_symbols
     memo = [m for m in memo if m[0] in used]
-    for _, arg, _ in memo:
-        used |= arg.free_symbols
     lines = [line for sym, line in loads.items() if sym in used]
-    for sym, arg, slot in memo:
-        # q[slot] holds the last argument (NaN after derive), q[slot + 1] its exp.
+    for sym, func, arg, slot in memo:
+        # q[slot] holds the last argument (NaN after derive), q[slot + 1] its value.
         a = f"{names[sym]}_arg"
         lines += [
             f"    {a} = {printer(arg)}",
             f"    if {a} != q[{slot}]:",
             f"        q[{slot}] = {a}",
-            f"        q[{slot + 1}] = math.exp({a})",
+            f"        q[{slot + 1}] = math.{func}({a})",
             f"    {names[sym]} = q[{slot + 1}]",
         ]
     inner = [line for sym, line in (inner_loads or {}).items() if sym in used]
@@ -263,8 +283,8 @@ def generate_source(system: SymbolicSystem) -> str:
     jac = f.jacobian(sympy.Matrix(system.states))
     tgrad = list(f.diff(system.time))
     jac_entries = [(i, j) for i in range(nx) for j in range(nx)]
-    # The functions called at every stage memoise exponentials of time and
-    # parameters (two slots of q each, after the derived parameters).
+    # The functions called at every stage memoise exponentials and logarithms of
+    # time and parameters (two slots of q each, after the derived parameters).
     groups, derived, memo_args = _hoist(
         [
             list(system.rhs),
@@ -277,13 +297,14 @@ def generate_source(system: SymbolicSystem) -> str:
         memo_groups=(0, 1, 2),
     )
     g_rhs, g_jac, g_tgrad, g_out = groups
-    memo = [(sym, arg, len(derived) + 2 * k) for k, (sym, arg) in enumerate(memo_args)]
+    memo = [(sym, func, arg, len(derived) + 2 * k)
+            for k, (sym, func, arg) in enumerate(memo_args)]
 
     names = {s: f"x_{i}" for i, s in enumerate(system.states)}
     names.update({s: f"p_{j}" for j, s in enumerate(system.params)})
     names.update({s: f"q_{k}" for k, (s, _) in enumerate(derived)})
     names[system.time] = "t"
-    names.update({sym: f"m_{k}" for k, (sym, _, _) in enumerate(memo)})
+    names.update({sym: f"m_{k}" for k, (sym, _, _, _) in enumerate(memo)})
     x_loads = {s: f"    x_{i} = x[{i}]  # {system.labels[s]}"
                for i, s in enumerate(system.states)}
     pq_loads = {s: f"    p_{j} = p[{j}]  # {system.labels[s]}"
@@ -329,7 +350,7 @@ def generate_source(system: SymbolicSystem) -> str:
         _function(_LEAF, "derive(p, q)",
                   "Parameter-only subexpressions, once per segment.",
                   body([e for _, e in derived], [f"q[{k}]" for k in range(len(derived))])
-                  + [f"    q[{slot}] = math.nan" for _, _, slot in memo]),
+                  + [f"    q[{slot}] = math.nan" for _, _, _, slot in memo]),
         _function(_LEAF, "_rhs(t, x, p, q, dx)", "Right-hand side dx/dt = f(t, x, p).",
                   body(g_rhs, [f"dx[{i}]" for i in range(nx)])),
         _function(_LEAF, "_jac(t, x, p, q, J)", "Exact Jacobian J[i, j] = d f_i / d x_j.",

@@ -202,3 +202,25 @@ def test_memoised_exponential_of_time_and_parameters(cache_dir):
             for s in t_out
         ]
         assert_allclose(Y[:, 0], want, rtol=1e-8, atol=1e-10)
+
+
+def test_power_with_time_dependent_base_uses_memoised_logarithm(cache_dir):
+    # b(t)**x with b = 1 + 0.8 exp(-c t) > 0 becomes exp(x log b) with log b memoised
+    # (the engine map's throttle term raised to a power of the engine speed); the
+    # solution must be that of the plain power, here from an independent DOP853 run.
+    from scipy.integrate import solve_ivp
+
+    tr = sp.Symbol("t", real=True)  # a real time: then b is known to be positive
+    base = 1 + sp.Float(0.8) * sp.exp(-b * tr)
+    system = compile_system([x], [a, b], [-a * base**x], {"x": x}, time=tr,
+                            cache_dir=cache_dir)
+    rhs_source = system.source.split("def _rhs")[1].split("def _jac")[0]
+    assert "math.log(m_1_arg)" in rhs_source and "**" not in rhs_source
+    t_out = np.linspace(0.0, 2.0, 21)
+    for av, bv, x0 in ((0.8, 1.3, 0.5), (2.5, 0.0, -0.2)):
+        _, _, Y = system.simulate([x0], [[av, bv]], [0.0, 2.0], t_out, rtol=1e-10,
+                                  atol=1e-12)
+        ref = solve_ivp(
+            lambda s, z, av=av, bv=bv: [-av * (1 + 0.8 * math.exp(-bv * s)) ** z[0]],
+            (0.0, 2.0), [x0], method="DOP853", t_eval=t_out, rtol=1e-12, atol=1e-14)
+        assert_allclose(Y[:, 0], ref.y[0], rtol=1e-8, atol=1e-10)
