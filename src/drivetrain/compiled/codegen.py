@@ -50,7 +50,7 @@ __all__ = ["GENERATOR_VERSION", "SymbolicSystem", "generate_source", "hoist_para
 
 #: Part of every generated module, so that a change of the generator changes the
 #: hash of the source and therefore the cache entry.
-GENERATOR_VERSION = "6"
+GENERATOR_VERSION = "7"
 
 _LEAF = '@njit(cache=True, error_model="numpy", _nrt=False)'
 _PUBLIC = '@njit(cache=True, error_model="numpy")'
@@ -260,6 +260,47 @@ def _body(
     return lines + inner
 
 
+def _is_affine(expr: sympy.Expr, states, time: sympy.Symbol) -> bool:
+    """True if `expr` is affine in the states with coefficients free of states and time."""
+    expr = sympy.sympify(expr)
+    if time in expr.free_symbols:
+        return False
+    moving = set(states)
+    return all(not (sympy.diff(expr, s).free_symbols & moving) for s in states)
+
+
+_MAG = sympy.Symbol("_dtmag", positive=True)
+
+
+def _monitor_coefficients(system: SymbolicSystem):
+    """Expressions of ``_monitor_coeffs`` and its coefficient symbols, or None.
+
+    For affine monitors y_j = g_j(x), a step's continuous extension
+    x + th*(c1 + th*(c2 + th*(c3 + th*c4))) gives the polynomial
+    y_j = A0 + th*(A1 + th*(A2 + th*(A3 + th*A4))) with A0 = g_j(x) and
+    Ak = dg_j/dx . ck; A5 = |g_j(0)| + mag * sum_i |dg_j/dx_i|, with mag >=
+    max_i (|x_i| + sum_k |ck_i|) from the caller, bounds the magnitude of the terms,
+    from which the rounding of either evaluation follows (the sums of |dg_j/dx_i| are
+    parameters only: evaluated once per segment).
+    """
+    monitors = [system.outputs[i] for i in system.monitors]
+    if not monitors or not all(_is_affine(g, system.states, system.time) for g in monitors):
+        return None
+    nx = len(system.states)
+    coeff = [[sympy.Symbol(f"_dtc{k}_{i}", real=True) for i in range(nx)] for k in range(4)]
+    zero = {s: 0 for s in system.states}
+    exprs = []
+    for g in monitors:
+        g = sympy.sympify(g)
+        grad = [sympy.diff(g, s) for s in system.states]
+        exprs.append(g)
+        for ck in coeff:
+            exprs.append(sympy.Add(*[d * c for d, c in zip(grad, ck, strict=True) if d != 0]))
+        exprs.append(sympy.Abs(g.subs(zero))
+                     + _MAG * sympy.Add(*[sympy.Abs(d) for d in grad if d != 0]))
+    return exprs, coeff
+
+
 def _function(decorator: str, signature: str, doc: str, lines: list[str]) -> str:
     return "\n".join([decorator, f"def {signature}:", f'    """{doc}"""'] + lines) + "\n"
 
@@ -283,6 +324,8 @@ def generate_source(system: SymbolicSystem) -> str:
     jac = f.jacobian(sympy.Matrix(system.states))
     tgrad = list(f.diff(system.time))
     jac_entries = [(i, j) for i in range(nx) for j in range(nx)]
+    affine = _monitor_coefficients(system)
+    nmon = len(system.monitors)
     # The functions called at every stage memoise exponentials and logarithms of
     # time and parameters (two slots of q each, after the derived parameters).
     groups, derived, memo_args = _hoist(
@@ -291,12 +334,13 @@ def generate_source(system: SymbolicSystem) -> str:
             [jac[i, j] for i, j in jac_entries],
             tgrad,
             list(system.outputs),
+            affine[0] if affine else [],
         ],
         system.params,
         system.time,
         memo_groups=(0, 1, 2),
     )
-    g_rhs, g_jac, g_tgrad, g_out = groups
+    g_rhs, g_jac, g_tgrad, g_out, g_coeff = groups
     memo = [(sym, func, arg, len(derived) + 2 * k)
             for k, (sym, func, arg) in enumerate(memo_args)]
 
@@ -319,6 +363,18 @@ def generate_source(system: SymbolicSystem) -> str:
     def body(exprs, targets, zero_dirac=False):
         return _body(exprs, targets, names, {**x_loads, **pq_loads}, zero_dirac=zero_dirac,
                      memo=memo)
+
+    if affine:
+        c_loads = {}
+        names[_MAG] = "mag"
+        for k, ck in enumerate(affine[1]):
+            for i, sym in enumerate(ck):
+                names[sym] = f"c{k + 1}_{i}"
+                c_loads[sym] = f"    c{k + 1}_{i} = c{k + 1}[{i}]"
+        coeff_body = _body(g_coeff, [f"A[{j}, {m}]" for j in range(nmon) for m in range(6)],
+                           names, {**x_loads, **c_loads, **pq_loads})
+    else:
+        coeff_body = ["    pass"]
 
     def block_body(exprs, targets, out):
         # Views of the block (tk, and Yk for Y) avoid index wrap-around arithmetic.
@@ -344,7 +400,8 @@ def generate_source(system: SymbolicSystem) -> str:
         f"NP = {len(system.params)}",
         f"NQ = {len(derived) + 2 * len(memo)}",
         f"NOUT = {nout}",
-        f"NMON = {len(system.monitors)}",
+        f"NMON = {nmon}",
+        f"MON_AFFINE = {bool(affine)}",
         f"HAS_TIME = {any(e != 0 for e in tgrad)}",
         coefficient_block(),
         _function(_LEAF, "derive(p, q)",
@@ -365,6 +422,10 @@ def generate_source(system: SymbolicSystem) -> str:
                   block_body([g_out[i] for i in system.monitors],
                              [f"YM[{j}, r]" for j in range(len(system.monitors))], "YM")),
     ]
+    parts.append(_function(
+        _LEAF, "_monitor_coeffs(x, c1, c2, c3, c4, mag, p, q, A)",
+        "Power-basis coefficients A[j, :5] of the affine monitors over a step, and A[j, 5].",
+        coeff_body))
     for public, call, out, doc in (
         ("rhs", "_rhs(t, x, p, q, dx)", "dx",
          "Right-hand side dx/dt = f(t, x, p), written into dx."),

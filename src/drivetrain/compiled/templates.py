@@ -175,12 +175,62 @@ def _indent(text: str, spaces: int) -> str:
 
 _INTEGRATORS = '''
 @njit(cache=True, error_model="numpy", _nrt=False)
+def _summarize_one(tt, YM, j, i0, n, S, SW, t_from):
+    # Running figures of monitored output j over the points i0, ..., n - 1 of a block
+    # (values YM[j, i] at times tt[i]).  A local maximum at grid point i (t_i >=
+    # t_from) is y[i-1] < y[i] >= y[i+1], decided when point i+1 arrives; SW keeps
+    # the last two values, the time of the last one and the search phase (0: first
+    # peak, 1: first trough after it, 2: done).
+    vmax = S[j, 0]
+    tmax = S[j, 1]
+    vmin = S[j, 2]
+    tmin = S[j, 3]
+    amax = S[j, 5]
+    y1 = SW[j, 0]
+    y2 = SW[j, 1]
+    t1 = SW[j, 2]
+    phase = SW[j, 3]
+    for i in range(i0, n):
+        v = YM[j, i]
+        t = tt[i]
+        if v > vmax:
+            vmax = v
+            tmax = t
+        if v < vmin:
+            vmin = v
+            tmin = t
+        if abs(v) > amax:
+            amax = abs(v)
+        if phase < 2.0 and t1 >= t_from:
+            if phase == 0.0:
+                if y1 > y2 and y1 >= v:
+                    S[j, 6] = y1
+                    S[j, 7] = t1
+                    phase = 1.0
+            elif y1 < y2 and y1 <= v:
+                S[j, 8] = y1
+                S[j, 9] = t1
+                S[j, 10] = S[j, 6] - y1
+                phase = 2.0
+        y2 = y1
+        y1 = v
+        t1 = t
+    S[j, 0] = vmax
+    S[j, 1] = tmax
+    S[j, 2] = vmin
+    S[j, 3] = tmin
+    S[j, 4] = y1
+    S[j, 5] = amax
+    SW[j, 0] = y1
+    SW[j, 1] = y2
+    SW[j, 2] = t1
+    SW[j, 3] = phase
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _summarize(tout, k0, YM, n, S, SW, t_from):
-    # Running figures of each monitored output over the n grid points k0, ...,
-    # k0 + n - 1 (values YM[j, i]).  A local maximum at grid point i (t_i >= t_from)
-    # is y[i-1] < y[i] >= y[i+1], decided when point i+1 arrives; SW keeps the last
-    # two values, the time of the last one and the search phase (0: first peak,
-    # 1: first trough after it, 2: done).
+    # Running figures of every monitored output over the n grid points k0, ...,
+    # k0 + n - 1; the first grid point initialises them.
     tt = tout[k0:k0 + n]  # a view: no index wrap-around arithmetic in the loop
     for j in range(NMON):
         i0 = 0
@@ -198,50 +248,138 @@ def _summarize(tout, k0, YM, n, S, SW, t_from):
             SW[j, 2] = tout[0]
             SW[j, 3] = 0.0
             i0 = 1
+        _summarize_one(tt, YM, j, i0, n, S, SW, t_from)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _interp_points(tout, k, m, t, hinv, x, c1, c2, c3, c4, XT, TH):
+    # States at the grid points k, ..., k + m - 1 of a step from its continuous
+    # extension x + th*(c1 + th*(c2 + th*(c3 + th*c4))) (c4 = 0 for cubic Hermite):
+    # the arithmetic of the per-point output, so the values are the same.
+    for r in range(m):
+        TH[r] = (tout[k + r] - t) * hinv
+    for i in range(NX):
+        d0 = x[i]
+        d1 = c1[i]
+        d2 = c2[i]
+        d3 = c3[i]
+        d4 = c4[i]
+        for r in range(m):
+            th = TH[r]
+            XT[i, r] = d0 + th * (d1 + th * (d2 + th * (d3 + th * d4)))
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _summarize_step(tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, XT, TH, YM, S,
+                    SW, t_from, dtmin):
+    # Summary figures of affine monitors over the grid points k, ..., (k > 0) of one
+    # step that fall before tlim, most often without evaluating them all.  On the
+    # step each monitor is a quartic in th = (t' - t) / h (coefficients A[j, :5]);
+    # bounds of it and of its derivative on [0, 1] decide whether the step can hold
+    # a new extreme or the next turning point of the cycle search.  If it cannot,
+    # or if the monitor is strictly monotone over the step's grid points, the exact
+    # values at the first and last two points (evaluated as the per-point path does)
+    # update the figures; otherwise that monitor goes through every point.  The
+    # bounds carry a margin of 1e-12 times A[j, 5] (the magnitude of the terms) for
+    # rounding, so the figures equal those of the per-point path exactly; dtmin is
+    # the smallest spacing of the grid.
+    nt = tout.shape[0]
+    kend = k
+    while kend < nt and tout[kend] <= tlim:
+        kend += 1
+    n = kend - k
+    if n == 0:
+        return k
+    mag = 0.0
+    for i in range(NX):
+        mag = max(mag, abs(x[i]) + abs(c1[i]) + abs(c2[i]) + abs(c3[i]) + abs(c4[i]))
+    _monitor_coeffs(x, c1, c2, c3, c4, mag, p, q, A)
+    # Columns 0, 1, 2: the first, the second last and the last point of the step.
+    for r in range(3):
+        kk = k if r == 0 else max(k, kend - 3 + r)
+        TH[r] = (tout[kk] - t) * hinv
+    for i in range(NX):
+        d0 = x[i]
+        d1 = c1[i]
+        d2 = c2[i]
+        d3 = c3[i]
+        d4 = c4[i]
+        for r in range(3):
+            th = TH[r]
+            XT[i, r] = d0 + th * (d1 + th * (d2 + th * (d3 + th * d4)))
+    _monitors_block(tout, k, XT, 3, p, q, YM)
+    t_first = tout[k]
+    t_last = tout[kend - 1]
+    spacing = dtmin * hinv
+    busy = False
+    for j in range(NMON):
+        a0 = A[j, 0]
+        a1 = A[j, 1]
+        a2 = A[j, 2]
+        a3 = A[j, 3]
+        a4 = A[j, 4]
+        marg = 1e-12 * A[j, 5]
+        vf = YM[j, 0]
+        v2 = YM[j, 1]
+        vl = YM[j, 2]
         vmax = S[j, 0]
-        tmax = S[j, 1]
         vmin = S[j, 2]
-        tmin = S[j, 3]
         amax = S[j, 5]
         y1 = SW[j, 0]
-        y2 = SW[j, 1]
-        t1 = SW[j, 2]
         phase = SW[j, 3]
-        for i in range(i0, n):
-            v = YM[j, i]
-            t = tt[i]
-            if v > vmax:
-                vmax = v
-                tmax = t
-            if v < vmin:
-                vmin = v
-                tmin = t
-            if abs(v) > amax:
-                amax = abs(v)
-            if phase < 2.0 and t1 >= t_from:
-                if phase == 0.0:
-                    if y1 > y2 and y1 >= v:
-                        S[j, 6] = y1
-                        S[j, 7] = t1
-                        phase = 1.0
-                elif y1 < y2 and y1 <= v:
-                    S[j, 8] = y1
-                    S[j, 9] = t1
-                    S[j, 10] = S[j, 6] - y1
-                    phase = 2.0
-            y2 = y1
-            y1 = v
-            t1 = t
-        S[j, 0] = vmax
-        S[j, 1] = tmax
-        S[j, 2] = vmin
-        S[j, 3] = tmin
-        S[j, 4] = y1
-        S[j, 5] = amax
-        SW[j, 0] = y1
-        SW[j, 1] = y2
-        SW[j, 2] = t1
-        SW[j, 3] = phase
+        dlo = a1 + min(2.0 * a2, 0.0) + min(3.0 * a3, 0.0) + min(4.0 * a4, 0.0)
+        dhi = a1 + max(2.0 * a2, 0.0) + max(3.0 * a3, 0.0) + max(4.0 * a4, 0.0)
+        # Strictly monotone on the grid: each spacing moves y by more than the rounding.
+        rising = n == 1 or dlo * spacing > 2.0 * marg
+        falling = n > 1 and dhi * spacing < -2.0 * marg
+        if rising or falling:
+            extremes = True
+        else:
+            ub = a0 + max(a1, 0.0) + max(a2, 0.0) + max(a3, 0.0) + max(a4, 0.0)
+            lb = a0 + min(a1, 0.0) + min(a2, 0.0) + min(a3, 0.0) + min(a4, 0.0)
+            extremes = (ub + marg <= vmax and lb - marg >= vmin
+                        and max(abs(ub), abs(lb)) + marg <= amax)
+        search = (
+            phase == 2.0
+            or t_last < t_from
+            or (phase == 0.0 and rising and vf > y1)
+            or (phase == 1.0 and falling and vf < y1)
+        )
+        if not (extremes and search and vf == vf and vl == vl):
+            SW[j, 4] = 1.0
+            busy = True
+            continue
+        SW[j, 4] = 0.0
+        if rising or falling:
+            if rising:
+                bmax, tbmax, bmin, tbmin = vl, t_last, vf, t_first
+            else:
+                bmax, tbmax, bmin, tbmin = vf, t_first, vl, t_last
+            if bmax > vmax:
+                S[j, 0] = bmax
+                S[j, 1] = tbmax
+            if bmin < vmin:
+                S[j, 2] = bmin
+                S[j, 3] = tbmin
+            av = max(abs(vf), abs(vl))
+            if av > amax:
+                S[j, 5] = av
+        SW[j, 1] = v2 if n >= 2 else y1
+        SW[j, 0] = vl
+        SW[j, 2] = t_last
+        S[j, 4] = vl
+    if busy:
+        kk = k
+        while kk < kend:
+            m = min(CHUNK, kend - kk)
+            _interp_points(tout, kk, m, t, hinv, x, c1, c2, c3, c4, XT, TH)
+            _monitors_block(tout, kk, XT, m, p, q, YM)
+            tt = tout[kk:kk + m]
+            for j in range(NMON):
+                if SW[j, 4] != 0.0:
+                    _summarize_one(tt, YM, j, 0, m, S, SW, t_from)
+            kk += m
+    return kend
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -284,7 +422,7 @@ def _hinit(t, x, p, q, f0, hmax, rtol, atol, order, x1, f1, stats):
 
 @njit(cache=True, error_model="numpy")
 def _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-                W, XT, TH, YM, X, Y, S, SW, flags, t_from, stats):
+                W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
     # Dormand-Prince 5(4) with FSAL over one segment [a, b]; output points in the
     # segment come from the continuous extension of order 4, evaluated in the
     # power basis x + th*(e1 + th*(e2 + th*(e3 + th*e4))).
@@ -308,7 +446,7 @@ def _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
     _rhs(t, x, p, q, k1)
     stats[0] += 1.0
     h, hacc = _hinit(t, x, p, q, k1, hmax, rtol, atol, 5.0, xs, k2, stats)
-    inv_facold_beta = math.exp(-_DP_BETA * _LOG_1EM4)
+    log_facold_beta = _DP_BETA * _LOG_1EM4
     reject = False
     nonfinite = 0
     for i in range(NX):
@@ -365,14 +503,14 @@ def _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                 return 3, k
         else:
             nonfinite = 0
-        # err**EXPO1 / facold**BETA through one logarithm (cheaper than two powers).
+        # err**EXPO1 / facold**BETA through one logarithm and one exponential
+        # (cheaper than two powers); err**EXPO1 alone only after a rejection.
         lerr = math.log(err)
-        fac11 = math.exp(_DP_EXPO1 * lerr)
-        fac = fac11 * inv_facold_beta
+        fac = math.exp(_DP_EXPO1 * lerr - log_facold_beta)
         fac = max(_DP_FACC2, min(_DP_FACC1, fac / _DP_SAFE))
         hnew = h / fac
         if err <= 1.0:
-            inv_facold_beta = math.exp(-_DP_BETA * max(lerr, _LOG_1EM4))
+            log_facold_beta = _DP_BETA * max(lerr, _LOG_1EM4)
             stats[2] += 1.0
             tlim = tn if last else min(tn, b_below)
             if k < nt and tout[k] <= tlim:
@@ -387,7 +525,11 @@ def _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                     e3[i] = -(c4 + 2.0 * c5)
                     e4[i] = c5
                 hinv = 1.0 / h
-                while k < nt and tout[k] <= tlim:
+                if MON_AFFINE and flags == 4 and k > 0:
+                    k = _summarize_step(tout, k, tlim, t, hinv, x, e1, e2, e3, e4, p, q,
+                                        AC, XT, TH, YM, S, SW, t_from, dtmin)
+                else:
+                    while k < nt and tout[k] <= tlim:
 @EMIT_DOPRI5@
             for i in range(NX):
                 k1[i] = k7[i]
@@ -401,7 +543,7 @@ def _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                 hnew = min(hnew, h)
             reject = False
         else:
-            hnew = h / min(_DP_FACC1, fac11 / _DP_SAFE)
+            hnew = h / min(_DP_FACC1, math.exp(_DP_EXPO1 * lerr) / _DP_SAFE)
             reject = True
             stats[3] += 1.0
         h = hnew
@@ -458,8 +600,8 @@ def _lu_solve(M, piv, v):
 
 @njit(cache=True, error_model="numpy")
 def _seg_rosenbrock(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-                    W, J, M, piv, XT, TH, YM, X, Y, S, SW, flags, t_from,
-                    stats):
+                    W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
+                    dtmin, stats):
     # RODAS4 (Hairer, Wanner, Vol. II, Sec. IV.7) with the exact Jacobian over one
     # segment; output points from cubic Hermite interpolation of the states and
     # their derivatives at both ends of each step, in the power basis.
@@ -481,6 +623,10 @@ def _seg_rosenbrock(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
     xs = W[12]
     e2 = W[13]
     e3 = W[14]
+    hf = W[15]
+    zero = W[16]
+    for i in range(NX):
+        zero[i] = 0.0
     t = a
     _rhs(t, x, p, q, f0)
     stats[0] += 1.0
@@ -619,7 +765,13 @@ def _seg_rosenbrock(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                     e2[i] = 3.0 * d - 2.0 * g0 - g1
                     e3[i] = g0 + g1 - 2.0 * d
                 hinv = 1.0 / h
-                while k < nt and tout[k] <= tlim:
+                if MON_AFFINE and flags == 4 and k > 0:
+                    for i in range(NX):
+                        hf[i] = h * f0[i]
+                    k = _summarize_step(tout, k, tlim, t, hinv, x, hf, e2, e3, zero, p, q,
+                                        AC, XT, TH, YM, S, SW, t_from, dtmin)
+                else:
+                    while k < nt and tout[k] <= tlim:
 @EMIT_HERMITE@
             for i in range(NX):
                 x[i] = xn[i]
@@ -697,12 +849,16 @@ _DRIVER = '''
 def run_@METHOD@(x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, stats):
     nseg = P.shape[0]
     nt = tout.shape[0]
-    W = np.empty((16, NX))
+    W = np.empty((17, NX))
     J = np.empty((NX, NX))
     M = np.empty((NX, NX))
     B = np.empty((NX, NX))
     piv = np.empty(NX, np.int64)
-    SW = np.zeros((max(NMON, 1), 4))
+    SW = np.zeros((max(NMON, 1), 5))
+    AC = np.empty((max(NMON, 1), 6))
+    dtmin = math.inf
+    for i in range(1, tout.shape[0]):
+        dtmin = min(dtmin, tout[i] - tout[i - 1])
     XT = np.empty((NX, CHUNK))
     TH = np.empty(CHUNK)
     YM = np.empty((max(NMON, 1), CHUNK))
@@ -746,12 +902,13 @@ def batch_@METHOD@(X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_fro
 _SEGMENT_CALLS = {
     "dopri5": """\
         status, k = _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax,
-                                max_steps, W, XT, TH, YM, X, Y, S, SW, flags, t_from, stats)""",
+                                max_steps, W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
+                                dtmin, stats)""",
     "rosenbrock": """\
         stats[4] += 1.0
         status, k = _seg_rosenbrock(a, b, x, p, q, tout, k, last, rtol, atol, hmax,
                                     max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW,
-                                    flags, t_from, stats)""",
+                                    AC, flags, t_from, dtmin, stats)""",
     "auto": """\
         _rhs(a, x, p, q, W[0])
         hs, hacc = _hinit(a, x, p, q, W[0], hmax, rtol, atol, 5.0, W[1], W[2], stats)
@@ -763,11 +920,11 @@ _SEGMENT_CALLS = {
             stats[4] += 1.0
             status, k = _seg_rosenbrock(a, b, x, p, q, tout, k, last, rtol, atol, hmax,
                                         max_steps, W, J, M, piv, XT, TH, YM, X, Y, S,
-                                        SW, flags, t_from, stats)
+                                        SW, AC, flags, t_from, dtmin, stats)
         else:
             status, k = _seg_dopri5(a, b, x, p, q, tout, k, last, rtol, atol, hmax,
-                                    max_steps, W, XT, TH, YM, X, Y, S, SW, flags,
-                                    t_from, stats)""",
+                                    max_steps, W, XT, TH, YM, X, Y, S, SW, AC, flags,
+                                    t_from, dtmin, stats)""",
 }
 
 METHODS = tuple(_SEGMENT_CALLS)
@@ -775,8 +932,8 @@ METHODS = tuple(_SEGMENT_CALLS)
 
 def integrator_source() -> str:
     """Source of the helpers, the integrators and the drivers of all methods."""
-    integrators = _INTEGRATORS.replace("@EMIT_DOPRI5@", _emit(_INTERP_DOPRI5, 20))
-    integrators = integrators.replace("@EMIT_HERMITE@", _emit(_INTERP_HERMITE, 20))
+    integrators = _INTEGRATORS.replace("@EMIT_DOPRI5@", _emit(_INTERP_DOPRI5, 24))
+    integrators = integrators.replace("@EMIT_HERMITE@", _emit(_INTERP_HERMITE, 24))
     parts = [_HELPERS, integrators]
     driver = _DRIVER.replace("@EMIT_START@", _emit(_INTERP_START, 12))
     for method, call in _SEGMENT_CALLS.items():

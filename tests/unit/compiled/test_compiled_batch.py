@@ -88,7 +88,7 @@ def numpy_summary(t, y, t_from):
     return out
 
 
-@pytest.mark.parametrize("method", ["dopri5", "auto"])
+@pytest.mark.parametrize("method", ["dopri5", "rosenbrock", "auto"])
 def test_summary_equals_numpy_on_full_output(shuttle, method):
     X0, P = variants(40, seed=11)
     full = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, rtol=1e-8, atol=1e-10,
@@ -179,3 +179,62 @@ def test_plot_draws_one_trace_per_variant(shuttle):
     summ = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, t_from=T_FROM)
     fig = summ.plot("position.p2p_first_cycle")
     assert fig.axes[0].get_xlabel() == "position.p2p_first_cycle"
+
+
+@pytest.fixture(scope="module")
+def shuttle_squared(cache_dir):
+    """The shuttle with a monitor that is not affine in the states (energy-like)."""
+    return compile_system(
+        [q, v], [k, c, force], [v, force - k * q - c * v],
+        {"position": q, "spring_energy": k * q**2 / 2, "velocity": v},
+        monitors=["position", "spring_energy"], cache_dir=cache_dir,
+    )
+
+
+def check_summary(system, names, X0, P, t_out, method="dopri5"):
+    full = system.simulate_batch(X0, P, T_BREAKS, t_out, rtol=1e-8, atol=1e-10,
+                                 method=method, full=True)
+    summ = system.simulate_batch(X0, P, T_BREAKS, t_out, rtol=1e-8, atol=1e-10,
+                                 method=method, t_from=T_FROM)
+    for j, name in names:
+        for i in range(len(X0)):
+            ref = numpy_summary(t_out, full.Y[i, :, j], T_FROM)
+            got = [summ.summary[f"{name}.{f}"][i] for f in SUMMARY_FIELDS]
+            assert_allclose(got, [ref[f] for f in SUMMARY_FIELDS], rtol=0, atol=0)
+
+
+def test_affine_monitors_take_the_step_polynomial_path(shuttle, shuttle_squared):
+    # Affine monitors are summarised from each step's polynomial (exact values at the
+    # points that matter); any other monitor makes every grid point evaluated.
+    assert "MON_AFFINE = True" in shuttle.source
+    assert "MON_AFFINE = False" in shuttle_squared.source
+
+
+def test_summary_of_a_non_affine_monitor_equals_numpy(shuttle_squared):
+    X0, P = variants(15, seed=5)
+    check_summary(shuttle_squared, ((0, "position"), (1, "spring_energy")), X0, P, T_OUT)
+
+
+@pytest.mark.parametrize("method", ["dopri5", "rosenbrock"])
+def test_summary_on_a_grid_starting_inside_a_step_equals_numpy(shuttle, method):
+    # The first grid point falls inside a step (it initialises the figures) and the
+    # grid is uneven, with a repeated time.
+    X0, P = variants(15, seed=3)
+    t_out = np.concatenate([np.linspace(0.23, 1.7, 300), [1.7], np.linspace(1.71, 3.0, 60)])
+    check_summary(shuttle, ((0, "position"), (1, "spring_force")), X0, P, t_out, method)
+
+
+def test_summary_of_a_flat_then_monotone_signal_equals_numpy(shuttle):
+    # At rest, then a force step on a heavily damped shuttle: the position rises
+    # monotonically (no cycle) from a flat start, the cases decided from the bounds.
+    nv = 6
+    P = np.empty((nv, 2, 3))
+    P[:, :, 0] = 10.0
+    P[:, :, 1] = np.linspace(20.0, 60.0, nv)[:, None]
+    P[:, 0, 2] = 0.0
+    P[:, 1, 2] = 5.0
+    X0 = np.zeros((nv, 2))
+    check_summary(shuttle, ((0, "position"), (1, "spring_force")), X0, P, T_OUT)
+    res = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, t_from=T_FROM)
+    assert np.all(np.isnan(res.summary["position.first_peak"]))
+    assert_allclose(res.summary["position.t_max"], T_OUT[-1])
