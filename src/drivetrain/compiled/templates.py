@@ -844,6 +844,281 @@ def segment_is_stiff(t, x, p, hmax, rtol, atol):
     return rho * min(hmax, hacc) > STIFFNESS_LIMIT, rho, min(hmax, hacc)
 '''
 
+_PAIR_HEAD = '''
+@njit(cache=True, error_model="numpy")
+def _pair_dopri5(X0A, X0B, PA, PB, tb, tout, rtol, atol, max_steps, SA, SB, t_from,
+                 statsA, statsB):
+    # Two variants integrated by DOPRI5 in one loop, summary figures only.  Every
+    # pass makes one step attempt of each lane; the stages of the two lanes are
+    # independent, so the processor overlaps their latency-bound chains.  Each lane
+    # does exactly the arithmetic of run_dopri5 (same steps, same figures).
+    nseg = PA.shape[0]
+    nt = tout.shape[0]
+    W = np.empty((2, 13, NX))
+    SW = np.zeros((2, max(NMON, 1), 5))
+    XT = np.empty((NX, CHUNK))
+    TH = np.empty(CHUNK)
+    YM = np.empty((max(NMON, 1), CHUNK))
+    AC = np.empty((max(NMON, 1), 6))
+    Q = np.empty((2, max(NQ, 1)))
+    XX = np.empty((2, NX))
+    dtmin = math.inf
+    for i in range(1, nt):
+        dtmin = min(dtmin, tout[i] - tout[i - 1])
+'''
+
+# Per-lane set-up (L is A or B, n is 0 or 1).
+_PAIR_LANE_INIT = '''
+    SW@L@ = SW[@n@]
+    q@L@ = Q[@n@]
+    x@L@ = XX[@n@]
+    k1@L@ = W[@n@, 0]
+    k2@L@ = W[@n@, 1]
+    k3@L@ = W[@n@, 2]
+    k4@L@ = W[@n@, 3]
+    k5@L@ = W[@n@, 4]
+    k6@L@ = W[@n@, 5]
+    k7@L@ = W[@n@, 6]
+    xs@L@ = W[@n@, 7]
+    xn@L@ = W[@n@, 8]
+    e1@L@ = W[@n@, 9]
+    e2@L@ = W[@n@, 10]
+    e3@L@ = W[@n@, 11]
+    e4@L@ = W[@n@, 12]
+    for i in range(NX):
+        x@L@[i] = X0@L@[i]
+    for i in range(NSTATS):
+        stats@L@[i] = 0.0
+    p@L@ = P@L@[0]
+    s@L@ = 0
+    k@L@ = 0
+    t@L@ = 0.0
+    h@L@ = 0.0
+    a@L@ = 0.0
+    b@L@ = 0.0
+    b_below@L@ = 0.0
+    hmax@L@ = 0.0
+    last@L@ = False
+    final@L@ = False
+    tn@L@ = 0.0
+    lfb@L@ = 0.0
+    reject@L@ = False
+    nonfinite@L@ = 0
+    status@L@ = 0
+    start@L@ = True
+    active@L@ = True
+'''
+
+# Start of segment s of a lane: the prologue of run_dopri5 and _seg_dopri5.
+_PAIR_LANE_START = '''
+        if active@L@ and start@L@:
+            start@L@ = False
+            a@L@ = tb[s@L@]
+            b@L@ = tb[s@L@ + 1]
+            p@L@ = P@L@[s@L@]
+            derive(p@L@, q@L@)
+            while k@L@ < nt and tout[k@L@] <= a@L@:
+                m = 0
+                while m < CHUNK and k@L@ + m < nt and tout[k@L@ + m] <= a@L@:
+                    m += 1
+                for i in range(NX):
+                    for r in range(m):
+                        XT[i, r] = x@L@[i]
+                _monitors_block(tout, k@L@, XT, m, p@L@, q@L@, YM)
+                _summarize(tout, k@L@, YM, m, S@L@, SW@L@, t_from)
+                k@L@ += m
+            last@L@ = s@L@ == nseg - 1
+            hmax@L@ = b@L@ - a@L@
+            b_below@L@ = math.nextafter(b@L@, -math.inf)
+            t@L@ = a@L@
+            _rhs(t@L@, x@L@, p@L@, q@L@, k1@L@)
+            stats@L@[0] += 1.0
+            h@L@, hacc = _hinit(t@L@, x@L@, p@L@, q@L@, k1@L@, hmax@L@, rtol, atol, 5.0,
+                                xs@L@, k2@L@, stats@L@)
+            lfb@L@ = _DP_BETA * _LOG_1EM4
+            reject@L@ = False
+            nonfinite@L@ = 0
+            for i in range(NX):
+                if not (abs(k1@L@[i]) < math.inf):
+                    stats@L@[5] = t@L@
+                    stats@L@[6] = s@L@
+                    status@L@ = 3
+                    active@L@ = False
+                    break
+'''
+
+# Checks at the top of a step attempt.
+_PAIR_LANE_CHECK = '''
+        if active@L@:
+            if stats@L@[2] + stats@L@[3] >= max_steps:
+                stats@L@[5] = t@L@
+                stats@L@[6] = s@L@
+                status@L@ = 1
+                active@L@ = False
+            elif 0.1 * h@L@ <= abs(t@L@) * _UROUND or not (h@L@ > 0.0):
+                stats@L@[5] = t@L@
+                stats@L@[6] = s@L@
+                status@L@ = 2
+                active@L@ = False
+            else:
+                final@L@ = t@L@ + 1.01 * h@L@ >= b@L@
+                if final@L@:
+                    h@L@ = b@L@ - t@L@
+                tn@L@ = b@L@ if final@L@ else t@L@ + h@L@
+'''
+
+# The six stages, one block per stage (each block is emitted for lane A, then B).
+_PAIR_STAGES = [
+    '''
+        if active@L@:
+            hh = h@L@
+            for i in range(NX):
+                xs@L@[i] = x@L@[i] + hh * _DP_A21 * k1@L@[i]
+            _rhs(t@L@ + _DP_C2 * hh, xs@L@, p@L@, q@L@, k2@L@)
+''',
+    '''
+        if active@L@:
+            hh = h@L@
+            for i in range(NX):
+                xs@L@[i] = x@L@[i] + hh * (_DP_A31 * k1@L@[i] + _DP_A32 * k2@L@[i])
+            _rhs(t@L@ + _DP_C3 * hh, xs@L@, p@L@, q@L@, k3@L@)
+''',
+    '''
+        if active@L@:
+            hh = h@L@
+            for i in range(NX):
+                xs@L@[i] = x@L@[i] + hh * (_DP_A41 * k1@L@[i] + _DP_A42 * k2@L@[i]
+                                          + _DP_A43 * k3@L@[i])
+            _rhs(t@L@ + _DP_C4 * hh, xs@L@, p@L@, q@L@, k4@L@)
+''',
+    '''
+        if active@L@:
+            hh = h@L@
+            for i in range(NX):
+                xs@L@[i] = x@L@[i] + hh * (_DP_A51 * k1@L@[i] + _DP_A52 * k2@L@[i]
+                                          + _DP_A53 * k3@L@[i] + _DP_A54 * k4@L@[i])
+            _rhs(t@L@ + _DP_C5 * hh, xs@L@, p@L@, q@L@, k5@L@)
+''',
+    '''
+        if active@L@:
+            hh = h@L@
+            for i in range(NX):
+                xs@L@[i] = x@L@[i] + hh * (_DP_A61 * k1@L@[i] + _DP_A62 * k2@L@[i]
+                                          + _DP_A63 * k3@L@[i] + _DP_A64 * k4@L@[i]
+                                          + _DP_A65 * k5@L@[i])
+            _rhs(tn@L@, xs@L@, p@L@, q@L@, k6@L@)
+''',
+    '''
+        if active@L@:
+            hh = h@L@
+            for i in range(NX):
+                xn@L@[i] = x@L@[i] + hh * (_DP_A71 * k1@L@[i] + _DP_A73 * k3@L@[i]
+                                          + _DP_A74 * k4@L@[i] + _DP_A75 * k5@L@[i]
+                                          + _DP_A76 * k6@L@[i])
+            _rhs(tn@L@, xn@L@, p@L@, q@L@, k7@L@)
+''',
+]
+
+# Error estimate, step-size control, summary of the accepted step.
+_PAIR_LANE_END = '''
+        if active@L@:
+            hh = h@L@
+            stats@L@[0] += 6.0
+            err = 0.0
+            for i in range(NX):
+                sk = atol + rtol * max(abs(x@L@[i]), abs(xn@L@[i]))
+                e = hh * (_DP_E1 * k1@L@[i] + _DP_E3 * k3@L@[i] + _DP_E4 * k4@L@[i]
+                          + _DP_E5 * k5@L@[i] + _DP_E6 * k6@L@[i] + _DP_E7 * k7@L@[i]) / sk
+                err += e * e
+            err = math.sqrt(err / NX)
+            if not (err < math.inf):
+                err = math.inf
+                nonfinite@L@ += 1
+                if nonfinite@L@ > 40:
+                    stats@L@[5] = t@L@
+                    stats@L@[6] = s@L@
+                    status@L@ = 3
+                    active@L@ = False
+            else:
+                nonfinite@L@ = 0
+        if active@L@:
+            lerr = math.log(err)
+            fac = math.exp(_DP_EXPO1 * lerr - lfb@L@)
+            fac = max(_DP_FACC2, min(_DP_FACC1, fac / _DP_SAFE))
+            hnew = hh / fac
+            if err <= 1.0:
+                lfb@L@ = _DP_BETA * max(lerr, _LOG_1EM4)
+                stats@L@[2] += 1.0
+                tlim = tn@L@ if last@L@ else min(tn@L@, b_below@L@)
+                if k@L@ < nt and tout[k@L@] <= tlim:
+                    for i in range(NX):
+                        ydiff = xn@L@[i] - x@L@[i]
+                        bspl = hh * k1@L@[i] - ydiff
+                        c4 = ydiff - hh * k7@L@[i] - bspl
+                        c5 = hh * (_DP_D1 * k1@L@[i] + _DP_D3 * k3@L@[i] + _DP_D4 * k4@L@[i]
+                                   + _DP_D5 * k5@L@[i] + _DP_D6 * k6@L@[i]
+                                   + _DP_D7 * k7@L@[i])
+                        e1@L@[i] = hh * k1@L@[i]
+                        e2@L@[i] = c4 + c5 - bspl
+                        e3@L@[i] = -(c4 + 2.0 * c5)
+                        e4@L@[i] = c5
+                    hinv = 1.0 / hh
+                    if MON_AFFINE and k@L@ > 0:
+                        k@L@ = _summarize_step(tout, k@L@, tlim, t@L@, hinv, x@L@, e1@L@,
+                                               e2@L@, e3@L@, e4@L@, p@L@, q@L@, AC, XT, TH,
+                                               YM, S@L@, SW@L@, t_from, dtmin)
+                    else:
+                        while k@L@ < nt and tout[k@L@] <= tlim:
+                            m = 0
+                            while m < CHUNK and k@L@ + m < nt and tout[k@L@ + m] <= tlim:
+                                m += 1
+                            _interp_points(tout, k@L@, m, t@L@, hinv, x@L@, e1@L@, e2@L@,
+                                           e3@L@, e4@L@, XT, TH)
+                            _monitors_block(tout, k@L@, XT, m, p@L@, q@L@, YM)
+                            _summarize(tout, k@L@, YM, m, S@L@, SW@L@, t_from)
+                            k@L@ += m
+                for i in range(NX):
+                    k1@L@[i] = k7@L@[i]
+                    x@L@[i] = xn@L@[i]
+                t@L@ = tn@L@
+                if final@L@:
+                    s@L@ += 1
+                    if s@L@ == nseg:
+                        active@L@ = False
+                    else:
+                        start@L@ = True
+                else:
+                    if hnew > hmax@L@:
+                        hnew = hmax@L@
+                    if reject@L@:
+                        hnew = min(hnew, hh)
+                    reject@L@ = False
+                    h@L@ = hnew
+            else:
+                h@L@ = hh / min(_DP_FACC1, math.exp(_DP_EXPO1 * lerr) / _DP_SAFE)
+                reject@L@ = True
+                stats@L@[3] += 1.0
+'''
+
+_PAIR_TAIL = '''
+    return statusA, statusB
+'''
+
+
+def _lane(block: str, lane: str) -> str:
+    return block.replace("@L@", lane).replace("@n@", "0" if lane == "A" else "1")
+
+
+def pair_source() -> str:
+    """Source of ``_pair_dopri5``: the per-lane blocks of a step, interleaved."""
+    both = lambda block: _lane(block, "A") + _lane(block, "B")  # noqa: E731
+    parts = [_PAIR_HEAD, both(_PAIR_LANE_INIT), "    while activeA or activeB:\n",
+             both(_PAIR_LANE_START), both(_PAIR_LANE_CHECK)]
+    parts += [both(stage) for stage in _PAIR_STAGES]
+    parts += [both(_PAIR_LANE_END), _PAIR_TAIL]
+    return "".join(parts)
+
+
 _DRIVER = '''
 @njit(cache=True, error_model="numpy")
 def run_@METHOD@(x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, stats):
@@ -890,6 +1165,7 @@ def run_@METHOD@(x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
 def batch_@METHOD@(X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
                    status, stats):
     nv = X0.shape[0]
+@PAIRS@
     for v in prange(nv):
         # Index 0 of an array that is not filled (a placeholder of length 1).
         ix = v * (flags & 1)
@@ -929,13 +1205,31 @@ _SEGMENT_CALLS = {
 
 METHODS = tuple(_SEGMENT_CALLS)
 
+# Summary-only batches of DOPRI5 run in pairs of variants (an odd last one alone).
+_BATCH_PAIRS = """\
+    if flags == 4:
+        npair = (nv + 1) // 2
+        for i in prange(npair):
+            v = 2 * i
+            if v + 1 < nv:
+                sa, sb = _pair_dopri5(X0[v], X0[v + 1], P[v], P[v + 1], tb, tout, rtol,
+                                      atol, max_steps, S[v], S[v + 1], t_from, stats[v],
+                                      stats[v + 1])
+                status[v] = sa
+                status[v + 1] = sb
+            else:
+                status[v] = run_dopri5(X0[v], P[v], tb, tout, rtol, atol, max_steps, X[0],
+                                       Y[0], S[v], flags, t_from, stats[v])
+        return"""
+
 
 def integrator_source() -> str:
     """Source of the helpers, the integrators and the drivers of all methods."""
     integrators = _INTEGRATORS.replace("@EMIT_DOPRI5@", _emit(_INTERP_DOPRI5, 24))
     integrators = integrators.replace("@EMIT_HERMITE@", _emit(_INTERP_HERMITE, 24))
-    parts = [_HELPERS, integrators]
+    parts = [_HELPERS, integrators, pair_source()]
     driver = _DRIVER.replace("@EMIT_START@", _emit(_INTERP_START, 12))
     for method, call in _SEGMENT_CALLS.items():
-        parts.append(driver.replace("@METHOD@", method).replace("@SEGMENT@", call))
+        text = driver.replace("@METHOD@", method).replace("@SEGMENT@", call)
+        parts.append(text.replace("@PAIRS@", _BATCH_PAIRS if method == "dopri5" else ""))
     return "\n".join(parts)

@@ -238,3 +238,21 @@ def test_summary_of_a_flat_then_monotone_signal_equals_numpy(shuttle):
     res = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, t_from=T_FROM)
     assert np.all(np.isnan(res.summary["position.first_peak"]))
     assert_allclose(res.summary["position.t_max"], T_OUT[-1])
+
+
+def test_paired_variants_equal_single_variant_runs(shuttle):
+    # Summary-only DOPRI5 batches advance variants in pairs; each lane must take the
+    # steps and give the figures of its variant alone (a batch of one), also next to
+    # a partner that fails early (a very stiff spring runs out of steps) or that has
+    # other segments' work.
+    X0, P = variants(7, seed=13)
+    P[4, :, 0] = 1e9
+    batch = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, max_steps=20_000, t_from=T_FROM)
+    assert batch.status[4] == 1 and np.all(np.delete(batch.status, 4) == 0)
+    for i in range(7):
+        one = shuttle.simulate_batch(X0[i:i + 1], P[i:i + 1], T_BREAKS, T_OUT,
+                                     max_steps=20_000, t_from=T_FROM)
+        assert one.status[0] == batch.status[i]
+        assert one.n_steps[0] == batch.n_steps[i] and one.n_rhs[0] == batch.n_rhs[i]
+        for key, values in one.summary.items():
+            assert_array_equal(batch.summary[key][i], values[0], err_msg=key)
