@@ -13,10 +13,9 @@ from __future__ import annotations
 import importlib.util
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
-import sympy
 
 from drivetrain.compiled.cache import (
     cached_source,
@@ -24,11 +23,14 @@ from drivetrain.compiled.cache import (
     record_source,
     system_key,
 )
-from drivetrain.compiled.codegen import SymbolicSystem, generate_source
-from drivetrain.compiled.printer import check_supported
 from drivetrain.compiled.results import STATUS_MESSAGES, BatchResult
 from drivetrain.compiled.templates import METHODS, NSTATS, NSUMMARY, SUMMARY_FIELDS
 from drivetrain.errors import ModelError, ParameterError, SimulationError
+
+if TYPE_CHECKING:
+    import sympy
+
+    from drivetrain.compiled.codegen import SymbolicSystem
 
 __all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system"]
 
@@ -41,7 +43,21 @@ def _label(sym: sympy.Symbol) -> str:
     return str(sym).encode("unicode_escape").decode("ascii")
 
 
+# sympy and the code generator are imported where a system is compiled: a
+# CompiledSystem of an already generated module (a sweep started from its stored
+# plan) needs neither, and importing sympy costs about a third of a second.
+
+
+def generate_source(symbolic: SymbolicSystem) -> str:
+    """:func:`drivetrain.compiled.codegen.generate_source`, imported on first use."""
+    from drivetrain.compiled.codegen import generate_source as generate
+
+    return generate(symbolic)
+
+
 def _check_symbols(seq, what: str) -> tuple[sympy.Symbol, ...]:
+    import sympy
+
     if isinstance(seq, sympy.Symbol):
         raise ModelError(f"{what} must be a list of sympy symbols, not the single symbol {seq}")
     out = tuple(seq)
@@ -67,6 +83,10 @@ class StiffnessEstimate(NamedTuple):
 
 def _check_inputs(states, params, rhs, outputs, time, monitors):
     """Validated inputs of :func:`compile_system`; ModelError names what is wrong."""
+    import sympy
+
+    from drivetrain.compiled.printer import check_supported
+
     states = _check_symbols(states, "states")
     params = _check_symbols(params, "params")
     if not states:
@@ -170,6 +190,10 @@ def compile_system(
     The Jacobian df/dx is derived symbolically (exact); derivatives of
     discontinuous functions (``Heaviside``, ``sign``) are taken as zero.
     """
+    import sympy
+
+    from drivetrain.compiled.codegen import SymbolicSystem
+
     states, params, rhs, out_names, out_exprs, mon = _check_inputs(
         states, params, rhs, outputs, time, monitors
     )

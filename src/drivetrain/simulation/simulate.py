@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import sympy as sp
 
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
@@ -131,7 +130,9 @@ def simulate(
         return _simulate_compiled(
             model, maneuver, segments, steady, x, t_end, dt, rtol, atol, method, v0
         )
-    # imported here: the compiled path and sweeps never need scipy's integrators
+    # imported here: the compiled path and sweeps never need scipy's integrators (nor
+    # sympy, which a sweep started from its stored plan does not import at all)
+    import sympy as sp
     from scipy.integrate import solve_ivp
 
     law = _TorqueLaw(model, steady.engine_torque)
