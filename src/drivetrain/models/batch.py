@@ -2,13 +2,13 @@
 
 Symbolic equations are derived once; each variant is a row of a parameter matrix,
 and the numeric A, B (and the steady state) of all rows are evaluated as numpy
-arrays, so a sweep never rebuilds or re-derives the model.
+arrays, so a sweep never rebuilds or re-derives the model.  The numeric half, which
+needs no sympy, is :class:`drivetrain.sweep.numeric.BatchNumerics`
+(:attr:`BatchModel.numerics`); a stored sweep plan holds the same data.
 """
 
 from __future__ import annotations
 
-import builtins
-import dis
 import hashlib
 import inspect
 import os
@@ -25,7 +25,7 @@ import sympy as sp
 from drivetrain.bondgraph.equations import _sparse_jacobian
 from drivetrain.errors import ParameterError
 from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel
-from drivetrain.parameters import parameter_info
+from drivetrain.sweep.numeric import BatchNumerics, MatrixEntries
 
 __all__ = ["BatchModel"]
 
@@ -35,66 +35,20 @@ def _entries(matrix: sp.Matrix) -> list[tuple[int, int]]:
     return [(i, j) for i in range(matrix.rows) for j in range(matrix.cols) if matrix[i, j] != 0]
 
 
-def _compile(source: str):
-    """The function of a source from ``lambdify(..., "numpy")``.
-
-    lambdify runs it in ``import numpy; from numpy import *; from numpy.linalg
-    import *`` (the star imports load numpy's lazy submodules, a few hundredths of a
-    second); only the global names the function reads are bound here, from the
-    same modules in the same order of precedence.
-    """
-    namespace: dict = {"numpy": np}
-    exec(compile(source, "<drivetrain-batch>", "exec"), namespace)  # noqa: S102
-    f = namespace["_lambdifygenerated"]
-    for ins in dis.get_instructions(f):
-        name = ins.argval
-        if ins.opname != "LOAD_GLOBAL" or name in namespace or hasattr(builtins, name):
-            continue
-        if name in getattr(np.linalg, "__all__", ()):
-            namespace[name] = getattr(np.linalg, name)
-        elif name in getattr(np, "__all__", ()):
-            namespace[name] = getattr(np, name)
-        else:
-            raise NameError(f"name {name!r} of the cached source is not defined")
-    return f
-
-
-class _Entries:
-    """Non-zero entries of several matrices, evaluated by one lambdified function.
+def _derive_entries(matrices: list[sp.Matrix], params: list[sp.Symbol]) -> MatrixEntries:
+    """The non-zero entries of `matrices` as one lambdified function of `params`.
 
     One ``lambdify`` of the list of all entries costs about as much as one of a
     single entry (most of its time is fixed), and prints each entry as its own
     expression, so the values are those of one function per entry.  Its source is
     kept so that a later process can run it without linearising and printing again.
     """
-
-    def __init__(self, entries, shapes, source: str | None):
-        self.entries = entries
-        self.shapes = shapes
-        self.source = source
-        self._f = None
-        if source is not None:
-            self._f = _compile(source)
-
-    @classmethod
-    def of(cls, matrices: list[sp.Matrix], params: list[sp.Symbol]) -> _Entries:
-        entries = [_entries(m) for m in matrices]
-        flat = [m[i, j] for m, ent in zip(matrices, entries, strict=True) for i, j in ent]
-        source = None
-        if flat:
-            source = inspect.getsource(sp.lambdify(params, flat, "numpy"))
-        return cls(entries, [m.shape for m in matrices], source)
-
-    def fill(self, columns, nv: int) -> list[np.ndarray]:
-        """The matrices (nv, rows, cols) for parameter columns."""
-        values = iter(self._f(*columns) if self._f is not None else ())
-        out = []
-        for entries, shape in zip(self.entries, self.shapes, strict=True):
-            M = np.zeros((nv, *shape))
-            for i, j in entries:
-                M[:, i, j] = next(values)
-            out.append(M)
-        return out
+    entries = [_entries(m) for m in matrices]
+    flat = [m[i, j] for m, ent in zip(matrices, entries, strict=True) for i, j in ent]
+    source = None
+    if flat:
+        source = inspect.getsource(sp.lambdify(params, flat, "numpy"))
+    return MatrixEntries(entries, [m.shape for m in matrices], source)
 
 
 _FORMAT = "1"
@@ -130,23 +84,23 @@ def _cache_path(model: DrivelineModel, params: list[sp.Symbol]) -> Path | None:
         return None
 
 
-def _load(path: Path | None) -> _Entries | None:
+def _load(path: Path | None) -> MatrixEntries | None:
     if path is None:
         return None
     try:
         with open(path, "rb") as fh:
             entries, shapes, source = pickle.load(fh)
-        return _Entries(entries, shapes, source)
+        return MatrixEntries(entries, shapes, source)
     except Exception:  # noqa: BLE001 - missing or unusable: linearise instead
         return None
 
 
-def _store(path: Path | None, value: _Entries) -> None:
+def _store(path: Path | None, value: MatrixEntries) -> None:
     if path is None:
         return
     tmp = None
     try:
-        data = pickle.dumps((value.entries, value.shapes, value.source))
+        data = pickle.dumps(value.data())
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
         with os.fdopen(fd, "wb") as fh:
@@ -178,8 +132,20 @@ class BatchModel:
                 out.setdefault(b.dotted, []).append((index[sym], b.scale))
         return out
 
+    @cached_property
+    def numerics(self) -> BatchNumerics:
+        """The model reduced to plain data: columns, values, bindings, matrix function."""
+        base = np.array([self.model.parameter_values[s] for s in self.parameters])
+        return BatchNumerics(
+            self.model.name,
+            [s.name for s in self.parameters],
+            base,
+            self._sources,
+            lambda: self._matrices,
+        )
+
     def parameter_matrix(self, varied: dict[str, np.ndarray]) -> np.ndarray:
-        """Rows of parameter values, one per variant.
+        """Rows of parameter values, one per variant (:meth:`BatchNumerics.parameter_matrix`).
 
         Parameters
         ----------
@@ -193,39 +159,10 @@ class BatchModel:
             (e.g. the gear ratios list or derived road loads), or a value that
             physics forbids.
         """
-        lengths = {len(np.atleast_1d(v)) for v in varied.values()}
-        if len(lengths) > 1:
-            raise ParameterError(f"varied parameters have different lengths: {sorted(lengths)}")
-        nv = lengths.pop() if lengths else 1
-        base = np.array([self.model.parameter_values[s] for s in self.parameters])
-        P = np.tile(base, (nv, 1))
-        for dotted, values in varied.items():
-            info = parameter_info(dotted)
-            values = np.asarray(values, dtype=float).reshape(-1)
-            if not np.all(np.isfinite(values)):
-                raise ParameterError(f"{dotted}: every value must be finite")
-            bound = info.bound.name
-            if bound == "POSITIVE" and np.any(values <= 0):
-                raise ParameterError(
-                    f"{dotted} = {values[values <= 0][0]} is not allowed: {info.requirement()}"
-                )
-            if bound == "NON_NEGATIVE" and np.any(values < 0):
-                raise ParameterError(
-                    f"{dotted} = {values[values < 0][0]} is not allowed: {info.requirement()}"
-                )
-            targets = self._sources.get(dotted)
-            if not targets:
-                raise ParameterError(
-                    f"{dotted} cannot be varied in model {self.model.name!r}: it is not a "
-                    "parameter of its equations (or it changes the model's structure); "
-                    f"variable here: {', '.join(sorted(self._sources))}"
-                )
-            for col, scale in targets:
-                P[:, col] = scale * values
-        return P
+        return self.numerics.parameter_matrix(varied)
 
     @cached_property
-    def _matrices(self) -> _Entries:
+    def _matrices(self) -> MatrixEntries:
         path = _cache_path(self.model, self.parameters)
         cached = _load(path)
         if cached is not None:
@@ -234,7 +171,7 @@ class BatchModel:
         _store(path, value)
         return value
 
-    def _derive_matrices(self) -> _Entries:
+    def _derive_matrices(self) -> MatrixEntries:
         A, B, _, _ = self.model.equations.linearise(inputs=[ENGINE_TORQUE], outputs=[])
         states = set(self.model.states)
         if (A.free_symbols | B.free_symbols) & (states | {ENGINE_TORQUE}):
@@ -243,26 +180,12 @@ class BatchModel:
             )
         v = self.model.outputs["vehicle_speed"]
         cv = _sparse_jacobian([v], self.model.states)
-        return _Entries.of([A, B, cv], self.parameters)
-
-    def _fill(self, P: np.ndarray) -> list[np.ndarray]:
-        """A, B and d(vehicle speed)/dx for parameter rows ``P``."""
-        return self._matrices.fill([P[:, k] for k in range(P.shape[1])], len(P))
+        return _derive_entries([A, B, cv], self.parameters)
 
     def state_matrices(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A (nv x n x n) and B (nv x n x 1) for parameter rows ``P``."""
-        A, B, _ = self._fill(P)
-        return A, B
+        return self.numerics.state_matrices(P)
 
     def steady_states(self, P: np.ndarray, vehicle_speed: float | np.ndarray):
         """States (nv x n) and engine torque (nv) of steady motion at the speed [m/s]."""
-        A, B, cv = self._fill(P)
-        nv, n = len(P), A.shape[1]
-        M = np.zeros((nv, n + 1, n + 1))
-        M[:, :n, :n] = A
-        M[:, :n, n:] = B
-        M[:, n:, :n] = cv
-        rhs = np.zeros((nv, n + 1))
-        rhs[:, n] = vehicle_speed
-        z = np.linalg.solve(M, rhs[..., None])[..., 0]
-        return z[:, :n], z[:, n]
+        return self.numerics.steady_states(P, vehicle_speed)
