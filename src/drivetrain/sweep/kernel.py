@@ -10,6 +10,12 @@ The kernel is the model's right-hand side with the manoeuvre's engine-torque law
 (the same ``Piecewise`` law as :mod:`drivetrain.simulation.compiled`), compiled with
 summary figures ("monitors") for only the outputs a sweep reports: every monitored
 output costs its evaluation at every grid point of every variant.
+
+A kernel runs from its :class:`~drivetrain.sweep.plan.SweepPlan`, the model reduced
+to plain data.  The first kernel of a named model stores its plan in the kernel
+cache; :func:`kernel_from_plan` reads it back in a later process, which then starts
+without sympy and without building the model (the same data, so the same results
+to the last bit).
 """
 
 from __future__ import annotations
@@ -20,12 +26,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drivetrain.bondgraph import symbol
 from drivetrain.errors import ParameterError
-from drivetrain.models.batch import BatchModel
 from drivetrain.parameters import VehicleParameters
-from drivetrain.simulation.compiled import SEGMENT_PARAMETERS, maneuver_system
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
+from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, plan_path, store_plan
 
 __all__ = [
     "MONITORS",
@@ -35,13 +39,12 @@ __all__ = [
     "SweepSpec",
     "check_varied",
     "evaluate_spec_chunk",
+    "kernel_from_plan",
     "mode_columns",
     "oscillatory_modes",
     "output_columns",
     "sweep_kernel",
 ]
-
-TIME = symbol("t")
 
 #: Outputs with summary figures in a sweep (those a model lacks are left out).
 MONITORS = ("vehicle_acceleration", "vehicle_speed", "clutch_twist", "driveshaft_twist")
@@ -200,7 +203,13 @@ def oscillatory_modes(A: np.ndarray, count: int):
 
 
 def output_columns(model) -> list[tuple[str, str]]:
-    """(column, unit) of every per-variant output of a sweep of `model`, modes first."""
+    """(column, unit) of every per-variant output of a sweep of `model`, modes first.
+
+    `model` is a :class:`drivetrain.models.DrivelineModel` or a :class:`SweepKernel`
+    (then its :attr:`SweepKernel.columns`).
+    """
+    if isinstance(model, SweepKernel):
+        return model.columns
     return mode_columns(len(model.states)) + [
         (f[0], f[1]) for f in RESPONSE_FIGURES if f[2] in model.outputs
     ]
@@ -214,17 +223,32 @@ def mode_columns(n_states: int) -> list[tuple[str, str]]:
     return out
 
 
-def check_varied(model, names, batch: BatchModel | None = None) -> None:
+def _probe(vehicle: VehicleParameters, names, batch) -> None:
+    probe = {n: np.array([vehicle.get(n)], float) for n in names if n != _BRAKING}
+    batch.parameter_matrix(probe)
+
+
+def check_varied(model, names, batch=None) -> None:
     """Raise ParameterError if the model cannot vary one of the dotted names.
 
     A varied parameter must enter the model's equations as a parameter (then one
     compiled kernel serves every value); the engine braking coefficient enters the
     manoeuvre's torque law instead.  Parameters that change the model's structure
     (an absent compliance) or the compiled engine map cannot be varied.
+
+    Parameters
+    ----------
+    model : DrivelineModel
+    names : sequence of str
+        Dotted parameter names.
+    batch : BatchModel or BatchNumerics, optional
+        The model's batch numerics, if already at hand.
     """
-    batch = batch if batch is not None else BatchModel(model)
-    probe = {n: np.array([model.vehicle.get(n)], float) for n in names if n != _BRAKING}
-    batch.parameter_matrix(probe)
+    if batch is None:
+        from drivetrain.models.batch import BatchModel
+
+        batch = BatchModel(model)
+    _probe(model.vehicle, names, batch)
 
 
 class _Compiled:
@@ -233,6 +257,7 @@ class _Compiled:
     def __init__(self, model, monitors: tuple[str, ...]):
         from drivetrain.compiled import compile_system
         from drivetrain.engine import EngineTorqueMap
+        from drivetrain.simulation.compiled import TIME, maneuver_system
 
         engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
         params, rhs, outputs = maneuver_system(model, engine_map)
@@ -246,32 +271,72 @@ _COMPILED: dict[tuple, _Compiled] = {}
 # The kernels of the last few model objects: a new SweepKernel means a new BatchModel,
 # which lambdifies the model's matrices again (a few tenths of a second).
 _BY_MODEL: OrderedDict[int, SweepKernel] = OrderedDict()
+# The kernels read from plans in this process, by plan key.
+_BY_PLAN: OrderedDict[str, SweepKernel] = OrderedDict()
+
+
+def _remember(cache: OrderedDict, key, kernel: SweepKernel) -> None:
+    cache[key] = kernel
+    while len(cache) > 4:
+        cache.popitem(last=False)
 
 
 class SweepKernel:
     """The compiled sweep system of one model, with the model's parameter values.
 
-    Create with :func:`sweep_kernel` (compiled once per model structure and
-    engine map in a process, loaded from numba's disk cache in later processes).
+    Create with :func:`sweep_kernel` from a built model (compiled once per model
+    structure and engine map in a process, loaded from numba's disk cache in later
+    processes), or with :func:`kernel_from_plan` from a model name and parameter set
+    whose plan an earlier process stored.
 
     Attributes
     ----------
-    model : DrivelineModel
-    batch : BatchModel
+    plan : SweepPlan
+        The model as plain data.
+    vehicle : VehicleParameters
+        The parameter set of the model.
+    model : DrivelineModel or None
+        The built model; None for a kernel read from a stored plan.
+    batch : BatchNumerics
         Parameter matrices, steady states and state matrices of variants.
     system : drivetrain.compiled.CompiledSystem
     monitors : tuple of str
         Outputs with summary figures.
     """
 
-    def __init__(self, model, compiled: _Compiled, monitors: tuple[str, ...]):
+    def __init__(self, plan: SweepPlan, vehicle: VehicleParameters, system, model=None):
+        self.plan = plan
+        self.vehicle = vehicle
         self.model = model
-        self.batch = BatchModel(model)
-        self._compiled = compiled
-        self.system = compiled.system
-        self.monitors = monitors
-        self.figures = tuple(f for f in RESPONSE_FIGURES if f[2] in monitors)
-        self.modes = mode_columns(len(model.states))
+        self.system = system
+        self.batch = plan.numerics()
+        self.monitors = plan.monitors
+        self.figures = tuple(f for f in RESPONSE_FIGURES if f[2] in self.monitors)
+        self.modes = mode_columns(len(plan.state_names))
+
+    @property
+    def name(self) -> str:
+        """Model name."""
+        return self.plan.model
+
+    @property
+    def gear(self) -> int:
+        """Selected gear."""
+        return self.plan.gear
+
+    @property
+    def state_names(self) -> list[str]:
+        """State names in order."""
+        return list(self.plan.state_names)
+
+    @property
+    def spec(self) -> SweepSpec:
+        """What a worker needs to build the same kernel."""
+        return SweepSpec(self.name, self.vehicle, self.gear)
+
+    def output_unit(self, name: str) -> str:
+        """SI unit of an output of the compiled system."""
+        return self.plan.output_units.get(name, "")
 
     @property
     def columns(self) -> list[tuple[str, str]]:
@@ -280,13 +345,13 @@ class SweepKernel:
 
     def check(self, names) -> None:
         """ParameterError now (before any computing) for names this model cannot vary."""
-        check_varied(self.model, names, self.batch)
+        _probe(self.vehicle, names, self.batch)
 
     def segment_parameters(self, base, settings: SweepSettings, steady_torque, braking):
         """Parameter vectors (nv, nseg, np) of variants ``base`` (nv, n_model_params)."""
         segments = settings.maneuver.segments(settings.t_end)
         nv, nb = base.shape
-        P = np.empty((nv, len(segments), nb + len(SEGMENT_PARAMETERS)))
+        P = np.empty((nv, len(segments), nb + len(self.plan.segment_parameters)))
         P[:, :, :nb] = base[:, None, :]
         for k, s in enumerate(segments):
             P[:, k, nb] = float(int(s.mode))
@@ -307,7 +372,7 @@ class SweepKernel:
         braking = (
             values[:, list(names).index(_BRAKING)]
             if _BRAKING in names
-            else self.model.vehicle.engine.braking_coefficient
+            else self.vehicle.engine.braking_coefficient
         )
         X0, te0 = self.batch.steady_states(P, settings.v0)
         A, _ = self.batch.state_matrices(P)
@@ -373,8 +438,48 @@ class SweepKernel:
         return out
 
 
+def _is_named(model) -> bool:
+    """True if `model` is exactly what ``build_model(model.name, vehicle, gear)`` builds.
+
+    Only such a model has a plan a later process can find by name: a model of the
+    same name with another graph (lash, a friction interface) must not leave one.
+    """
+    from drivetrain.models import DrivelineModel
+    from drivetrain.models.library import assemble_model
+    from drivetrain.models.model import structure_key
+
+    if type(model) is not DrivelineModel:
+        return False
+    standard = assemble_model(model.name, model.vehicle, model.gear)
+    asm = model.assembly
+    return (
+        structure_key(asm) == structure_key(standard)
+        and asm.bindings == standard.bindings
+        and asm.signals == standard.signals
+    )
+
+
+def _store_plan_of(model, requested, plan: SweepPlan) -> None:
+    """Store the plan of a named model for later processes (best effort).
+
+    Written once, and again only if the stored one cannot be read (a corrupt file
+    would otherwise send every later process down this slow path).
+    """
+    try:
+        if not _is_named(model):
+            return
+        key = plan_key(model.name, model.vehicle, model.gear, requested)
+        if not plan_path(key).is_file() or load_plan(key) is None:
+            store_plan(key, plan)
+    except Exception:  # noqa: BLE001 - the plan only saves a later process time
+        pass
+
+
 def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
     """The sweep kernel of a model (compiled once per structure and engine map).
+
+    The first kernel of a named model (as ``build_model`` builds it) also stores
+    its plan, which :func:`kernel_from_plan` reads in later processes.
 
     Parameters
     ----------
@@ -382,6 +487,7 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
     monitors : tuple of str, optional
         Outputs with summary figures; default those of :data:`MONITORS` the model has.
     """
+    requested = None if monitors is None else tuple(monitors)
     if monitors is None:
         monitors = tuple(m for m in MONITORS if m in model.outputs)
     else:
@@ -400,10 +506,68 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
     if hit is None or hit.equations is not model.equations:
         hit = _Compiled(model, monitors)
         _COMPILED[key] = hit
-    kernel = SweepKernel(model, hit, monitors)
-    _BY_MODEL[id(model)] = kernel
-    while len(_BY_MODEL) > 4:
-        _BY_MODEL.popitem(last=False)
+    from drivetrain.models.batch import BatchModel
+
+    plan = SweepPlan.of(model, BatchModel(model), hit.system, monitors)
+    kernel = SweepKernel(plan, model.vehicle, hit.system, model)
+    _store_plan_of(model, requested, plan)
+    _remember(_BY_MODEL, id(model), kernel)
+    return kernel
+
+
+def kernel_from_plan(
+    model: str,
+    vehicle="textbook",
+    gear: int = 1,
+    overrides: dict | None = None,
+    monitors: tuple[str, ...] | None = None,
+) -> SweepKernel | None:
+    """The sweep kernel of a named model from its stored plan, without building the model.
+
+    Parameters
+    ----------
+    model : str
+        Model name.
+    vehicle : str or VehicleParameters
+        Parameter set name, TOML file or object.
+    gear : int
+        Selected gear.
+    overrides : dict, optional
+        Dotted parameter name -> value, applied to the vehicle.
+    monitors : tuple of str, optional
+        As in :func:`sweep_kernel`.
+
+    Returns
+    -------
+    SweepKernel or None
+        None when no usable plan is stored (none yet, unreadable, or for other
+        code): build the model and call :func:`sweep_kernel` then, which also
+        reports any error in the arguments.
+    """
+    if not isinstance(model, str):
+        return None
+    try:
+        from drivetrain.parameters import load_vehicle
+
+        params = load_vehicle(vehicle) if isinstance(vehicle, str) else vehicle
+        if not isinstance(params, VehicleParameters):
+            return None
+        if overrides:
+            params = params.with_overrides(overrides)
+        key = plan_key(model, params, gear, monitors)
+    except Exception:  # noqa: BLE001 - the model's builder reports bad arguments
+        return None
+    kernel = _BY_PLAN.get(key)
+    if kernel is not None:
+        return kernel
+    plan = load_plan(key)
+    if plan is None or plan.model != model or plan.gear != gear:
+        return None
+    try:
+        kernel = SweepKernel(plan, params, plan.load_system())
+    except Exception:  # noqa: BLE001 - a stale plan (module gone, bad data): build instead
+        return None
+    _remember(_BY_PLAN, key, kernel)
     return kernel
 
 
@@ -421,13 +585,14 @@ def evaluate_spec_chunk(
 ) -> dict:
     """Evaluate a chunk from a spec: the function a Dask worker runs.
 
-    The worker rebuilds the model from `spec` once and keeps it with its kernel, so
-    later chunks of the same sweep cost only the integration.
+    The worker reads the kernel's stored plan (or rebuilds the model) from `spec`
+    once and keeps the kernel, so later chunks of the same sweep cost only the
+    integration.
     """
     kernel = _WORKER_KERNELS.get(spec)
     if kernel is None:
-        kernel = sweep_kernel(spec.build())
-        _WORKER_KERNELS[spec] = kernel
-        while len(_WORKER_KERNELS) > 4:
-            _WORKER_KERNELS.popitem(last=False)
+        kernel = kernel_from_plan(spec.model, spec.vehicle, spec.gear)
+        if kernel is None:
+            kernel = sweep_kernel(spec.build())
+        _remember(_WORKER_KERNELS, spec, kernel)
     return kernel.evaluate(names, values, settings, keep, num_threads)

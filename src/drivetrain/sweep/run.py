@@ -11,9 +11,11 @@ import numpy as np
 from drivetrain.errors import ParameterError
 from drivetrain.sweep.designs import Design
 from drivetrain.sweep.kernel import (
+    SweepKernel,
     SweepSettings,
     SweepSpec,
     check_varied,
+    kernel_from_plan,
     mode_columns,
     sweep_kernel,
 )
@@ -27,19 +29,34 @@ CHUNK_PER_THREAD = 1024
 CLUSTER_CHUNK = 2000
 
 
-def _model(model, vehicle, gear, overrides):
-    from drivetrain.models import DrivelineModel, build_model
+def _target(model, vehicle, gear, overrides):
+    """A SweepKernel (given, or from a stored plan) or the DrivelineModel to build one of.
 
-    if isinstance(model, DrivelineModel):
-        if vehicle is not None or gear is not None or overrides:
+    A model name whose plan an earlier process stored gives its kernel without
+    importing sympy or building the model; otherwise the model is built.
+    """
+    if isinstance(model, str):
+        vehicle = vehicle or "textbook"
+        gear = 1 if gear is None else gear
+        kernel = kernel_from_plan(model, vehicle, gear, overrides)
+        if kernel is not None:
+            return kernel
+        from drivetrain.models import build_model
+
+        return build_model(model, vehicle, gear, overrides)
+    if not isinstance(model, SweepKernel):
+        from drivetrain.models import DrivelineModel
+
+        if not isinstance(model, DrivelineModel):
             raise ParameterError(
-                "give vehicle, gear and overrides when the model is a name; a built model "
-                "already has them"
+                f"model = {model!r} must be a model name, a DrivelineModel or a SweepKernel"
             )
-        return model
-    if not isinstance(model, str):
-        raise ParameterError(f"model = {model!r} must be a model name or a DrivelineModel")
-    return build_model(model, vehicle or "textbook", 1 if gear is None else gear, overrides)
+    if vehicle is not None or gear is not None or overrides:
+        raise ParameterError(
+            "give vehicle, gear and overrides when the model is a name; a built model "
+            "already has them"
+        )
+    return model
 
 
 def _keep(keep_histories, n: int) -> np.ndarray:
@@ -112,8 +129,10 @@ def run_sweep(
     ----------
     design : Design
         Variants (:func:`drivetrain.sweep.grid_design`, ``latin_hypercube``, ...).
-    model : str or DrivelineModel
-        A model name (built with `vehicle`, `gear`, `overrides`) or a built model.
+    model : str, DrivelineModel or SweepKernel
+        A model name (built with `vehicle`, `gear`, `overrides`, or read from the
+        plan an earlier sweep of the same model stored), a built model, or a kernel
+        (:func:`drivetrain.sweep.kernel.sweep_kernel`, ``kernel_from_plan``).
     vehicle : str or VehicleParameters, optional
         Parameter set name or TOML file (default ``"textbook"``).
     gear : int, optional
@@ -163,7 +182,7 @@ def run_sweep(
     from drivetrain.simulation import TipIn
 
     t_start = time.perf_counter()
-    mdl = _model(model, vehicle, gear, overrides)
+    target = _target(model, vehicle, gear, overrides)
     settings = SweepSettings(
         maneuver=_linear_maneuver(maneuver if maneuver is not None else TipIn()),
         v0=v0,
@@ -186,16 +205,22 @@ def run_sweep(
         raise ParameterError(f"chunk_size = {chunk_size!r} must be an integer >= 1")
     bounds = _chunks(n, int(chunk_size))
     parts = [(design.values[a:b], keep[(keep >= a) & (keep < b)] - a) for a, b in bounds]
-    bar = _progress(progress, n, f"{mdl.name} sweep")
+    kernel = target if isinstance(target, SweepKernel) else None
+    bar = _progress(progress, n, f"{target.name} sweep")
     try:
         if distributed:
             from drivetrain.sweep.distributed import run_chunks_on_cluster
 
             # Names the model cannot vary fail here, before the cluster sees them.
-            check_varied(mdl, names)
+            if kernel is not None:
+                kernel.check(names)
+                spec = kernel.spec
+            else:
+                check_varied(target, names)
+                spec = SweepSpec.of(target)
             results = run_chunks_on_cluster(
                 scheduler,
-                SweepSpec.of(mdl),
+                spec,
                 names,
                 parts,
                 settings,
@@ -203,7 +228,8 @@ def run_sweep(
                 on_chunk=bar.update if bar is not None else None,
             )
         else:
-            kernel = sweep_kernel(mdl)
+            if kernel is None:
+                kernel = sweep_kernel(target)
             kernel.check(names)
             results = []
             for values, local_keep in parts:
@@ -213,14 +239,16 @@ def run_sweep(
     finally:
         if bar is not None:
             bar.close()
-    return _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_start)
+    about = kernel if kernel is not None else target
+    return _assemble(about, design, settings, results, bounds, threads, scheduler, t_start)
 
 
 def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_start):
+    """The SweepResult of the chunk results; `mdl` is the kernel or the model."""
     from drivetrain.simulation import TimeResult
     from drivetrain.sweep.kernel import RESPONSE_FIGURES
 
-    modes = mode_columns(len(mdl.states))
+    modes = mode_columns(len(mdl.state_names))
     figures = [(f[0], f[1]) for f in RESPONSE_FIGURES if f[0] in results[0]]
     units = dict(modes + figures)
     outputs = {name: np.concatenate([r[name] for r in results]) for name in units}
