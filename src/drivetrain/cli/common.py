@@ -8,7 +8,6 @@ import tempfile
 from pathlib import Path
 
 from drivetrain.errors import ParameterError
-from drivetrain.models import MODEL_NAMES, build_model
 from drivetrain.simulation.result import finish_atomic
 
 __all__ = ["add_model_options", "model_from_args", "parse_sets", "save_figure", "number"]
@@ -25,15 +24,34 @@ def number(text: str) -> float:
     return value
 
 
+class _ModelOption(argparse.Action):
+    """``--model``, whose help lists the model names only when it is shown.
+
+    The names come from :mod:`drivetrain.models`, which imports sympy and the bond
+    graph; a sweep started from its stored plan never needs them.
+    """
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+
+    @property
+    def help(self) -> str:
+        from drivetrain.models import MODEL_NAMES
+
+        return (
+            f"one of {', '.join(MODEL_NAMES)} (default {self.default}), or a TOML file "
+            "with an ordered list of components"
+        )
+
+    @help.setter
+    def help(self, value) -> None:
+        # argparse assigns the help text on construction; the property computes it
+        pass
+
+
 def add_model_options(p: argparse.ArgumentParser, *, default_model: str = "clutch-driveshaft"):
     """--model, --vehicle, --gear, --set."""
-    p.add_argument(
-        "--model",
-        default=default_model,
-        metavar="MODEL",
-        help=f"one of {', '.join(MODEL_NAMES)} (default {default_model}), or a TOML file "
-        "with an ordered list of components",
-    )
+    p.add_argument("--model", action=_ModelOption, default=default_model, metavar="MODEL")
     p.add_argument(
         "--vehicle",
         default="textbook",
@@ -67,6 +85,8 @@ def model_from_args(args, name: str | None = None):
     ``--model`` may also name a TOML file with an ordered list of components
     (see :mod:`drivetrain.models.custom`); its gear is the file's.
     """
+    from drivetrain.models import build_model
+
     name = name or args.model
     if str(name).endswith(".toml"):
         from drivetrain.models import load_custom_model

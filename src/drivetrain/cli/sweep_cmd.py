@@ -9,6 +9,7 @@ from drivetrain.cli.common import (
     check_writable,
     model_from_args,
     number,
+    parse_sets,
     save_figure,
 )
 from drivetrain.cli.simulate_cmd import add_maneuver_options, maneuver_from_args
@@ -130,6 +131,23 @@ def add_parser(sub):
     return p
 
 
+def _target(args):
+    """The sweep kernel from the plan an earlier run stored, else the model of the options.
+
+    The plan spares a repeated sweep of the same model, vehicle and gear importing
+    sympy and building the model; any problem with the options is reported by
+    building the model, exactly as without a plan.
+    """
+    from drivetrain.sweep.kernel import kernel_from_plan
+
+    if not str(args.model).endswith(".toml"):
+        overrides = parse_sets(args.set) or None
+        kernel = kernel_from_plan(args.model, args.vehicle, args.gear, overrides)
+        if kernel is not None:
+            return kernel
+    return model_from_args(args)
+
+
 def run(args) -> int:
     from drivetrain.sweep import make_design, parse_vary, run_sweep
     from drivetrain.sweep.kernel import output_columns
@@ -153,7 +171,7 @@ def run(args) -> int:
                 f"--threads {args.threads}: at most {numba.config.NUMBA_NUM_THREADS} "
                 "(NUMBA_NUM_THREADS)"
             )
-    model = model_from_args(args)
+    model = _target(args)
     maneuver = maneuver_from_args(args)
     outputs = [c for c, _ in output_columns(model)]
     if args.heatmap and args.heatmap_output not in outputs:
