@@ -1,0 +1,190 @@
+"""Stored sweep plans: a later sweep starts from plain data, without sympy, with the same results.
+
+The first sweep of a named model stores its plan in the kernel cache; a later one
+reads it back instead of building the model.  The two paths must give the same
+numbers to the last bit, a process that starts from the plan must not import sympy,
+and a plan that cannot be used must only cost the time of building the model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+import drivetrain.models
+import drivetrain.sweep.kernel as kernel_module
+from drivetrain.cli.main import main
+from drivetrain.models import DrivelineModel, build_model, load_custom_model
+from drivetrain.models.library import assemble_model
+from drivetrain.parameters import load_vehicle
+from drivetrain.sweep import list_design, run_sweep
+from drivetrain.sweep.kernel import kernel_from_plan
+from drivetrain.sweep.plan import load_plan, plan_key, plan_path, store_plan
+
+MODEL = "clutch-driveshaft"
+VARIANTS = {"clutch.stiffness": [350.0, 650.0], "driveshaft.damping": [150.0, 260.0]}
+SHORT = dict(t_end=2.0)
+RWD = Path(__file__).resolve().parents[3] / "examples" / "rwd_propshaft.toml"
+
+
+@pytest.fixture(scope="module")
+def kernel_dir(request, tmp_path_factory):
+    """A kernel cache kept between test runs (numba compiles the kernel once), no plans."""
+    cache = getattr(request.config, "cache", None)
+    if cache is not None:
+        return Path(cache.mkdir("drivetrain-sweep-plans"))
+    return tmp_path_factory.mktemp("drivetrain-sweep-plans")
+
+
+@pytest.fixture
+def cache_dir(kernel_dir, monkeypatch):
+    shutil.rmtree(kernel_dir / "plans", ignore_errors=True)
+    monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(kernel_dir))
+    # as in a new process: no kernel read from a plan yet
+    monkeypatch.setattr(kernel_module, "_BY_PLAN", type(kernel_module._BY_PLAN)())
+    return kernel_dir
+
+
+def _forbid_building(monkeypatch):
+    def fail(*args, **kwargs):
+        raise AssertionError("the model must not be built when its plan is stored")
+
+    monkeypatch.setattr(drivetrain.models, "build_model", fail)
+
+
+def _assert_same(a, b):
+    assert list(a.outputs) == list(b.outputs)
+    for name in a.outputs:
+        assert_array_equal(a.outputs[name], b.outputs[name], err_msg=name)
+    assert_array_equal(a.status, b.status)
+    assert_array_equal(a.n_steps, b.n_steps)
+    assert sorted(a.histories) == sorted(b.histories)
+    for i in a.histories:
+        for name, values in a.history(i).outputs.items():
+            assert_array_equal(values, b.history(i).outputs[name], err_msg=name)
+
+
+def test_the_stored_plan_gives_the_results_of_the_built_model_bit_for_bit(cache_dir, monkeypatch):
+    design = list_design(VARIANTS)
+    cold = run_sweep(design, MODEL, keep_histories=[1], progress=False, **SHORT)
+    key = plan_key(MODEL, load_vehicle("textbook"), 1)
+    assert plan_path(key).is_file()
+    _forbid_building(monkeypatch)
+    kernel = kernel_from_plan(MODEL)
+    assert kernel is not None and kernel.model is None
+    warm = run_sweep(design, MODEL, keep_histories=[1], progress=False, **SHORT)
+    _assert_same(warm, cold)
+    assert warm.info["model"] == MODEL and warm.info["vehicle"] == "textbook"
+    assert warm.history(1).units == cold.history(1).units
+    # the plan's base values are the parameter set's: the clutch column holds k_C
+    (col, scale), = kernel.plan.sources["clutch.stiffness"]
+    assert_allclose(kernel.plan.base[col], scale * load_vehicle("textbook").clutch.stiffness,
+                    rtol=0)
+
+
+def test_other_values_or_gear_have_another_plan(cache_dir):
+    textbook = load_vehicle("textbook")
+    stiffer = textbook.with_overrides({"clutch.stiffness": 800.0})
+    keys = {
+        plan_key(MODEL, textbook, 1),
+        plan_key(MODEL, stiffer, 1),
+        plan_key(MODEL, textbook, 2),
+        plan_key("clutch", textbook, 1),
+        plan_key(MODEL, textbook, 1, monitors=("vehicle_acceleration",)),
+    }
+    assert len(keys) == 5
+    assert plan_key(MODEL, load_vehicle("textbook"), 1) == plan_key(MODEL, textbook, 1)
+
+    run_sweep(list_design({"driveshaft.damping": [200.0]}), MODEL, gear=2,
+              overrides={"clutch.stiffness": 800.0}, progress=False, **SHORT)
+    assert kernel_from_plan(MODEL, overrides={"clutch.stiffness": 800.0}) is None  # gear 1
+    assert kernel_from_plan(MODEL, gear=2) is None  # other values
+    kernel = kernel_from_plan(MODEL, gear=2, overrides={"clutch.stiffness": 800.0})
+    assert kernel is not None and kernel.gear == 2
+    (col, _), = kernel.plan.sources["clutch.stiffness"]
+    assert kernel.plan.base[col] == 800.0
+
+
+def test_a_corrupt_plan_falls_back_to_building_the_model(cache_dir):
+    design = list_design(VARIANTS)
+    cold = run_sweep(design, MODEL, progress=False, **SHORT)
+    key = plan_key(MODEL, load_vehicle("textbook"), 1)
+    plan_path(key).write_bytes(b"\x80\x05not a plan")
+    assert kernel_from_plan(MODEL) is None
+    again = run_sweep(design, MODEL, progress=False, **SHORT)
+    _assert_same(again, cold)
+    # building the model stored a readable plan again
+    assert load_plan(key) is not None
+
+
+def test_a_plan_with_unusable_data_is_not_used(cache_dir):
+    run_sweep(list_design(VARIANTS), MODEL, progress=False, **SHORT)
+    key = plan_key(MODEL, load_vehicle("textbook"), 1)
+    plan = load_plan(key)
+    entries, shapes, _ = plan.matrices
+    store_plan(key, dataclasses.replace(plan, matrices=(entries, shapes, "def broken(:")))
+    assert kernel_from_plan(MODEL) is None
+
+
+def test_models_with_another_graph_leave_no_plan():
+    """Guards against a plan under a model's name that holds another graph's numbers."""
+    textbook = load_vehicle("textbook")
+    assert kernel_module._is_named(build_model(MODEL))
+    stiffer = textbook.with_overrides({"clutch.stiffness": 800.0})
+    mixed = DrivelineModel(MODEL, textbook, 1, assembly=assemble_model(MODEL, stiffer, 1))
+    assert not kernel_module._is_named(mixed)
+    assert not kernel_module._is_named(load_custom_model(RWD))
+
+
+def test_command_line_errors_are_the_same_from_a_plan(cache_dir, capsys, tmp_path):
+    out = tmp_path / "s.parquet"
+    args = ["sweep", "--model", "driveshaft", "--t-end", "2", "--out", str(out), "--quiet"]
+    assert main([*args, "--vary", "driveshaft.damping=150,250"]) == 0
+    assert kernel_from_plan("driveshaft") is not None
+    os.unlink(out)
+    capsys.readouterr()
+    assert main([*args, "--vary", "clutch.stiffness=400,600"]) == 2
+    _, err = capsys.readouterr()
+    assert err.startswith("drivetrain sweep: error: ") and err.count("\n") == 1
+    assert "cannot be varied in model 'driveshaft'" in err
+    assert main([*args, "--vary", "driveshaft.damping=1,2", "--vary", "vehicle.mass=1e3,2e3",
+                 "--heatmap", str(tmp_path / "h.png"), "--heatmap-output", "peak_jerk"]) == 2
+    _, err = capsys.readouterr()
+    assert "'peak_jerk' is not an output of model 'driveshaft'" in err
+    assert os.listdir(tmp_path) == []
+
+
+_CHILD = """
+import json, sys
+from drivetrain.cli.main import main
+rc = main(["sweep", "--quiet", "--out", sys.argv[1], "--t-end", "2",
+           "--vary", "clutch.stiffness=350,650", "--vary", "driveshaft.damping=150,260"])
+print(json.dumps({"rc": rc, "sympy": "sympy" in sys.modules}))
+"""
+
+
+def test_a_process_started_with_the_plan_does_not_import_sympy(cache_dir, tmp_path):
+    import pyarrow.parquet as pq
+
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    runs = []
+    for name in ("cold.parquet", "warm.parquet"):
+        proc = subprocess.run([sys.executable, "-c", _CHILD, str(tmp_path / name)],
+                              capture_output=True, text=True, env=env, timeout=300, check=False)
+        assert proc.returncode == 0, proc.stderr
+        runs.append(json.loads(proc.stdout.strip().splitlines()[-1]))
+    assert runs == [{"rc": 0, "sympy": True}, {"rc": 0, "sympy": False}]
+    cold = pq.read_table(tmp_path / "cold.parquet")
+    warm = pq.read_table(tmp_path / "warm.parquet")
+    assert cold.column_names == warm.column_names
+    for name in cold.column_names:
+        assert_array_equal(np.asarray(warm[name]), np.asarray(cold[name]), err_msg=name)
