@@ -135,20 +135,22 @@ class SweepPlan:
         return CompiledSystem(module, states, params, outputs, monitors, self.kernel_source)
 
 
-def _fingerprint() -> str:
-    """Hash of the drivetrain package's source (a few milliseconds, once per process)."""
-    global _FINGERPRINT
-    if _FINGERPRINT is None:
+def _fingerprint() -> str | None:
+    """Hash of the drivetrain package's source (a few milliseconds), None if unreadable."""
+    try:
         root = Path(__file__).resolve().parent.parent
         h = hashlib.sha256()
         for path in sorted(root.rglob("*.py")):
             h.update(path.relative_to(root).as_posix().encode("utf-8") + b"\0")
             h.update(path.read_bytes() + b"\0")
-        _FINGERPRINT = h.hexdigest()
-    return _FINGERPRINT
+        return h.hexdigest()
+    except OSError:
+        return None
 
 
-_FINGERPRINT: str | None = None
+# Taken when the package is imported, not when the first plan is written: a plan
+# stored by code loaded before an edit must not carry the key of the edited code.
+_FINGERPRINT = _fingerprint()
 
 
 def _versions() -> str:
@@ -182,7 +184,14 @@ def plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
     -------
     str
         A hex digest.
+
+    Raises
+    ------
+    OSError
+        If the package's source cannot be read (then no plan is used).
     """
+    if _FINGERPRINT is None:
+        raise OSError("the drivetrain package's source cannot be read: no sweep plans")
     h = hashlib.sha256()
     for part in (
         PLAN_FORMAT,
@@ -190,7 +199,7 @@ def plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
         repr(vehicle),
         repr(gear),
         repr(None if monitors is None else tuple(monitors)),
-        _fingerprint(),
+        _FINGERPRINT,
         _versions(),
     ):
         h.update(part.encode("utf-8") + b"\0")
