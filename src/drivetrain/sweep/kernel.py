@@ -156,6 +156,19 @@ class SweepSettings:
         t_out[-1] = min(t_out[-1], t_breaks[-1])
         return t_breaks, t_out
 
+    def figure_times(self) -> np.ndarray:
+        """Output times [s] the response figures are taken on.
+
+        The grid of :meth:`grid` from its last point at or before the manoeuvre's
+        event on.  Before the event every variant rests in the steady state it starts
+        from (the steady torque holds it there), so the earlier grid points only
+        repeat that point's values: the figures are those of the whole grid, without
+        evaluating a fifth of it (the first second of the default 5 s tip-in).
+        """
+        _, t_out = self.grid()
+        first = max(int(np.searchsorted(t_out, self.maneuver.event_time, side="right")) - 1, 0)
+        return np.ascontiguousarray(t_out[first:])
+
 
 def oscillatory_modes(A: np.ndarray, count: int):
     """Natural frequency and damping ratio of the lowest oscillatory modes of each matrix.
@@ -418,7 +431,8 @@ class SweepKernel:
             num_threads=num_threads,
         )
         res = self.system.simulate_batch(
-            X0, P, t_breaks, t_out, full=False, t_from=settings.maneuver.event_time, **common
+            X0, P, t_breaks, settings.figure_times(), full=False,
+            t_from=settings.maneuver.event_time, **common
         )
         for column, _, output, figure in self.figures:
             out[column] = np.asarray(res.summary[f"{output}.{figure}"], dtype=float)

@@ -15,7 +15,7 @@ from drivetrain.linear import modes, modes_batch
 from drivetrain.models import build_model
 from drivetrain.simulation import TipIn, TipOut, simulate
 from drivetrain.sweep import list_design, run_sweep
-from drivetrain.sweep.kernel import oscillatory_modes
+from drivetrain.sweep.kernel import SweepSettings, oscillatory_modes
 
 MODEL = "clutch-driveshaft"
 VARIANTS = {
@@ -127,6 +127,27 @@ def test_tip_out_with_the_braking_coefficient_varied():
         assert_allclose(res.outputs["final_acceleration"][i], ref[-1], rtol=1e-6)
     # stronger engine braking decelerates harder (Problem 6.9)
     assert res.outputs["min_acceleration"][1] < res.outputs["min_acceleration"][0]
+
+
+def test_figures_start_at_the_last_grid_point_before_the_event():
+    # The event between grid points: the figures start at the grid point before it,
+    # still in the steady state, so a tip-out's largest acceleration is the steady
+    # one before the event, as on the whole grid of a single simulation.
+    settings = SweepSettings(maneuver=TipOut(t_step=1.0005), rtol=1e-9, atol=1e-12)
+    t = settings.figure_times()
+    assert_allclose(t[0], 1.0, rtol=0, atol=1e-12)
+    assert_allclose(t[1] - t[0], 1e-3, rtol=1e-9)
+    assert_allclose(t[-1], 5.0, rtol=0, atol=1e-12)
+    assert_allclose(SweepSettings().figure_times()[0], 1.0, rtol=0, atol=1e-12)
+    res = run_sweep(list_design({"clutch.stiffness": [400.0]}), MODEL,
+                    maneuver=TipOut(t_step=1.0005), progress=False, rtol=1e-9, atol=1e-12)
+    ref = simulate(build_model(MODEL, overrides={"clutch.stiffness": 400.0}),
+                   TipOut(t_step=1.0005), backend="scipy", **TOL)
+    a = ref.outputs["vehicle_acceleration"]
+    scale = np.max(np.abs(a))
+    assert ref.time[np.argmax(a)] < 1.0005  # the largest value is before the event
+    assert_allclose(res.outputs["peak_acceleration"][0], a.max(), rtol=0, atol=1e-8 * scale)
+    assert_allclose(res.outputs["min_acceleration"][0], a.min(), rtol=1e-6)
 
 
 def test_failed_variants_get_a_status_and_nan_figures():
