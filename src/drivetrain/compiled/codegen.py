@@ -21,13 +21,13 @@ Two transformations make the integrators' inner functions cheap:
   order of ``|e log b|`` machine epsilons).
 - An exponential of time and parameters only (the throttle factor of an engine
   law during a ramp) is memoised in two more slots of q: the right-hand side, the
-  Jacobian and the time derivative compute it only when its argument differs
-  from that of the previous call, so a constant throttle costs one exponential
-  per segment.  The values are those of computing it every time.  Likewise a
-  power ``b**e`` with a positive base b of time and parameters and a
-  state-dependent exponent (the engine map's throttle term raised to a power of
-  the engine speed) becomes ``exp(e * log(b))`` with log(b) memoised: one
-  exponential per call instead of a general power.
+  Jacobian, the time derivative and the outputs (at each grid point) compute it
+  only when its argument differs from that of the previous call, so a constant
+  throttle costs one exponential per segment.  The values are those of
+  computing it every time.  Likewise a power ``b**e`` with a positive base b of
+  time and parameters and a state-dependent exponent (the engine map's throttle
+  term raised to a power of the engine speed) becomes ``exp(e * log(b))`` with
+  log(b) memoised: one exponential per call instead of a general power.
 - Every function body is the output of ``sympy.cse``.
 
 The inner functions never allocate and are compiled without numba's reference
@@ -50,7 +50,7 @@ __all__ = ["GENERATOR_VERSION", "SymbolicSystem", "generate_source", "hoist_para
 
 #: Part of every generated module, so that a change of the generator changes the
 #: hash of the source and therefore the cache entry.
-GENERATOR_VERSION = "7"
+GENERATOR_VERSION = "8"
 
 _LEAF = '@njit(cache=True, error_model="numpy", _nrt=False)'
 _PUBLIC = '@njit(cache=True, error_model="numpy")'
@@ -241,10 +241,11 @@ def _body(
             used |= arg.free_symbols
     memo = [m for m in memo if m[0] in used]
     lines = [line for sym, line in loads.items() if sym in used]
+    memo_lines = []
     for sym, func, arg, slot in memo:
         # q[slot] holds the last argument (NaN after derive), q[slot + 1] its value.
         a = f"{names[sym]}_arg"
-        lines += [
+        memo_lines += [
             f"    {a} = {printer(arg)}",
             f"    if {a} != q[{slot}]:",
             f"        q[{slot}] = {a}",
@@ -252,6 +253,11 @@ def _body(
             f"    {names[sym]} = q[{slot + 1}]",
         ]
     inner = [line for sym, line in (inner_loads or {}).items() if sym in used]
+    if loop is None:
+        lines += memo_lines
+    else:
+        # In a loop over grid points the argument moves with each point's time.
+        inner += memo_lines
     inner += [f"    {sym} = {printer(e)}" for sym, e in replacements]
     inner += [f"    {tg} = {printer(e)}" for tg, e in zip(targets, reduced, strict=True)]
     if loop is not None:
@@ -326,8 +332,9 @@ def generate_source(system: SymbolicSystem) -> str:
     jac_entries = [(i, j) for i in range(nx) for j in range(nx)]
     affine = _monitor_coefficients(system)
     nmon = len(system.monitors)
-    # The functions called at every stage memoise exponentials and logarithms of
-    # time and parameters (two slots of q each, after the derived parameters).
+    # The functions called at every stage or grid point memoise exponentials and
+    # logarithms of time and parameters (two slots of q each, after the derived
+    # parameters).
     groups, derived, memo_args = _hoist(
         [
             list(system.rhs),
@@ -338,7 +345,7 @@ def generate_source(system: SymbolicSystem) -> str:
         ],
         system.params,
         system.time,
-        memo_groups=(0, 1, 2),
+        memo_groups=(0, 1, 2, 3),
     )
     g_rhs, g_jac, g_tgrad, g_out, g_coeff = groups
     memo = [(sym, func, arg, len(derived) + 2 * k)
@@ -378,7 +385,8 @@ def generate_source(system: SymbolicSystem) -> str:
 
     def block_body(exprs, targets, out):
         # Views of the block (tk, and Yk for Y) avoid index wrap-around arithmetic.
-        lines = _body(exprs, targets, names, pq_loads, block_loads, "for r in range(m):")
+        lines = _body(exprs, targets, names, pq_loads, block_loads, "for r in range(m):",
+                      memo=memo)
         head = ["    tk = tt[k0:k0 + m]"] if any("tk[r]" in line for line in lines) else []
         if out == "Y":
             head.append("    Yk = Y[k0:k0 + m]")
