@@ -79,9 +79,11 @@ def verdict(ok: bool) -> str:
 
 
 def child() -> None:
-    """A second process: load the sweep kernel from the disk cache and run it once.
+    """A second process: the sweep kernel from its stored plan, run once.
 
-    Prints the time of each phase of the start-up as JSON.
+    The path of a repeated ``drivetrain sweep``: the plan written by the first
+    process gives the kernel without sympy or building the model.  Prints the time
+    of each phase of the start-up as JSON.
     """
     laps = {}
     t0 = last = time.perf_counter()
@@ -92,38 +94,34 @@ def child() -> None:
         laps[name] = now - last
         last = now
 
-    import sympy  # noqa: F401
+    import numpy  # noqa: F401
 
-    lap("import sympy")
+    lap("import numpy")
     import numba  # noqa: F401
 
     lap("import numba")
-    import drivetrain.simulation  # noqa: F401  (imports scipy.integrate)
-
-    lap("import drivetrain.simulation")
     import drivetrain.cli.sweep_cmd  # noqa: F401
-    from drivetrain.models import build_model
     from drivetrain.sweep import grid_design
-    from drivetrain.sweep.kernel import SweepSettings, sweep_kernel
+    from drivetrain.sweep.kernel import SweepSettings, kernel_from_plan
 
-    lap("import the rest")
-    model = build_model(MODEL)
-    lap("build_model")
-    kernel = sweep_kernel(model)
-    lap("kernel: compile_system from the cache")
+    lap("import drivetrain (sweep command)")
+    kernel = kernel_from_plan(MODEL)
+    if kernel is None:
+        raise SystemExit("no sweep plan stored by the first process")
+    lap("kernel from the stored plan")
     settings = SweepSettings(rtol=RTOL, atol=ATOL)
     design = grid_design(["clutch.stiffness=500"])
     X0, P, _ = kernel.prepare(design.names, design.values, settings)
-    lap("BatchModel matrices (lambdify)")
-    t_breaks, t_out = settings.grid()
-    kernel.system.simulate_batch(X0, P, t_breaks, t_out, rtol=RTOL, atol=ATOL, t_from=1.0)
+    lap("parameter matrix, steady state, A")
+    t_breaks, _ = settings.grid()
+    kernel.system.simulate_batch(X0, P, t_breaks, settings.figure_times(), rtol=RTOL,
+                                 atol=ATOL, t_from=1.0)
     lap("first batch call (numba cache load)")
-    kernel.system.simulate(X0[0], P[0], t_breaks, t_out, rtol=RTOL, atol=ATOL)
-    lap("first single run (numba cache load)")
     import pyarrow.parquet  # noqa: F401
 
     lap("import pyarrow")
     print(json.dumps({"laps": laps, "total": time.perf_counter() - t0,
+                      "sympy_imported": "sympy" in sys.modules,
                       "cache": kernel.system.cache_stats()}))
 
 
@@ -224,14 +222,26 @@ def run(args, cache: str) -> None:
 
     # -- batches ------------------------------------------------------------------------
     threads = numba.get_num_threads()
-    chunk = 500
+    chunk = 100  # full histories per call: 52 MB of output, written into one reused array
 
     def batch_full():
+        # A sweep in chunks with full histories writes each chunk into one reused
+        # (chunk, nt, nout) array (the ``out`` argument), allocated here once.
+        buffer = np.empty((chunk, t_out.size, kernel.system.n_outputs))
         for a in range(0, nv, chunk):
-            kernel.system.simulate_batch(X0[a:a + chunk], P[a:a + chunk], t_breaks, t_out,
-                                         rtol=RTOL, atol=ATOL, full=True)
+            n = min(chunk, nv - a)
+            kernel.system.simulate_batch(X0[a:a + n], P[a:a + n], t_breaks, t_out,
+                                         rtol=RTOL, atol=ATOL, full=True,
+                                         out=buffer[:n] if n < chunk else buffer)
+
+    # The sweep takes its figures on the grid from the event on (SweepSettings.figure_times).
+    t_fig = settings.figure_times()
 
     def batch_kernel_summary():
+        return kernel.system.simulate_batch(X0, P, t_breaks, t_fig, rtol=RTOL, atol=ATOL,
+                                            t_from=1.0)
+
+    def batch_kernel_summary_whole_grid():
         return kernel.system.simulate_batch(X0, P, t_breaks, t_out, rtol=RTOL, atol=ATOL,
                                             t_from=1.0)
 
@@ -247,9 +257,10 @@ def run(args, cache: str) -> None:
     t_full = best_time(batch_full, 1 if args.quick else 2)
     t_touch = best_time(touch_outputs, 2)
     t_kernel_summary = best_time(batch_kernel_summary, 2 if args.quick else 3)
+    t_kernel_whole = best_time(batch_kernel_summary_whole_grid, 2 if args.quick else 3)
     n1 = min(nv, 2000)
     t_one_thread = best_time(lambda: kernel.system.simulate_batch(
-        X0[:n1], P[:n1], t_breaks, t_out, rtol=RTOL, atol=ATOL, t_from=1.0, num_threads=1), 2)
+        X0[:n1], P[:n1], t_breaks, t_fig, rtol=RTOL, atol=ATOL, t_from=1.0, num_threads=1), 2)
     t_sweep = best_time(sweep_summary, 2 if args.quick else 3)
     result = sweep_summary()
     failed = result.n_failed
@@ -300,7 +311,7 @@ def run(args, cache: str) -> None:
     hits = sum(h for h, _ in info["cache"].values())
     child_misses = sum(m for _, m in info["cache"].values())
     laps = info["laps"]
-    t_cached = sum(v for k, v in laps.items() if k.startswith(("kernel", "first", "BatchModel")))
+    t_cached = sum(v for k, v in laps.items() if k.startswith(("kernel", "first", "param")))
 
     # -- report ------------------------------------------------------------------------------------
     lsoda_total = nv * t_lsoda_median
@@ -321,7 +332,7 @@ def run(args, cache: str) -> None:
     rows.append(("single run, simulate(backend='compiled')", f"{t_front * 1e3:.3f} ms",
                  f"{r:.0f}x LSODA", f">= {TARGETS['single']:.0f}x", r >= TARGETS["single"]))
     rate = nv / t_full
-    rows.append((f"batch {nv}, full 1 ms output ({chunk}/call)", f"{t_full:.2f} s",
+    rows.append((f"batch {nv}, full 1 ms output ({chunk}/call, reused)", f"{t_full:.2f} s",
                  f"{rate:,.0f} /s", f">= {TARGETS['batch_full']:,.0f} /s",
                  rate >= TARGETS["batch_full"]))
     rate = nv / t_sweep
@@ -330,6 +341,10 @@ def run(args, cache: str) -> None:
                  rate >= TARGETS["batch_summary"]))
     rate = nv / t_kernel_summary
     rows.append((f"batch {nv}, figures only: kernel call", f"{t_kernel_summary:.2f} s",
+                 f"{rate:,.0f} /s", f">= {TARGETS['batch_summary']:,.0f} /s",
+                 rate >= TARGETS["batch_summary"]))
+    rate = nv / t_kernel_whole
+    rows.append((f"batch {nv}, figures only: whole 0-5 s grid", f"{t_kernel_whole:.2f} s",
                  f"{rate:,.0f} /s", f">= {TARGETS['batch_summary']:,.0f} /s",
                  rate >= TARGETS["batch_summary"]))
     r = lsoda_total / t_cli
@@ -352,8 +367,8 @@ def run(args, cache: str) -> None:
     print(f"compiled vs LSODA vehicle acceleration: max deviation {deviation:.1e} of the peak; "
           f"failed variants in the sweep: {failed}")
     print(f"full output: {kernel.system.n_outputs} outputs x {t_out.size} times = "
-          f"{t_out.size * kernel.system.n_outputs * 8 / 1e3:.0f} kB per variant; allocating and "
-          f"first writing those arrays alone takes {t_touch:.2f} s of the {t_full:.2f} s")
+          f"{t_out.size * kernel.system.n_outputs * 8 / 1e3:.0f} kB per variant; a new array "
+          f"per call would add {t_touch:.2f} s (allocating and first writing them)")
     print(f"figures only, kernel on 1 thread: {n1 / t_one_thread:,.0f} variants/s "
           f"({threads} threads: {nv / t_kernel_summary:,.0f}/s)")
     lsoda_units = [
@@ -376,7 +391,8 @@ def run(args, cache: str) -> None:
           f"numba cache misses {misses}")
     print(f"same structure, other gear and values: kernel shared {all(shared)}, "
           f"new compilations {misses_after - misses}")
-    print(f"second process ({t_child:.2f} s wall; numba cache hits {hits}, misses "
+    print(f"second process, kernel from the stored sweep plan ({t_child:.2f} s wall; sympy "
+          f"imported: {info['sympy_imported']}; numba cache hits {hits}, misses "
           f"{child_misses}):")
     for name, t in laps.items():
         print(f"  {name:42s} {t:6.2f} s")
