@@ -7,7 +7,7 @@ import os
 import pickle
 import sys
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
 
@@ -384,6 +384,21 @@ class DrivelineModel:
         v0 = float(vehicle_speed)
         if not np.isfinite(v0):
             raise ModelError(f"vehicle speed must be finite, got {vehicle_speed!r}")
+        # A model's parameters are fixed: each speed is solved once (simulations of
+        # the same model, as in a comparison or the study app, start from it again).
+        hit = self._steady_states.get(v0)
+        if hit is None:
+            hit = self._solve_steady_state(v0)
+            if len(self._steady_states) >= 16:
+                self._steady_states.pop(next(iter(self._steady_states)))
+            self._steady_states[v0] = hit
+        return replace(hit, states=dict(hit.states), outputs=dict(hit.outputs))
+
+    @cached_property
+    def _steady_states(self) -> dict[float, SteadyState]:
+        return {}
+
+    def _solve_steady_state(self, v0: float) -> SteadyState:
         n = len(self.states)
         fA, fB, fc = self._jac_fns
         _, out_fn = self._out_fn

@@ -150,3 +150,16 @@ def test_state_space_names(models):
     assert ss.output_names == ("vehicle_speed", "vehicle_acceleration")
     with pytest.raises(ModelError, match="no output 'torque'"):
         models["clutch"].state_space(("torque",))
+
+
+def test_steady_state_is_solved_once_per_speed_and_returned_as_a_copy(models):
+    model = models["clutch"]
+    first = model.steady_state(7.0)
+    first.states[next(iter(first.states))] = 1e9  # a caller's edit must not stick
+    first.outputs["vehicle_speed"] = -1.0
+    again = model.steady_state(7.0)
+    fresh = model._solve_steady_state(7.0)
+    assert again.states == fresh.states and again.outputs == fresh.outputs
+    assert_allclose(again.outputs["vehicle_speed"], 7.0, rtol=1e-12)
+    other = model.steady_state(9.0)
+    assert_allclose(other.outputs["vehicle_speed"], 9.0, rtol=1e-12)
