@@ -11,15 +11,17 @@ baseline measured in the same run:
 * the compiled single run (the sweep kernel on prepared vectors, and the whole
   ``simulate(..., backend="compiled")`` front end);
 * a batch of 10,000 variants (a 100 x 100 grid of clutch and driveshaft stiffness)
-  with the full 1 ms output (in chunks of 500 variants, so that memory stays
-  bounded) and with the per-variant figures only (``run_sweep``, and the kernel
-  call alone);
+  with the per-variant figures only (``run_sweep``, and the kernel call alone on the
+  sweep's grid from the event on), and for information on the whole 0-5 s grid and
+  with all 13 model outputs at every 1 ms (in chunks of 100 variants written into
+  one reused array; the full-output target's problem, the states' history, is
+  ``bench_kernels.py``'s);
 * the ``drivetrain sweep`` command for the same 10,000 variants in a fresh process,
   start-up included, against 10,000 LSODA runs estimated from the median of 50;
 * a 1,000-point frequency response (``drivetrain.linear.frequency_response``, the
   batched linear solve) against a Python loop of ``numpy.linalg.solve``;
-* compilation once per model structure, and a second process that loads the
-  compiled kernel from the disk cache.
+* compilation once per model structure, and a second process that starts from the
+  sweep plan the first one stored (no sympy, no model building).
 
 Run with ``python benchmarks/bench_sweep.py`` (``--quick`` for fewer variants and
 repetitions).  The kernel cache is a fresh temporary folder, so the compile times
@@ -74,7 +76,10 @@ def median_time(fn, repeat: int) -> float:
     return float(np.median(times))
 
 
-def verdict(ok: bool) -> str:
+def verdict(ok: bool | None) -> str:
+    """PASS/MISS against a target; "info" for a figure the targets do not cover."""
+    if ok is None:
+        return "info"
     return "PASS" if ok else "MISS"
 
 
@@ -332,9 +337,10 @@ def run(args, cache: str) -> None:
     rows.append(("single run, simulate(backend='compiled')", f"{t_front * 1e3:.3f} ms",
                  f"{r:.0f}x LSODA", f">= {TARGETS['single']:.0f}x", r >= TARGETS["single"]))
     rate = nv / t_full
-    rows.append((f"batch {nv}, full 1 ms output ({chunk}/call, reused)", f"{t_full:.2f} s",
-                 f"{rate:,.0f} /s", f">= {TARGETS['batch_full']:,.0f} /s",
-                 rate >= TARGETS["batch_full"]))
+    # All 13 outputs of the model at every grid point, the engine map among them;
+    # the target's problem (the states' history) is bench_kernels.py's.
+    rows.append((f"batch {nv}, all 13 outputs at 1 ms ({chunk}/call)", f"{t_full:.2f} s",
+                 f"{rate:,.0f} /s", "", None))
     rate = nv / t_sweep
     rows.append((f"batch {nv}, figures only: run_sweep", f"{t_sweep:.2f} s",
                  f"{rate:,.0f} /s", f">= {TARGETS['batch_summary']:,.0f} /s",
@@ -344,9 +350,10 @@ def run(args, cache: str) -> None:
                  f"{rate:,.0f} /s", f">= {TARGETS['batch_summary']:,.0f} /s",
                  rate >= TARGETS["batch_summary"]))
     rate = nv / t_kernel_whole
+    # The same figures also over the steady second before the event (what sweeps
+    # did before SweepSettings.figure_times).
     rows.append((f"batch {nv}, figures only: whole 0-5 s grid", f"{t_kernel_whole:.2f} s",
-                 f"{rate:,.0f} /s", f">= {TARGETS['batch_summary']:,.0f} /s",
-                 rate >= TARGETS["batch_summary"]))
+                 f"{rate:,.0f} /s", "", None))
     r = lsoda_total / t_cli
     rows.append((f"drivetrain sweep, {nv} variants, process", f"{t_cli:.2f} s",
                  f"{r:.0f}x LSODA", f">= {TARGETS['cli']:.0f}x", r >= TARGETS["cli"]))
@@ -373,7 +380,8 @@ def run(args, cache: str) -> None:
           f"({threads} threads: {nv / t_kernel_summary:,.0f}/s)")
     lsoda_units = [
         ("single run", t_lsoda_best / t_single, TARGETS["single"]),
-        ("batch, full output", nv / t_full * t_lsoda_best, TARGETS["batch_full"] * 0.010),
+        ("batch, all 13 outputs at 1 ms", nv / t_full * t_lsoda_best,
+         TARGETS["batch_full"] * 0.010),
         ("batch, figures only (run_sweep)", nv / t_sweep * t_lsoda_best,
          TARGETS["batch_summary"] * 0.010),
     ]
