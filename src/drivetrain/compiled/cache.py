@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import os
+import pickle
 import sys
 import tempfile
 from pathlib import Path
@@ -19,7 +20,7 @@ from types import ModuleType
 
 from drivetrain.errors import SimulationError
 
-__all__ = ["kernel_cache_dir", "load_kernel_module", "module_name_for"]
+__all__ = ["kernel_cache_dir", "load_kernel_module", "module_name_for", "store_pickle"]
 
 _ENV_VAR = "DRIVETRAIN_CACHE_DIR"
 
@@ -58,6 +59,39 @@ def _write_atomically(path: Path, text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def store_pickle(path: Path | None, value: object) -> bool:
+    """Pickle `value` to `path` atomically, as a best-effort cache entry.
+
+    Parameters
+    ----------
+    path : pathlib.Path or None
+        Target file (its folder is created); None stores nothing.
+    value : object
+        Anything picklable.
+
+    Returns
+    -------
+    bool
+        True if written.  A failure (an unpicklable value, a read-only disk) leaves
+        no file behind and only costs a later process the time to recompute it.
+    """
+    if path is None:
+        return False
+    tmp = None
+    try:
+        data = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+        return True
+    except Exception:  # noqa: BLE001 - the disk cache is optional
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+        return False
 
 
 def load_kernel_module(source: str, directory: Path | None = None) -> ModuleType:

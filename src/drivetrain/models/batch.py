@@ -11,10 +11,8 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import os
 import pickle
 import sys
-import tempfile
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -23,6 +21,7 @@ import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph.equations import _sparse_jacobian
+from drivetrain.compiled.cache import store_pickle
 from drivetrain.errors import ParameterError
 from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel
 from drivetrain.sweep.numeric import BatchNumerics, MatrixEntries
@@ -96,19 +95,7 @@ def _load(path: Path | None) -> MatrixEntries | None:
 
 
 def _store(path: Path | None, value: MatrixEntries) -> None:
-    if path is None:
-        return
-    tmp = None
-    try:
-        data = pickle.dumps(value.data())
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except Exception:  # noqa: BLE001 - a failure only costs time in a later process
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+    store_pickle(path, value.data())
 
 
 @dataclass

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import hashlib
-import os
 import pickle
 import sys
-import tempfile
 from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
@@ -15,6 +13,7 @@ import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph import StateEquations, graph_dot, symbol
+from drivetrain.compiled.cache import store_pickle
 from drivetrain.errors import ModelError, SimulationError
 from drivetrain.models.assembly import Assembly
 from drivetrain.models.library import MODEL_SPECS, assemble_model, model_spec
@@ -124,19 +123,8 @@ def _load_equations(path: Path | None) -> StateEquations | None:
 
 
 def _store_equations(path: Path | None, eq: StateEquations) -> None:
-    if path is None:
-        return
-    tmp = None
-    try:
-        data = pickle.dumps(eq, protocol=pickle.HIGHEST_PROTOCOL)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except Exception:  # noqa: BLE001 - e.g. an unpicklable custom law or a read-only disk
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+    # e.g. an unpicklable custom law or a read-only disk: the next process derives.
+    store_pickle(path, eq)
 
 
 @dataclass(frozen=True)

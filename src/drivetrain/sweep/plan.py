@@ -19,10 +19,8 @@ model instead).
 from __future__ import annotations
 
 import hashlib
-import os
 import pickle
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -225,15 +223,6 @@ def load_plan(key: str) -> SweepPlan | None:
 
 def store_plan(key: str, plan: SweepPlan) -> None:
     """Write a plan atomically (best effort: a failure only costs a later process time)."""
-    tmp = None
-    try:
-        path = plan_path(key)
-        data = pickle.dumps(plan, protocol=pickle.HIGHEST_PROTOCOL)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except Exception:  # noqa: BLE001 - the plan is an optional cache
-        if tmp is not None:
-            Path(tmp).unlink(missing_ok=True)
+    from drivetrain.compiled.cache import store_pickle
+
+    store_pickle(plan_path(key), plan)

@@ -83,3 +83,21 @@ def test_second_process_hits_the_numba_cache(tmp_path):
     assert _numba_files(tmp_path) == files_after_first
     assert sources[0].stat().st_mtime_ns == stamp
     assert second["x_end"] == first["x_end"]
+
+
+def test_store_pickle_writes_atomically_or_leaves_nothing(tmp_path):
+    import pickle
+    import threading
+
+    from drivetrain.compiled.cache import store_pickle
+
+    target = tmp_path / "sub" / "entry.pkl"
+    assert store_pickle(target, {"a": [1, 2.5]})
+    with open(target, "rb") as fh:
+        assert pickle.load(fh) == {"a": [1, 2.5]}
+    # An unpicklable value: no file, no temporary left behind, the old entry kept.
+    assert not store_pickle(target, threading.Lock())
+    with open(target, "rb") as fh:
+        assert pickle.load(fh) == {"a": [1, 2.5]}
+    assert sorted(p.name for p in target.parent.iterdir()) == ["entry.pkl"]
+    assert not store_pickle(None, 1)
