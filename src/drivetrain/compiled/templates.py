@@ -130,32 +130,9 @@ if flags & 4:
     _summarize(tout, k, YM, m, S, SW, t_from)
 k += m"""
 
-# Continuous extension of DOPRI5 in the power basis, x + th*(e1 + th*(e2 + ...)).
-_INTERP_DOPRI5 = """\
-for r in range(m):
-    TH[r] = (tout[k + r] - t) * hinv
-for i in range(NX):
-    c0 = x[i]
-    c1 = e1[i]
-    c2 = e2[i]
-    c3 = e3[i]
-    c4 = e4[i]
-    for r in range(m):
-        th = TH[r]
-        XT[i, r] = c0 + th * (c1 + th * (c2 + th * (c3 + th * c4)))"""
-
-# Cubic Hermite interpolation in the power basis, x + th*(h f0 + th*(e2 + th*e3)).
-_INTERP_HERMITE = """\
-for r in range(m):
-    TH[r] = (tout[k + r] - t) * hinv
-for i in range(NX):
-    c0 = x[i]
-    c1 = h * f0[i]
-    c2 = e2[i]
-    c3 = e3[i]
-    for r in range(m):
-        th = TH[r]
-        XT[i, r] = c0 + th * (c1 + th * (c2 + th * c3))"""
+# States at the block's grid points from a step's continuous extension.
+_INTERP_DOPRI5 = "_interp_points(tout, k, m, 0, t, hinv, x, e1, e2, e3, e4, XT, TH)"
+_INTERP_HERMITE = "_interp_points(tout, k, m, 0, t, hinv, x, hf, e2, e3, zero, XT, TH)"
 
 # Grid points at the start of a segment: the state itself.
 _INTERP_START = """\
@@ -252,10 +229,12 @@ def _summarize(tout, k0, YM, n, S, SW, t_from):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
-def _interp_points(tout, k, m, t, hinv, x, c1, c2, c3, c4, XT, TH):
-    # States at the grid points k, ..., k + m - 1 of a step from its continuous
-    # extension x + th*(c1 + th*(c2 + th*(c3 + th*c4))) (c4 = 0 for cubic Hermite):
-    # the arithmetic of the per-point output, so the values are the same.
+def _interp_points(tout, k, m, r0, t, hinv, x, c1, c2, c3, c4, XT, TH):
+    # States at the grid points k, ..., k + m - 1 of a step, into the columns r0, ...,
+    # r0 + m - 1 of XT, from the continuous extension in the power basis
+    # x + th*(c1 + th*(c2 + th*(c3 + th*c4))) (DOPRI5's of order 4, or cubic Hermite
+    # with c4 = 0).  Every output path interpolates here, so the values agree.
+    # Loops over the points (not over states) let the compiler vectorise them.
     for r in range(m):
         TH[r] = (tout[k + r] - t) * hinv
     for i in range(NX):
@@ -266,7 +245,7 @@ def _interp_points(tout, k, m, t, hinv, x, c1, c2, c3, c4, XT, TH):
         d4 = c4[i]
         for r in range(m):
             th = TH[r]
-            XT[i, r] = d0 + th * (d1 + th * (d2 + th * (d3 + th * d4)))
+            XT[i, r0 + r] = d0 + th * (d1 + th * (d2 + th * (d3 + th * d4)))
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
@@ -295,18 +274,12 @@ def _summarize_step(tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, XT, TH, 
         mag = max(mag, abs(x[i]) + abs(c1[i]) + abs(c2[i]) + abs(c3[i]) + abs(c4[i]))
     _monitor_coeffs(x, c1, c2, c3, c4, mag, p, q, A)
     # Columns 0, 1, 2: the first, the second last and the last point of the step.
-    for r in range(3):
-        kk = k if r == 0 else max(k, kend - 3 + r)
-        TH[r] = (tout[kk] - t) * hinv
-    for i in range(NX):
-        d0 = x[i]
-        d1 = c1[i]
-        d2 = c2[i]
-        d3 = c3[i]
-        d4 = c4[i]
-        for r in range(3):
-            th = TH[r]
-            XT[i, r] = d0 + th * (d1 + th * (d2 + th * (d3 + th * d4)))
+    _interp_points(tout, k, 1, 0, t, hinv, x, c1, c2, c3, c4, XT, TH)
+    if n >= 2:
+        _interp_points(tout, kend - 2, 2, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
+    else:
+        _interp_points(tout, k, 1, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
+        _interp_points(tout, k, 1, 2, t, hinv, x, c1, c2, c3, c4, XT, TH)
     _monitors_block(tout, k, XT, 3, p, q, YM)
     t_first = tout[k]
     t_last = tout[kend - 1]
@@ -372,7 +345,7 @@ def _summarize_step(tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, XT, TH, 
         kk = k
         while kk < kend:
             m = min(CHUNK, kend - kk)
-            _interp_points(tout, kk, m, t, hinv, x, c1, c2, c3, c4, XT, TH)
+            _interp_points(tout, kk, m, 0, t, hinv, x, c1, c2, c3, c4, XT, TH)
             _monitors_block(tout, kk, XT, m, p, q, YM)
             tt = tout[kk:kk + m]
             for j in range(NMON):
@@ -765,9 +738,9 @@ def _seg_rosenbrock(a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                     e2[i] = 3.0 * d - 2.0 * g0 - g1
                     e3[i] = g0 + g1 - 2.0 * d
                 hinv = 1.0 / h
+                for i in range(NX):
+                    hf[i] = h * f0[i]
                 if MON_AFFINE and flags == 4 and k > 0:
-                    for i in range(NX):
-                        hf[i] = h * f0[i]
                     k = _summarize_step(tout, k, tlim, t, hinv, x, hf, e2, e3, zero, p, q,
                                         AC, XT, TH, YM, S, SW, t_from, dtmin)
                 else:
@@ -1072,8 +1045,8 @@ _PAIR_LANE_END = '''
                             m = 0
                             while m < CHUNK and k@L@ + m < nt and tout[k@L@ + m] <= tlim:
                                 m += 1
-                            _interp_points(tout, k@L@, m, t@L@, hinv, x@L@, e1@L@, e2@L@,
-                                           e3@L@, e4@L@, XT, TH)
+                            _interp_points(tout, k@L@, m, 0, t@L@, hinv, x@L@, e1@L@,
+                                           e2@L@, e3@L@, e4@L@, XT, TH)
                             _monitors_block(tout, k@L@, XT, m, p@L@, q@L@, YM)
                             _summarize(tout, k@L@, YM, m, S@L@, SW@L@, t_from)
                             k@L@ += m
