@@ -132,19 +132,10 @@ class BatchModel:
         )
 
     def parameter_matrix(self, varied: dict[str, np.ndarray]) -> np.ndarray:
-        """Rows of parameter values, one per variant (:meth:`BatchNumerics.parameter_matrix`).
+        """Rows of parameter values, one per variant.
 
-        Parameters
-        ----------
-        varied : dict
-            Dotted parameter name -> array of values (all the same length).
-
-        Raises
-        ------
-        ParameterError
-            For an unknown name, a parameter this model does not use linearly
-            (e.g. the gear ratios list or derived road loads), or a value that
-            physics forbids.
+        See :meth:`drivetrain.sweep.numeric.BatchNumerics.parameter_matrix` (the
+        same, from plain data) for the arguments and the errors.
         """
         return self.numerics.parameter_matrix(varied)
 
