@@ -534,8 +534,16 @@ class CompiledSystem:
         try:
             threads = numba.get_num_threads()
             # Chunks much smaller than nv / threads balance variants of unequal cost.
-            with numba.parallel_chunksize(max(1, nv // (threads * 16))):
-                kernel(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags, t_from, status, stats)
+            # Summary-only Dormand-Prince runs integrate two variants per pass.
+            paired = method == "dopri5" and flags == _FLAG_SUMMARY
+            units = (nv + 1) // 2 if paired else nv
+            with numba.parallel_chunksize(max(1, units // (threads * 16))):
+                if paired:
+                    self._module.batch_pairs_dopri5(X0, P, tb, to, rtol, atol, max_steps, S,
+                                                    t_from, status, stats)
+                else:
+                    kernel(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags, t_from,
+                           status, stats)
         finally:
             numba.set_num_threads(previous_threads)
 

@@ -1138,7 +1138,6 @@ def run_@METHOD@(x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
 def batch_@METHOD@(X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
                    status, stats):
     nv = X0.shape[0]
-@PAIRS@
     for v in prange(nv):
         # Index 0 of an array that is not filled (a placeholder of length 1).
         ix = v * (flags & 1)
@@ -1178,31 +1177,38 @@ _SEGMENT_CALLS = {
 
 METHODS = tuple(_SEGMENT_CALLS)
 
-# Summary-only batches of DOPRI5 run in pairs of variants (an odd last one alone).
-_BATCH_PAIRS = """\
-    if flags == 4:
-        npair = (nv + 1) // 2
-        for i in prange(npair):
-            v = 2 * i
-            if v + 1 < nv:
-                sa, sb = _pair_dopri5(X0[v], X0[v + 1], P[v], P[v + 1], tb, tout, rtol,
-                                      atol, max_steps, S[v], S[v + 1], t_from, stats[v],
-                                      stats[v + 1])
-                status[v] = sa
-                status[v + 1] = sb
-            else:
-                status[v] = run_dopri5(X0[v], P[v], tb, tout, rtol, atol, max_steps, X[0],
-                                       Y[0], S[v], flags, t_from, stats[v])
-        return"""
+# Summary-only batches of DOPRI5 run in pairs of variants, in their own function so
+# that a sweep compiles only this path (and a full-output batch only the other).
+_BATCH_PAIRS = """
+@njit(cache=True, error_model="numpy", parallel=True)
+def batch_pairs_dopri5(X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status, stats):
+    # Summary figures of DOPRI5 runs, two variants per pass; an odd last variant runs
+    # next to a copy of itself whose results are dropped.
+    nv = X0.shape[0]
+    npair = (nv + 1) // 2
+    for i in prange(npair):
+        v = 2 * i
+        if v + 1 < nv:
+            sa, sb = _pair_dopri5(X0[v], X0[v + 1], P[v], P[v + 1], tb, tout, rtol, atol,
+                                  max_steps, S[v], S[v + 1], t_from, stats[v],
+                                  stats[v + 1])
+            status[v] = sa
+            status[v + 1] = sb
+        else:
+            spare_s = np.empty((S.shape[1], S.shape[2]))
+            spare_stats = np.empty(stats.shape[1])
+            sa, sb = _pair_dopri5(X0[v], X0[v], P[v], P[v], tb, tout, rtol, atol,
+                                  max_steps, S[v], spare_s, t_from, stats[v], spare_stats)
+            status[v] = sa
+"""
 
 
 def integrator_source() -> str:
     """Source of the helpers, the integrators and the drivers of all methods."""
     integrators = _INTEGRATORS.replace("@EMIT_DOPRI5@", _emit(_INTERP_DOPRI5, 24))
     integrators = integrators.replace("@EMIT_HERMITE@", _emit(_INTERP_HERMITE, 24))
-    parts = [_HELPERS, integrators, pair_source()]
+    parts = [_HELPERS, integrators, pair_source(), _BATCH_PAIRS]
     driver = _DRIVER.replace("@EMIT_START@", _emit(_INTERP_START, 12))
     for method, call in _SEGMENT_CALLS.items():
-        text = driver.replace("@METHOD@", method).replace("@SEGMENT@", call)
-        parts.append(text.replace("@PAIRS@", _BATCH_PAIRS if method == "dopri5" else ""))
+        parts.append(driver.replace("@METHOD@", method).replace("@SEGMENT@", call))
     return "\n".join(parts)

@@ -241,18 +241,21 @@ def test_summary_of_a_flat_then_monotone_signal_equals_numpy(shuttle):
 
 
 def test_paired_variants_equal_single_variant_runs(shuttle):
-    # Summary-only DOPRI5 batches advance variants in pairs; each lane must take the
-    # steps and give the figures of its variant alone (a batch of one), also next to
-    # a partner that fails early (a very stiff spring runs out of steps) or that has
-    # other segments' work.
+    # Summary-only DOPRI5 batches advance variants in pairs (an odd last one next to
+    # a copy of itself); each lane must take the steps of its variant integrated
+    # alone (the full-output batch runs one variant per integrator) and give the
+    # figures of that run's grid values, also next to a partner that fails early (a
+    # very stiff spring runs out of steps).
     X0, P = variants(7, seed=13)
     P[4, :, 0] = 1e9
-    batch = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, max_steps=20_000, t_from=T_FROM)
-    assert batch.status[4] == 1 and np.all(np.delete(batch.status, 4) == 0)
-    for i in range(7):
-        one = shuttle.simulate_batch(X0[i:i + 1], P[i:i + 1], T_BREAKS, T_OUT,
-                                     max_steps=20_000, t_from=T_FROM)
-        assert one.status[0] == batch.status[i]
-        assert one.n_steps[0] == batch.n_steps[i] and one.n_rhs[0] == batch.n_rhs[i]
-        for key, values in one.summary.items():
-            assert_array_equal(batch.summary[key][i], values[0], err_msg=key)
+    paired = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, max_steps=20_000, t_from=T_FROM)
+    alone = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, max_steps=20_000, full=True)
+    assert paired.status[4] == 1 and np.all(np.delete(paired.status, 4) == 0)
+    assert_array_equal(paired.status, alone.status)
+    assert_array_equal(paired.n_steps, alone.n_steps)
+    assert_array_equal(paired.n_rhs, alone.n_rhs)
+    for i in np.flatnonzero(alone.status == 0):
+        for j, name in ((0, "position"), (1, "spring_force")):
+            ref = numpy_summary(T_OUT, alone.Y[i, :, j], T_FROM)
+            got = [paired.summary[f"{name}.{f}"][i] for f in SUMMARY_FIELDS]
+            assert_allclose(got, [ref[f] for f in SUMMARY_FIELDS], rtol=0, atol=0)
