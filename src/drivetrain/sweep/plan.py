@@ -28,7 +28,15 @@ import numpy as np
 
 from drivetrain.sweep.numeric import BatchNumerics, MatrixEntries
 
-__all__ = ["PLAN_FORMAT", "SweepPlan", "load_plan", "plan_key", "plan_path", "store_plan"]
+__all__ = [
+    "MAX_PLANS",
+    "PLAN_FORMAT",
+    "SweepPlan",
+    "load_plan",
+    "plan_key",
+    "plan_path",
+    "store_plan",
+]
 
 #: Version of the stored layout; a new one never reads old plans.
 PLAN_FORMAT = "1"
@@ -221,8 +229,26 @@ def load_plan(key: str) -> SweepPlan | None:
     return plan if isinstance(plan, SweepPlan) else None
 
 
+#: Plans kept in the cache; storing one more removes the least recently written.
+MAX_PLANS = 64
+
+
 def store_plan(key: str, plan: SweepPlan) -> None:
-    """Write a plan atomically (best effort: a failure only costs a later process time)."""
+    """Write a plan atomically (best effort: a failure only costs a later process time).
+
+    Every parameter set (``--set`` values included) and gear has its own plan, so
+    the oldest beyond :data:`MAX_PLANS` are removed: a removed plan only makes the
+    next sweep of its model build the model again.
+    """
     from drivetrain.compiled.cache import store_pickle
 
-    store_pickle(plan_path(key), plan)
+    path = plan_path(key)
+    if not store_pickle(path, plan):
+        return
+    try:
+        plans = sorted(path.parent.glob("*.pkl"), key=lambda p: p.stat().st_mtime)
+        for old in plans[:-MAX_PLANS]:
+            if old != path:
+                old.unlink(missing_ok=True)
+    except OSError:  # another process cleaning up at the same time
+        pass

@@ -188,3 +188,23 @@ def test_a_process_started_with_the_plan_does_not_import_sympy(cache_dir, tmp_pa
     assert cold.column_names == warm.column_names
     for name in cold.column_names:
         assert_array_equal(np.asarray(warm[name]), np.asarray(cold[name]), err_msg=name)
+
+
+def test_the_oldest_plans_beyond_the_limit_are_removed(cache_dir, monkeypatch):
+    import os
+
+    import drivetrain.sweep.plan as plan_module
+
+    run_sweep(list_design(VARIANTS), MODEL, progress=False, **SHORT)
+    key = plan_key(MODEL, load_vehicle("textbook"), 1)
+    plan = load_plan(key)
+    monkeypatch.setattr(plan_module, "MAX_PLANS", 3)
+    os.utime(plan_path(key), (999_999, 999_999))
+    keys = [f"{i:032x}" for i in range(5)]
+    for age, k in enumerate(keys):
+        store_plan(k, plan)
+        stamp = 1_000_000 + age  # written in this order, oldest first
+        os.utime(plan_path(k), (stamp, stamp))
+    names = sorted(p.stem for p in plan_path(key).parent.glob("*.pkl"))
+    assert names == sorted(keys[-3:])  # the model's own, older plan went first
+    assert load_plan(keys[-1]) is not None
