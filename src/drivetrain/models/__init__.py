@@ -1,40 +1,46 @@
-"""The chapter's driveline models, assembled from components through the bond-graph engine."""
+"""The chapter's driveline models, assembled from components through the bond-graph engine.
 
-from drivetrain.models.assembly import Assembly, assemble, assemble_chain
-from drivetrain.models.custom import (
-    ComponentSpec,
-    CustomChain,
-    CustomModel,
-    build_custom_model,
-    load_custom_model,
-    read_custom_chain,
-)
-from drivetrain.models.library import MODEL_NAMES, MODEL_SPECS, ModelSpec, assemble_model
-from drivetrain.models.model import (
-    ENGINE_TORQUE,
-    OUTPUT_UNITS,
-    DrivelineModel,
-    SteadyState,
-    build_model,
-)
+The names below load their modules on first use, so that the sympy-free part of the
+package (:mod:`drivetrain.models.numeric`, the batch numerics a stored sweep plan
+runs on) can be imported without the bond-graph engine.
+"""
 
-__all__ = [
-    "ENGINE_TORQUE",
-    "MODEL_NAMES",
-    "MODEL_SPECS",
-    "OUTPUT_UNITS",
-    "Assembly",
-    "ComponentSpec",
-    "CustomChain",
-    "CustomModel",
-    "DrivelineModel",
-    "ModelSpec",
-    "SteadyState",
-    "assemble",
-    "assemble_chain",
-    "assemble_model",
-    "build_custom_model",
-    "build_model",
-    "load_custom_model",
-    "read_custom_chain",
-]
+from __future__ import annotations
+
+import importlib
+
+_SOURCES = {
+    "Assembly": "assembly",
+    "assemble": "assembly",
+    "assemble_chain": "assembly",
+    "ComponentSpec": "custom",
+    "CustomChain": "custom",
+    "CustomModel": "custom",
+    "build_custom_model": "custom",
+    "load_custom_model": "custom",
+    "read_custom_chain": "custom",
+    "MODEL_NAMES": "library",
+    "MODEL_SPECS": "library",
+    "ModelSpec": "library",
+    "assemble_model": "library",
+    "ENGINE_TORQUE": "model",
+    "OUTPUT_UNITS": "model",
+    "DrivelineModel": "model",
+    "SteadyState": "model",
+    "build_model": "model",
+}
+
+__all__ = sorted(_SOURCES, key=lambda n: (not n.isupper(), n[0].islower(), n))
+
+
+def __getattr__(name: str):
+    source = _SOURCES.get(name)
+    if source is None:
+        raise AttributeError(f"module 'drivetrain.models' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"drivetrain.models.{source}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

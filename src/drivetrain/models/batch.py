@@ -3,7 +3,7 @@
 Symbolic equations are derived once; each variant is a row of a parameter matrix,
 and the numeric A, B (and the steady state) of all rows are evaluated as numpy
 arrays, so a sweep never rebuilds or re-derives the model.  The numeric half, which
-needs no sympy, is :class:`drivetrain.sweep.numeric.BatchNumerics`
+needs no sympy, is :class:`drivetrain.models.numeric.BatchNumerics`
 (:attr:`BatchModel.numerics`); a stored sweep plan holds the same data.
 """
 
@@ -24,7 +24,7 @@ from drivetrain.bondgraph.equations import _sparse_jacobian
 from drivetrain.compiled.cache import store_pickle
 from drivetrain.errors import ParameterError
 from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel
-from drivetrain.sweep.numeric import BatchNumerics, MatrixEntries
+from drivetrain.models.numeric import BatchNumerics, MatrixEntries
 
 __all__ = ["BatchModel"]
 
@@ -134,7 +134,7 @@ class BatchModel:
     def parameter_matrix(self, varied: dict[str, np.ndarray]) -> np.ndarray:
         """Rows of parameter values, one per variant.
 
-        See :meth:`drivetrain.sweep.numeric.BatchNumerics.parameter_matrix` (the
+        See :meth:`drivetrain.models.numeric.BatchNumerics.parameter_matrix` (the
         same, from plain data) for the arguments and the errors.
         """
         return self.numerics.parameter_matrix(varied)

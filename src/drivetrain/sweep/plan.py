@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drivetrain.sweep.numeric import BatchNumerics, MatrixEntries
+from drivetrain.models.numeric import BatchNumerics, MatrixEntries
 
 __all__ = [
     "MAX_PLANS",
