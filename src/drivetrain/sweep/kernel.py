@@ -9,7 +9,7 @@ inside the kernel, so memory stays flat however many variants a sweep has.
 The kernel is the model's right-hand side with the manoeuvre's engine-torque law
 (the same ``Piecewise`` law as :mod:`drivetrain.simulation.compiled`), compiled with
 summary figures ("monitors") for only the outputs a sweep reports: every monitored
-output costs its evaluation at every grid point of every variant.
+output costs work at every step of every variant.
 
 A kernel runs from its :class:`~drivetrain.sweep.plan.SweepPlan`, the model reduced
 to plain data.  The first kernel of a named model stores its plan in the kernel
