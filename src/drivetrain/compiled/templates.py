@@ -229,6 +229,15 @@ def _summarize(tout, k0, YM, n, S, SW, t_from):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False)
+def _min_spacing(tout):
+    # Smallest spacing of the output grid (the step-polynomial figures need it).
+    dtmin = math.inf
+    for i in range(1, tout.shape[0]):
+        dtmin = min(dtmin, tout[i] - tout[i - 1])
+    return dtmin
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
 def _interp_points(tout, k, m, r0, t, hinv, x, c1, c2, c3, c4, XT, TH):
     # States at the grid points k, ..., k + m - 1 of a step, into the columns r0, ...,
     # r0 + m - 1 of XT, from the continuous extension in the power basis
@@ -820,7 +829,7 @@ def segment_is_stiff(t, x, p, hmax, rtol, atol):
 _PAIR_HEAD = '''
 @njit(cache=True, error_model="numpy")
 def _pair_dopri5(X0A, X0B, PA, PB, tb, tout, rtol, atol, max_steps, SA, SB, t_from,
-                 statsA, statsB):
+                 statsA, statsB, dtmin):
     # Two variants integrated by DOPRI5 in one loop, summary figures only.  Every
     # pass makes one step attempt of each lane; the stages of the two lanes are
     # independent, so the processor overlaps their latency-bound chains.  Each lane
@@ -835,9 +844,6 @@ def _pair_dopri5(X0A, X0B, PA, PB, tb, tout, rtol, atol, max_steps, SA, SB, t_fr
     AC = np.empty((max(NMON, 1), 6))
     Q = np.empty((2, max(NQ, 1)))
     XX = np.empty((2, NX))
-    dtmin = math.inf
-    for i in range(1, nt):
-        dtmin = min(dtmin, tout[i] - tout[i - 1])
 '''
 
 # Per-lane set-up (L is A or B, n is 0 or 1).
@@ -1104,9 +1110,7 @@ def run_@METHOD@(x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
     piv = np.empty(NX, np.int64)
     SW = np.zeros((max(NMON, 1), 5))
     AC = np.empty((max(NMON, 1), 6))
-    dtmin = math.inf
-    for i in range(1, tout.shape[0]):
-        dtmin = min(dtmin, tout[i] - tout[i - 1])
+    dtmin = _min_spacing(tout) if MON_AFFINE and flags == 4 else 0.0
     XT = np.empty((NX, CHUNK))
     TH = np.empty(CHUNK)
     YM = np.empty((max(NMON, 1), CHUNK))
@@ -1186,19 +1190,21 @@ def batch_pairs_dopri5(X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status
     # next to a copy of itself whose results are dropped.
     nv = X0.shape[0]
     npair = (nv + 1) // 2
+    dtmin = _min_spacing(tout)
     for i in prange(npair):
         v = 2 * i
         if v + 1 < nv:
             sa, sb = _pair_dopri5(X0[v], X0[v + 1], P[v], P[v + 1], tb, tout, rtol, atol,
                                   max_steps, S[v], S[v + 1], t_from, stats[v],
-                                  stats[v + 1])
+                                  stats[v + 1], dtmin)
             status[v] = sa
             status[v + 1] = sb
         else:
             spare_s = np.empty((S.shape[1], S.shape[2]))
             spare_stats = np.empty(stats.shape[1])
             sa, sb = _pair_dopri5(X0[v], X0[v], P[v], P[v], tb, tout, rtol, atol,
-                                  max_steps, S[v], spare_s, t_from, stats[v], spare_stats)
+                                  max_steps, S[v], spare_s, t_from, stats[v], spare_stats,
+                                  dtmin)
             status[v] = sa
 """
 
