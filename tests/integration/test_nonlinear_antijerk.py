@@ -50,6 +50,8 @@ def test_shaped_rise_alone_trades_jerk_for_delay(model, baseline):
 
 
 def test_steady_motion_is_left_alone(model, baseline):
+    """Guards against a bound that the integrator's drift breaks on some machines
+    (an absolute 1e-9 N m failed by 4.5e-9 N m before the tip-in)."""
     ctrl = simulate_nonlinear(model, TipIn(), t_end=T_END,
                               controller=AntiJerkController(gain=5.0, time_constant=0.05))
     before = ctrl.time < 1.0
@@ -61,4 +63,13 @@ def test_steady_motion_is_left_alone(model, baseline):
     # slow unwinding of the springs as the accelerating engine loses torque
     late = ctrl.time > T_END - 0.2
     assert_allclose(ctrl["engine_torque"][late], ctrl["engine_torque_demand"][late], rtol=1e-2)
-    assert np.all(ctrl["engine_torque"] <= ctrl["engine_torque_demand"] + 1e-9)
+    # The commanded torque never exceeds the demand but by the integrator's drift.
+    # After the tip-in the demand is the full-throttle torque, which is also the
+    # saturation limit, so the bound holds exactly; before it the steady demand is
+    # below that limit and -K (omega_e - n omega_w) follows the drift of the speed
+    # difference, which the relative tolerance rtol = 1e-9 of the states allows at
+    # about K * rtol * omega_e. The bound is therefore relative to the torque scale.
+    demand = ctrl["engine_torque_demand"]
+    scale = np.max(np.abs(demand))
+    assert np.all(ctrl["engine_torque"][~before] <= demand[~before])
+    assert np.all(ctrl["engine_torque"] <= demand + 1e-8 * scale)
