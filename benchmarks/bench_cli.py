@@ -1,0 +1,121 @@
+"""Benchmark: whole ``drivetrain`` processes, as a user at a terminal feels them.
+
+Each row runs one command line in a new process and takes the median wall time of
+``--repeat`` runs. The baseline, measured in the same run, is ``python -c "import
+numpy"``: the least any numeric Python command costs on this machine, so the ratio
+says how many of those start-ups a command is worth.
+
+Rows (targets from the numeric-pipeline plan, in seconds):
+
+* warm caches: ``simulate --out f.csv`` (<= 1.0), the same with ``--plot f.png``
+  (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each);
+* a new machine: the main job, ``simulate --out f.csv --plot f.png``, with an empty
+  cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0).
+
+"Warm" means the same command ran once before with the same cache directory. The
+cache directory is a fresh temporary folder of this run (``DRIVETRAIN_CACHE_DIR``),
+so the user's own cache is neither used nor touched. With ``--imports`` the script
+also prints, for each warm row, whether sympy or pandas was imported (from
+``python -X importtime``).
+
+Run with ``python benchmarks/bench_cli.py [--repeat 3] [--skip-cold] [--imports]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+PY = sys.executable
+
+# name, arguments after ``drivetrain``, target [s]
+WARM = [
+    ("simulate --out f.csv", ["simulate", "--out", "f.csv"], 1.0),
+    ("simulate --out f.csv --plot f.png", ["simulate", "--out", "f.csv", "--plot", "f.png"], 1.5),
+    ("modes", ["modes"], 1.0),
+    ("steady --v0 5", ["steady", "--v0", "5"], 1.0),
+    ("equations", ["equations"], 1.0),
+]
+COLD = [
+    ("main job, empty cache", ["simulate", "--out", "f.csv", "--plot", "f.png"], 5.0),
+    (
+        "first sweep (16 variants), empty cache",
+        ["sweep", "--vary", "clutch.stiffness=300:900:4", "--vary",
+         "driveshaft.damping=100:400:4", "--out", "s.parquet"],
+        15.0,
+    ),
+]
+HEAVY = ("sympy", "pandas")
+
+
+def drivetrain(args: list[str]) -> list[str]:
+    """The command line of ``drivetrain ARGS`` with this interpreter."""
+    return [PY, "-m", "drivetrain.cli.main", *args]
+
+
+def wall(cmd: list[str], cwd: Path, env: dict[str, str]) -> float:
+    """Wall time [s] of one process; a failing command stops the benchmark."""
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed with {proc.returncode}:\n{proc.stderr}")
+    return elapsed
+
+
+def median_wall(cmd, cwd, env, repeat: int) -> float:
+    return statistics.median(wall(cmd, cwd, env) for _ in range(repeat))
+
+
+def heavy_imports(args: list[str], cwd: Path, env: dict[str, str]) -> list[str]:
+    """Which of :data:`HEAVY` a command imports (from ``-X importtime``)."""
+    proc = subprocess.run([PY, "-X", "importtime", "-m", "drivetrain.cli.main", *args],
+                          cwd=cwd, env=env, capture_output=True, text=True)
+    seen = {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines()}
+    return [name for name in HEAVY if name in seen]
+
+
+def verdict(t: float, target: float) -> str:
+    return "ok" if t <= target else "MISSED"
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3, help="runs per warm row (median)")
+    parser.add_argument("--skip-cold", action="store_true", help="only the warm rows")
+    parser.add_argument("--imports", action="store_true", help="report sympy/pandas imports")
+    args = parser.parse_args(argv)
+
+    with tempfile.TemporaryDirectory(prefix="drivetrain-bench-cli-") as tmp:
+        work = Path(tmp)
+        env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(work / "cache"), MPLBACKEND="Agg")
+        base = median_wall([PY, "-c", "import numpy"], work, env, max(args.repeat, 5))
+        rows = []
+        if not args.skip_cold:
+            for i, (name, cmd, target) in enumerate(COLD):
+                cold_env = dict(env, DRIVETRAIN_CACHE_DIR=str(work / f"cold{i}"))
+                rows.append((name, wall(drivetrain(cmd), work, cold_env), target, None))
+        for name, cmd, target in WARM:
+            wall(drivetrain(cmd), work, env)  # fill the cache
+            t = median_wall(drivetrain(cmd), work, env, args.repeat)
+            imports = heavy_imports(cmd, work, env) if args.imports else None
+            rows.append((name, t, target, imports))
+
+    print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
+    print(f"baseline: python -c 'import numpy' {base:.3f} s")
+    print()
+    print(f"{'command':42s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
+    for name, t, target, imports in rows:
+        extra = "" if imports is None else f"  imports: {', '.join(imports) or 'neither'}"
+        print(f"{name:42s} {t:7.2f}s {t / base:10.1f}x {target:7.1f}s  "
+              f"{verdict(t, target)}{extra}")
+
+
+if __name__ == "__main__":
+    main()
