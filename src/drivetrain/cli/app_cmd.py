@@ -26,9 +26,9 @@ def add_parser(sub):
 
 def run(args) -> int:
     from drivetrain.app import StudyApp
-    from drivetrain.cli.common import check_writable, save_figure
+    from drivetrain.cli.common import FIGURE, check_output, save_figure
 
-    check_writable(args.snapshot, "--snapshot")
+    check_output(args.snapshot, "--snapshot", FIGURE)
     app = StudyApp(model=args.model, vehicle=args.vehicle, gear=args.gear)
     fig = app.figure()
     if args.snapshot:

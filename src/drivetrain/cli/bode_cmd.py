@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from drivetrain.cli.common import add_model_options, check_writable, model_from_args, save_figure
+from drivetrain.cli.common import (
+    CSV,
+    FIGURE,
+    add_model_options,
+    check_output,
+    model_from_args,
+    save_figure,
+)
 from drivetrain.linear import frequency_response, transfer_function
 
 __all__ = ["add_parser", "run"]
@@ -18,7 +25,7 @@ def add_parser(sub):
         description="Bode diagram of vehicle speed and acceleration per engine torque.",
     )
     add_model_options(p)
-    p.add_argument("--csv", default=None, metavar="FILE", help="write magnitude and phase CSV")
+    p.add_argument("--csv", default=None, metavar="FILE.csv", help="write magnitude and phase CSV")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="write the Bode plot")
     p.add_argument("--points", type=int, default=400, help="frequency points (default 400)")
     p.add_argument(
@@ -28,8 +35,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    check_writable(args.csv, "--csv")
-    check_writable(args.plot, "--plot")
+    check_output(args.csv, "--csv", CSV)
+    check_output(args.plot, "--plot", FIGURE)
     model = model_from_args(args)
     ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
     omega = 2 * np.pi * np.logspace(-2, 2, max(int(args.points), 2))

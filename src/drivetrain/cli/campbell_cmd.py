@@ -6,7 +6,14 @@ import json
 
 import numpy as np
 
-from drivetrain.cli.common import add_model_options, check_writable, number, parse_sets, save_figure
+from drivetrain.cli.common import (
+    FIGURE,
+    add_model_options,
+    check_output,
+    number,
+    parse_sets,
+    save_figure,
+)
 from drivetrain.cli.metrics_cmd import parse_lash
 from drivetrain.errors import ParameterError
 
@@ -54,7 +61,7 @@ def add_parser(sub):
 def run(args) -> int:
     from drivetrain.nonlinear import build_nonlinear_model, campbell_diagram, firing_orders
 
-    check_writable(args.plot, "--plot")
+    check_output(args.plot, "--plot", FIGURE)
     if not 0 < args.rpm_min < args.rpm_max:
         raise ParameterError(
             f"--rpm-min {args.rpm_min} and --rpm-max {args.rpm_max}: expected 0 < min < max"

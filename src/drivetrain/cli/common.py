@@ -1,16 +1,28 @@
-"""Options shared by the commands: model, vehicle set, gear, parameter overrides."""
+"""Options shared by the commands: model, vehicle set, gear, parameter overrides, and
+the checks and writing of output files."""
 
 from __future__ import annotations
 
 import argparse
+import io
 import os
-import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 
 from drivetrain.errors import ParameterError
-from drivetrain.simulation.result import finish_atomic
+from drivetrain.io import atomic_output, check_writable_folder
 
-__all__ = ["add_model_options", "model_from_args", "parse_sets", "save_figure", "number"]
+__all__ = [
+    "add_model_options",
+    "model_from_args",
+    "parse_sets",
+    "number",
+    "check_output",
+    "figure_formats",
+    "FIGURE",
+    "CSV",
+    "save_figure",
+]
 
 
 def number(text: str) -> float:
@@ -98,33 +110,94 @@ def model_from_args(args, name: str | None = None):
     return build_model(name, args.vehicle, args.gear, parse_sets(args.set) or None)
 
 
-def save_figure(fig, path: str | Path) -> None:
-    """Save a matplotlib figure atomically (format from the file extension)."""
-    path = Path(path)
-    suffix = path.suffix or ".png"
-    fd, tmp = tempfile.mkstemp(
-        dir=str(path.parent) if str(path.parent) else ".", prefix=f".{path.stem}.", suffix=suffix
-    )
-    os.close(fd)
+def figure_formats() -> dict[str, str]:
+    """``{extension: description}`` of the figure formats matplotlib can write.
+
+    Imports matplotlib's base classes only, not pyplot: a figure will be drawn
+    anyway when a command is asked for one.
+    """
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return {f".{ext}": name for ext, name in FigureCanvasBase.get_supported_filetypes().items()}
+
+
+#: ``formats`` of :func:`check_output` for a matplotlib figure.
+FIGURE = "figure"
+#: ``formats`` of :func:`check_output` for a CSV table.
+CSV = {".csv": "comma-separated values"}
+
+
+def check_output(path: str | os.PathLike[str] | None, option: str,
+                 formats: Mapping[str, str] | str) -> str | None:
+    """Check an output file before any computing; return its format.
+
+    Parameters
+    ----------
+    path : path-like or None
+        The file the option names; None (option not given) passes.
+    option : str
+        The option, for the message, e.g. ``"--out"``.
+    formats : mapping or ``FIGURE``
+        ``{extension: description}`` of the formats this output may have (the
+        extension with its dot, lower case), or :data:`FIGURE` for every figure
+        format matplotlib can write here.
+
+    Returns
+    -------
+    str or None
+        The format: the extension in lower case, without the dot.
+
+    Raises
+    ------
+    ParameterError
+        If the extension is not one of ``formats``, the path is a folder or some
+        other thing than a file, its folder is missing or takes no new file, or (for
+        a figure) matplotlib cannot write that format on this machine.
+    """
+    if path is None:
+        return None
+    allowed = figure_formats() if formats == FIGURE else dict(formats)
+    what = f"{option} {str(path)!r}"
+    target = Path(path)
+    ext = target.suffix.lower()
+    expected = ", ".join(sorted(allowed))
+    if not ext:
+        raise ParameterError(f"{what} has no extension; expected one of {expected}")
+    if ext not in allowed:
+        raise ParameterError(f"{what}: unknown extension {ext!r}; expected one of {expected}")
+    if target.is_dir():
+        raise ParameterError(f"{what} is a folder; give a file name")
+    if target.exists() and not target.is_file():
+        raise ParameterError(f"{what} exists and is not a regular file")
+    check_writable_folder(target.parent if str(target.parent) else ".", what)
+    if formats == FIGURE:
+        _check_figure_format(ext[1:], what)
+    return ext[1:]
+
+
+def _check_figure_format(fmt: str, what: str) -> None:
+    """Draw a small figure with text in ``fmt``, in memory: some formats need more
+    than matplotlib (pgf a TeX installation, avif and webp Pillow's codecs)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(1.0, 1.0))
+    fig.add_subplot().set_title("x")
     try:
-        fig.savefig(tmp, dpi=110)
-        finish_atomic(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        fig.savefig(io.BytesIO(), format=fmt)
+    except Exception as exc:  # noqa: BLE001 - any failure means this format will not be written
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ParameterError(f"{what}: cannot write {fmt} figures here ({reason})") from None
+
+
+def save_figure(fig, path: str | os.PathLike[str]) -> None:
+    """Save a matplotlib figure atomically, in the format of the file extension."""
+    fmt = Path(path).suffix.lower()[1:]
+    if not fmt:
+        raise ParameterError(f"figure file {str(path)!r} has no extension, e.g. .png")
+    try:
+        with atomic_output(path) as fh:
+            fig.savefig(fh, format=fmt, dpi=110)
     finally:
         import matplotlib.pyplot as plt
 
         plt.close(fig)
-
-
-def check_writable(path: str | None, what: str) -> None:
-    """Fail early, before any computing, if an output file cannot be written."""
-    if path is None:
-        return
-    parent = Path(path).resolve().parent
-    if not parent.is_dir():
-        raise ParameterError(f"{what} {path!r}: folder {str(parent)!r} does not exist")
-    if Path(path).is_dir():
-        raise ParameterError(f"{what} {path!r} is a folder; give a file name")

@@ -2,16 +2,23 @@
 
 Each sub-command lives in its own module with ``add_parser(subparsers)`` and
 ``run(args) -> int``. User errors (any :class:`DrivetrainError`) print one line to
-stderr and exit with status 2, without a traceback.
+stderr and exit with status 2, without a traceback. SIGINT (Ctrl-C) and SIGTERM
+remove the temporary file of any output being written, print one line and exit
+with 128 plus the signal's number: 130 and 143.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
+import signal
 import sys
+import threading
 
 from drivetrain.errors import DrivetrainError
+from drivetrain.io import remove_temporaries
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -79,19 +86,67 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+class Interrupted(KeyboardInterrupt):
+    """Raised by the CLI's handler of SIGINT and SIGTERM; ``signum`` is the signal."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+_STOPPED = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated"}
+
+
+def _on_signal(signum: int, frame) -> None:
+    """Remove the temporary outputs, then unwind (a second signal ends the process at once)."""
+    remove_temporaries()
+    signal.signal(signum, _at_once)
+    raise Interrupted(signum)
+
+
+def _at_once(signum: int, frame) -> None:
+    remove_temporaries()
+    os._exit(128 + signum)
+
+
+@contextlib.contextmanager
+def _signals_handled():
+    """Install the handlers of SIGINT and SIGTERM for the duration of a command.
+
+    Only the main thread may set handlers; called from another thread (an
+    application that runs commands in a worker), the host's handling stays.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _on_signal) for s in _STOPPED}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
-    parser = build_parser(command if command in COMMANDS else "")
-    args = parser.parse_args(argv)
+    prog = f"drivetrain {command}" if command in COMMANDS else "drivetrain"
     try:
-        return int(args._run(args) or 0)
-    except DrivetrainError as exc:
-        print(f"drivetrain {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except BrokenPipeError:  # pragma: no cover - e.g. piped into head
-        return 0
+        with _signals_handled():
+            parser = build_parser(command if command in COMMANDS else "")
+            args = parser.parse_args(argv)
+            try:
+                return int(args._run(args) or 0)
+            except DrivetrainError as exc:
+                print(f"drivetrain {args.command}: error: {exc}", file=sys.stderr)
+                return 2
+            except BrokenPipeError:  # pragma: no cover - e.g. piped into head
+                return 0
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"{prog}: {_STOPPED.get(signum, 'interrupted')}", file=sys.stderr)
+        return 128 + signum
 
 
 if __name__ == "__main__":  # pragma: no cover

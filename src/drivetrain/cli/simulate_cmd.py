@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 
 from drivetrain.cli.common import (
+    CSV,
+    FIGURE,
     add_model_options,
-    check_writable,
+    check_output,
     number,
     save_figure,
 )
@@ -124,8 +126,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    check_writable(args.out, "--out")
-    check_writable(args.plot, "--plot")
+    check_output(args.out, "--out", CSV)
+    check_output(args.plot, "--plot", FIGURE)
     maneuver = maneuver_from_args(args)
     model, result = simulate_from_args(args, maneuver)
     fig = result.plot() if args.plot else None

@@ -5,8 +5,9 @@ from __future__ import annotations
 import os
 
 from drivetrain.cli.common import (
+    FIGURE,
     add_model_options,
-    check_writable,
+    check_output,
     model_from_args,
     number,
     parse_sets,
@@ -15,7 +16,10 @@ from drivetrain.cli.common import (
 from drivetrain.cli.simulate_cmd import add_maneuver_options, maneuver_from_args
 from drivetrain.errors import ParameterError
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "run", "OUT_FORMATS"]
+
+#: Formats of ``--out``, chosen by the file's extension.
+OUT_FORMATS = {".parquet": "Parquet", ".csv": "CSV"}
 
 _EPILOG = """\
 examples:
@@ -65,8 +69,8 @@ def add_parser(sub):
             "Sweep parameters of a model: per variant the shuffle frequency and damping "
             "(and higher oscillatory modes) and the manoeuvre's response figures (peak, "
             "minimum and final vehicle acceleration, time of the peak, first-cycle "
-            "peak-to-peak, peak shaft twists), written to a Parquet file, one row per "
-            "variant. Runs on all cores, or on a Dask cluster with --scheduler."
+            "peak-to-peak, peak shaft twists), written to a Parquet or CSV file, one row "
+            "per variant. Runs on all cores, or on a Dask cluster with --scheduler."
         ),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -103,7 +107,10 @@ def add_parser(sub):
         help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: this machine, "
         "all cores)",
     )
-    p.add_argument("--out", required=True, metavar="FILE.parquet", help="result table")
+    p.add_argument(
+        "--out", required=True, metavar="FILE.parquet|FILE.csv",
+        help="result table, Parquet (with the sweep description) or CSV by its extension",
+    )
     p.add_argument(
         "--plot", default=None, metavar="FILE.png",
         help="sensitivity plot: shuffle frequency, damping ratio and peak acceleration "
@@ -152,9 +159,9 @@ def run(args) -> int:
     from drivetrain.sweep import make_design, parse_vary, run_sweep
     from drivetrain.sweep.kernel import output_columns
 
-    check_writable(args.out, "--out")
-    check_writable(args.plot, "--plot")
-    check_writable(args.heatmap, "--heatmap")
+    out_format = check_output(args.out, "--out", OUT_FORMATS)
+    check_output(args.plot, "--plot", FIGURE)
+    check_output(args.heatmap, "--heatmap", FIGURE)
     paths = [os.path.abspath(p) for p in (args.out, args.plot, args.heatmap) if p]
     if len(set(paths)) != len(paths):
         raise ParameterError("--out, --plot and --heatmap must be different files")
@@ -194,24 +201,18 @@ def run(args) -> int:
         num_threads=args.threads,
         progress=False if args.quiet else None,
     )
+    # the table first: a figure that fails to draw or write costs only that figure
+    if out_format == "csv":
+        result.to_csv(args.out)
+    else:
+        result.to_parquet(args.out)
     figures = []
     if args.plot:
-        figures.append((result.plot(), args.plot))
+        save_figure(result.plot(), args.plot)
+        figures.append(args.plot)
     if args.heatmap:
-        figures.append((result.plot_heatmap(output=args.heatmap_output), args.heatmap))
-    written: list[str] = []
-    try:
-        result.to_parquet(args.out)
-        written.append(args.out)
-        for fig, path in figures:
-            save_figure(fig, path)
-            written.append(path)
-    except BaseException:
-        # a run writes all of its files or none of them
-        for path in written:
-            if os.path.exists(path):
-                os.unlink(path)
-        raise
+        save_figure(result.plot_heatmap(output=args.heatmap_output), args.heatmap)
+        figures.append(args.heatmap)
     if not args.quiet:
         info = result.info
         print(
@@ -219,7 +220,7 @@ def run(args) -> int:
             f"{info['elapsed_s']:.2f} s, {result.n_failed} failed"
         )
         print(f"  wrote {args.out}")
-        for _, path in figures:
+        for path in figures:
             print(f"  wrote {path}")
     return 0
 

@@ -2,25 +2,16 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
 import numpy as np
 
 from drivetrain.errors import ParameterError
 
-# mkstemp creates files readable by the owner only; a CSV written in place of an
-# ordinary open() should get the permissions open() would have given it.
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
-
 __all__ = [
     "as_frequency_grid",
     "as_increasing_vector",
     "as_name_tuple",
-    "atomic_write_text",
     "resolve_indices",
 ]
 
@@ -100,25 +91,3 @@ def as_frequency_grid(
     if omega is not None:
         return as_increasing_vector(omega, "omega", "rad/s")
     return default()
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` so that readers never see a half-written file.
-
-    The text goes to a temporary file in the same directory (same file system, so
-    ``os.replace`` is atomic) which then replaces the destination.
-    """
-    target = Path(path)
-    handle, temporary = tempfile.mkstemp(
-        dir=target.parent if str(target.parent) else ".", prefix=f".{target.name}.", suffix=".tmp"
-    )
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
-            stream.write(text)
-        mode = target.stat().st_mode & 0o777 if target.exists() else 0o666 & ~_UMASK
-        os.chmod(temporary, mode)
-        os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    return target

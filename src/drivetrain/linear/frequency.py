@@ -27,7 +27,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from drivetrain.errors import ParameterError, SimulationError
-from drivetrain.linear._checks import as_frequency_grid, atomic_write_text, resolve_indices
+from drivetrain.io import write_text
+from drivetrain.linear._checks import as_frequency_grid, resolve_indices
 from drivetrain.linear.statespace import StateSpace
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -234,7 +235,7 @@ class FrequencyResult:
             The file written.
         """
         text = self.to_dataframe(long=long).to_csv(index=False, float_format="%.10g")
-        return atomic_write_text(path, text)
+        return write_text(path, text)
 
     def plot(
         self,

@@ -9,10 +9,11 @@ from pathlib import Path
 from typing import Any
 
 from drivetrain.errors import DrivetrainError
+from drivetrain.io import write_bytes
 from drivetrain.parameters import VehicleParameters
 from drivetrain.report.content import compute_report
 from drivetrain.report.figures import figure_specs, render_figures
-from drivetrain.report.files import atomic_write_bytes, check_output_folder, make_output_folder
+from drivetrain.report.files import check_output_folder, make_output_folder
 from drivetrain.report.html import render_html
 
 __all__ = ["build_report", "INDEX"]
@@ -68,8 +69,8 @@ def build_report(
     index = path / INDEX
     try:
         for name, data in images.items():
-            atomic_write_bytes(path / name, data)
-        atomic_write_bytes(index, page.encode("utf-8"))
+            write_bytes(path / name, data)
+        write_bytes(index, page.encode("utf-8"))
     except OSError as exc:
         raise DrivetrainError(f"cannot write the report into {str(path)!r}: {exc}") from exc
     return index

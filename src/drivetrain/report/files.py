@@ -3,28 +3,35 @@
 from __future__ import annotations
 
 import os
-import secrets
 from pathlib import Path
 
 from drivetrain.errors import ParameterError
+from drivetrain.io import check_writable_folder
 
-__all__ = ["check_output_folder", "make_output_folder", "atomic_write_bytes"]
+__all__ = ["check_output_folder", "make_output_folder"]
 
 
 def check_output_folder(out_dir: str | os.PathLike[str]) -> Path:
     """The report folder as a Path; ParameterError if it cannot be made or used.
 
     The folder itself may be missing (it is created when the report is written), its
-    parent may not: a typing error in the path should fail, not grow a tree.
+    parent may not: a typing error in the path should fail, not grow a tree. The
+    folder that will receive the files (or its parent, which will receive the folder)
+    must take a new file.
     """
     path = Path(out_dir).expanduser()
+    what = f"--out {str(out_dir)!r}"
     if path.exists() and not path.is_dir():
-        raise ParameterError(f"--out {str(out_dir)!r} exists and is not a folder")
+        raise ParameterError(f"{what} exists and is not a folder")
+    if path.is_dir():
+        check_writable_folder(path, what)
+        return path
     parent = path.resolve().parent
     if not parent.is_dir():
         raise ParameterError(
-            f"--out {str(out_dir)!r}: parent folder {str(parent)!r} does not exist; create it first"
+            f"{what}: parent folder {str(parent)!r} does not exist; create it first"
         )
+    check_writable_folder(parent, what)
     return path
 
 
@@ -36,26 +43,3 @@ def make_output_folder(path: Path) -> Path:
     except OSError as exc:
         raise ParameterError(f"--out {str(path)!r}: cannot create the folder ({exc})") from exc
     return path
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename."""
-    # Opened with mode 0o666 so that the umask, not mkstemp's private 0o600, sets the
-    # permissions: a report is meant to be read by others (a web server, a colleague).
-    for _ in range(100):
-        tmp = str(path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp")
-        try:
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-            break
-        except FileExistsError:
-            continue
-    else:  # pragma: no cover - 100 random names taken
-        raise FileExistsError(f"no free temporary name next to {path}")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

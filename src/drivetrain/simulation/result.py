@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["TimeResult", "DISPLAY", "atomic_write_text", "finish_atomic"]
+from drivetrain.io import write_text
+
+__all__ = ["TimeResult", "DISPLAY"]
 
 # SI output -> (display column, factor) for files and plots; rad/s internally
 DISPLAY = {
@@ -33,34 +33,6 @@ CSV_COLUMNS = (
     "clutch_twist",
     "driveshaft_twist",
 )
-
-
-def _umask_mode() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def finish_atomic(tmp: str, path: str | Path) -> None:
-    """Give a finished temporary file normal permissions and move it into place."""
-    os.chmod(tmp, _umask_mode())
-    os.replace(tmp, path)
-
-
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write a file so that it appears whole or not at all."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(
-        dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.", suffix=".tmp"
-    )
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        finish_atomic(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 @dataclass
@@ -152,7 +124,7 @@ class TimeResult:
         """Write time_s, engine_speed_rpm, vehicle_speed_m_s, vehicle_acceleration_m_s2,
         engine_torque_nm and the twists the model has, atomically."""
         df = self.to_dataframe(all_outputs=False)
-        atomic_write_text(path, df.to_csv(index=False, float_format="%.9g"))
+        write_text(path, df.to_csv(index=False, float_format="%.9g"))
 
     @cached_property
     def metrics(self):

@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from drivetrain.errors import FileFormatError, ParameterError
+from drivetrain.io import atomic_output
 from drivetrain.parameters import parameter_info
 from drivetrain.sweep.designs import Design
 
@@ -149,26 +150,37 @@ class SweepResult:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        from drivetrain.simulation.result import finish_atomic
-
-        path = Path(path)
-        folder = path.parent if str(path.parent) else Path(".")
-        if not folder.is_dir():
-            raise FileFormatError(f"{path}: folder {str(folder)!r} does not exist")
-        data = {"variant": np.arange(self.n_variants, dtype=np.int64)}
-        data.update(self.columns())
+        path = _output_path(path)
         meta = {PARQUET_METADATA_KEY: json.dumps(self.info, default=str).encode("utf-8")}
+        data = self._table()
         table = pa.Table.from_arrays([_arrow(v) for v in data.values()], names=list(data),
                                      metadata=meta)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-        os.close(fd)
-        try:
-            pq.write_table(table, tmp)
-            finish_atomic(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        with atomic_output(path) as fh:
+            pq.write_table(table, fh)
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the table to a CSV file, atomically.
+
+        The columns are those of :meth:`to_parquet`, under the same header names;
+        numbers are written with as many digits as read back to the same value, and
+        the figures of failed variants (NaN) as empty fields.  The sweep description
+        (:attr:`info`) has no place in a CSV file: write Parquet to keep it.
+        """
+        path = _output_path(path)
+        data = self._table()
+        columns = [[_csv_field(x) for x in v.tolist()] for v in data.values()]
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(list(data))
+        writer.writerows(zip(*columns, strict=True))
+        with atomic_output(path) as fh:
+            fh.write(buffer.getvalue().encode("utf-8"))
+
+    def _table(self) -> dict[str, np.ndarray]:
+        """The columns of the written table: ``variant``, then :meth:`columns`."""
+        data = {"variant": np.arange(self.n_variants, dtype=np.int64)}
+        data.update(self.columns())
+        return data
 
     def history_metrics(self, **options):
         """Driveability metrics of the kept time histories (:mod:`drivetrain.metrics`).
@@ -267,6 +279,22 @@ def _arrow(values: np.ndarray):
     if v.dtype == np.float64 or v.dtype == np.int64:
         return pa.Array.from_buffers(pa.from_numpy_dtype(v.dtype), len(v), [None, pa.py_buffer(v)])
     return pa.array(v)
+
+
+def _output_path(path: str | Path) -> Path:
+    """``path`` as a Path, if its folder exists."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileFormatError(f"{path}: folder {str(folder)!r} does not exist")
+    return path
+
+
+def _csv_field(value: float | int) -> str:
+    """A CSV field: the shortest text that reads back to ``value``; NaN as empty."""
+    if isinstance(value, float) and value != value:
+        return ""
+    return repr(value)
 
 
 def _default_outputs(result: SweepResult) -> list[str]:
