@@ -26,13 +26,14 @@ def add_parser(sub):
 
 def run(args) -> int:
     from drivetrain.app import StudyApp
-    from drivetrain.cli.common import FIGURE, check_output, save_figure
+    from drivetrain.cli.common import FIGURE, check_output, output_error, save_figure
 
     check_output(args.snapshot, "--snapshot", FIGURE)
     app = StudyApp(model=args.model, vehicle=args.vehicle, gear=args.gear)
     fig = app.figure()
     if args.snapshot:
-        save_figure(fig, args.snapshot)
+        with output_error("--snapshot", args.snapshot):
+            save_figure(fig, args.snapshot)
         return 0
     import matplotlib.pyplot as plt
 

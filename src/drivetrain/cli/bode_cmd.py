@@ -11,6 +11,7 @@ from drivetrain.cli.common import (
     add_model_options,
     check_output,
     model_from_args,
+    output_error,
     save_figure,
 )
 from drivetrain.linear import frequency_response, transfer_function
@@ -42,9 +43,11 @@ def run(args) -> int:
     omega = 2 * np.pi * np.logspace(-2, 2, max(int(args.points), 2))
     fr = frequency_response(ss, omega)
     if args.csv:
-        fr.to_csv(args.csv)
+        with output_error("--csv", args.csv):
+            fr.to_csv(args.csv)
     if args.plot:
-        save_figure(fr.plot(), args.plot)
+        with output_error("--plot", args.plot):
+            save_figure(fr.plot(), args.plot)
     if args.tf:
         for out in ss.output_names:
             tf = transfer_function(ss, "engine_torque", out, symbolic=True)

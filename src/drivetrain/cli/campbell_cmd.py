@@ -11,6 +11,7 @@ from drivetrain.cli.common import (
     add_model_options,
     check_output,
     number,
+    output_error,
     parse_sets,
     save_figure,
 )
@@ -79,7 +80,8 @@ def run(args) -> int:
     speeds = np.linspace(args.rpm_min, args.rpm_max, args.points)
     diagram = campbell_diagram(model, speeds, orders)
     if args.plot:
-        save_figure(diagram.plot(), args.plot)
+        with output_error("--plot", args.plot):
+            save_figure(diagram.plot(), args.plot)
     if args.json:
         doc = diagram.to_json_dict()
         doc["gear"] = model.gear

@@ -4,12 +4,13 @@ the checks and writing of output files."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import os
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from drivetrain.errors import ParameterError
+from drivetrain.errors import DrivetrainError, ParameterError
 from drivetrain.io import atomic_output, check_writable_folder
 
 __all__ = [
@@ -21,6 +22,7 @@ __all__ = [
     "figure_formats",
     "FIGURE",
     "CSV",
+    "output_error",
     "save_figure",
 ]
 
@@ -161,14 +163,14 @@ def check_output(path: str | os.PathLike[str] | None, option: str,
     target = Path(path)
     ext = target.suffix.lower()
     expected = ", ".join(sorted(allowed))
-    if not ext:
-        raise ParameterError(f"{what} has no extension; expected one of {expected}")
-    if ext not in allowed:
-        raise ParameterError(f"{what}: unknown extension {ext!r}; expected one of {expected}")
     if target.is_dir():
         raise ParameterError(f"{what} is a folder; give a file name")
     if target.exists() and not target.is_file():
         raise ParameterError(f"{what} exists and is not a regular file")
+    if not ext:
+        raise ParameterError(f"{what} has no extension; expected one of {expected}")
+    if ext not in allowed:
+        raise ParameterError(f"{what}: unknown extension {ext!r}; expected one of {expected}")
     check_writable_folder(target.parent if str(target.parent) else ".", what)
     if formats == FIGURE:
         _check_figure_format(ext[1:], what)
@@ -187,6 +189,23 @@ def _check_figure_format(fmt: str, what: str) -> None:
     except Exception as exc:  # noqa: BLE001 - any failure means this format will not be written
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ParameterError(f"{what}: cannot write {fmt} figures here ({reason})") from None
+
+
+@contextlib.contextmanager
+def output_error(option: str, path: str | os.PathLike[str]) -> Iterator[None]:
+    """Report an OSError while writing an output as one line that names it.
+
+    The file is written atomically, so the message can say that nothing changed at
+    that path; files written before it are kept.
+    """
+    try:
+        yield
+    except OSError as exc:
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        raise DrivetrainError(
+            f"{option} {str(path)!r}: cannot write the file ({reason}); nothing at that "
+            "path was changed"
+        ) from exc
 
 
 def save_figure(fig, path: str | os.PathLike[str]) -> None:

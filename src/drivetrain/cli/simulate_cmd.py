@@ -10,6 +10,7 @@ from drivetrain.cli.common import (
     add_model_options,
     check_output,
     number,
+    output_error,
     save_figure,
 )
 from drivetrain.cli.metrics_cmd import add_nonlinear_options, json_number, simulate_from_args
@@ -132,9 +133,11 @@ def run(args) -> int:
     model, result = simulate_from_args(args, maneuver)
     fig = result.plot() if args.plot else None
     if args.out:
-        result.to_csv(args.out)
+        with output_error("--out", args.out):
+            result.to_csv(args.out)
     if fig is not None:
-        save_figure(fig, args.plot)
+        with output_error("--plot", args.plot):
+            save_figure(fig, args.plot)
     final = {result.display(n)[0]: float(result.display(n)[1][-1]) for n in result.csv_outputs}
     if args.json:
         doc = {"model": model.name, "maneuver": maneuver.name, "final": final}

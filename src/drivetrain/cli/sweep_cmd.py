@@ -10,6 +10,7 @@ from drivetrain.cli.common import (
     check_output,
     model_from_args,
     number,
+    output_error,
     parse_sets,
     save_figure,
 )
@@ -202,16 +203,19 @@ def run(args) -> int:
         progress=False if args.quiet else None,
     )
     # the table first: a figure that fails to draw or write costs only that figure
-    if out_format == "csv":
-        result.to_csv(args.out)
-    else:
-        result.to_parquet(args.out)
+    with output_error("--out", args.out):
+        if out_format == "csv":
+            result.to_csv(args.out)
+        else:
+            result.to_parquet(args.out)
     figures = []
     if args.plot:
-        save_figure(result.plot(), args.plot)
+        with output_error("--plot", args.plot):
+            save_figure(result.plot(), args.plot)
         figures.append(args.plot)
     if args.heatmap:
-        save_figure(result.plot_heatmap(output=args.heatmap_output), args.heatmap)
+        with output_error("--heatmap", args.heatmap):
+            save_figure(result.plot_heatmap(output=args.heatmap_output), args.heatmap)
         figures.append(args.heatmap)
     if not args.quiet:
         info = result.info

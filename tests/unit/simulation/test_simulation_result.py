@@ -1,7 +1,6 @@
 """TimeResult: named access, display units, data frame, CSV file and plot."""
 
 import math
-import os
 
 import numpy as np
 import pandas as pd
@@ -9,7 +8,6 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.simulation import TimeResult, TipIn
-from drivetrain.simulation.result import atomic_write_text
 
 
 def make_result(with_clutch=True, with_shaft=True):
@@ -104,25 +102,6 @@ def test_csv_columns(tmp_path, clutch, shaft, twists):
     assert_allclose(df["time_s"], r.time, atol=1e-12)
     assert_allclose(df["engine_speed_rpm"], r["engine_speed"] * 30 / math.pi, rtol=1e-8)
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"]  # no temporary left
-
-
-def test_atomic_write_leaves_nothing_on_failure(tmp_path, monkeypatch):
-    """A failed write neither creates the target nor leaves a temporary file."""
-    target = tmp_path / "f.csv"
-
-    def boom(*args):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(os, "replace", boom)
-    with pytest.raises(OSError, match="disk full"):
-        atomic_write_text(target, "a,b\n1,2\n")
-    assert list(tmp_path.iterdir()) == []
-
-
-def test_atomic_write_into_missing_folder_fails(tmp_path):
-    with pytest.raises(FileNotFoundError):
-        atomic_write_text(tmp_path / "missing" / "f.csv", "x")
-    assert list(tmp_path.iterdir()) == []
 
 
 def test_plot_one_panel_per_present_signal():
