@@ -26,12 +26,7 @@ def check_output_folder(out_dir: str | os.PathLike[str]) -> Path:
     if path.is_dir():
         check_writable_folder(path, what)
         return path
-    parent = path.resolve().parent
-    if not parent.is_dir():
-        raise ParameterError(
-            f"{what}: parent folder {str(parent)!r} does not exist; create it first"
-        )
-    check_writable_folder(parent, what)
+    check_writable_folder(path.resolve().parent, what)
     return path
 
 

@@ -71,6 +71,32 @@ def test_parquet_into_a_missing_folder_fails_cleanly(grid_result, tmp_path):
         grid_result.to_parquet(tmp_path / "nope" / "sweep.parquet")
 
 
+def test_csv_has_the_parquet_columns_and_reads_back_exactly(tmp_path):
+    """``sweep --out s.csv`` is a CSV table, not Parquet under a .csv name."""
+    import pandas as pd
+
+    d = grid_design(["clutch.stiffness=300:700:7", "driveshaft.damping=100,150"])
+    res = make_result(d, lambda x: x["clutch.stiffness"] / 3.0 + x["driveshaft.damping"] / 7.0)
+    res.outputs["peak_acceleration"][2] = np.nan
+    res.status[2] = 1
+    path = tmp_path / "sweep.csv"
+    res.to_csv(path)
+    assert os.listdir(tmp_path) == ["sweep.csv"]  # no temporary file left behind
+    assert path.read_text(encoding="utf-8").startswith(
+        "variant,clutch.stiffness [N m/rad],driveshaft.damping [N m s/rad],"
+        "shuffle_frequency [Hz],"
+    )
+    df = pd.read_csv(path)
+    assert list(df.columns) == ["variant", *res.to_dataframe().columns]
+    assert_array_equal(df["variant"], np.arange(14))
+    k, c = df["clutch.stiffness [N m/rad]"], df["driveshaft.damping [N m s/rad]"]
+    assert_allclose(k, np.repeat(np.linspace(300, 700, 7), 2), rtol=0)
+    # shortest round-trip digits: the figures come back bit for bit
+    assert_allclose(df["shuffle_frequency [Hz]"], k / 3.0 + c / 7.0, rtol=0, atol=0)
+    assert np.isnan(df["peak_acceleration [m/s^2]"][2])
+    assert_array_equal(df["status"], [0, 0, 1] + [0] * 11)
+
+
 def test_sensitivities_are_elasticities_of_the_fitted_plane(grid_result):
     s = grid_result.sensitivities()
     k = grid_result.column("clutch.stiffness")
