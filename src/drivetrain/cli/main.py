@@ -86,7 +86,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-class Interrupted(KeyboardInterrupt):
+class _Interrupted(KeyboardInterrupt):
     """Raised by the CLI's handler of SIGINT and SIGTERM; ``signum`` is the signal."""
 
     def __init__(self, signum: int):
@@ -101,7 +101,7 @@ def _on_signal(signum: int, frame) -> None:
     """Remove the temporary outputs, then unwind (a second signal ends the process at once)."""
     remove_temporaries()
     signal.signal(signum, _at_once)
-    raise Interrupted(signum)
+    raise _Interrupted(signum)
 
 
 def _at_once(signum: int, frame) -> None:
