@@ -207,29 +207,38 @@ def _failing_savefig(fh, **kwargs):
     raise OSError(errno.ENOSPC, "No space left on device")
 
 
-def test_later_output_that_fails_keeps_the_files_written_before(tmp_path, capsys, monkeypatch):
+@pytest.mark.parametrize("command", ["simulate", "sweep"])
+def test_later_output_that_fails_keeps_the_files_written_before(tmp_path, capsys, monkeypatch,
+                                                                command):
     """A figure that cannot be written (a full disk) neither deletes the table just
     written nor touches the earlier figure at its path."""
-    real_plot = drivetrain.simulation.result.TimeResult.plot
+    owner = (drivetrain.simulation.result.TimeResult if command == "simulate"
+             else drivetrain.sweep.SweepResult)
+    real_plot = owner.plot
 
     def plot(self, *args, **kwargs):
         fig = real_plot(self, *args, **kwargs)
         fig.savefig = _failing_savefig
         return fig
 
-    monkeypatch.setattr(drivetrain.simulation.result.TimeResult, "plot", plot)
+    monkeypatch.setattr(owner, "plot", plot)
     table, figure = tmp_path / "o.csv", tmp_path / "p.png"
     table.write_bytes(EARLIER)
     figure.write_bytes(EARLIER)
-    rc, out, err = run(capsys, "simulate", "--model", "rigid", "--t-end", "1.5",
-                       "--out", table, "--plot", figure)
+    args = (["simulate", "--model", "rigid", "--t-end", "1.5"] if command == "simulate"
+            else [*SWEEP, "--quiet"])
+    rc, out, err = run(capsys, *args, "--out", table, "--plot", figure)
     assert rc == 2 and out == ""
-    assert err == (f"drivetrain simulate: error: --plot '{figure}': cannot write the file "
+    assert err == (f"drivetrain {command}: error: --plot '{figure}': cannot write the file "
                    "(No space left on device); nothing at that path was changed\n")
     assert figure.read_bytes() == EARLIER
     df = pd.read_csv(table)  # the new table, whole
-    assert_allclose(df["time_s"].iloc[[0, -1]], [0.0, 1.5], atol=1e-12)
-    assert len(df) == 1501
+    if command == "simulate":
+        assert_allclose(df["time_s"].iloc[[0, -1]], [0.0, 1.5], atol=1e-12)
+        assert len(df) == 1501
+    else:
+        assert_allclose(df["vehicle.mass [kg]"], [1000, 1300], rtol=0)
+        assert (df["status"] == 0).all()
     assert listing(tmp_path) == ["o.csv", "p.png"]
 
 
@@ -325,7 +334,7 @@ def test_signal_to_a_running_command(tmp_path, phase, signum, rc, word, t_end):
             temporary = ready.read_text()
             assert os.path.dirname(temporary) == str(work) and os.path.exists(temporary)
         else:
-            time.sleep(0.5)  # well inside the integration of a 300 s manoeuvre
+            time.sleep(0.2)  # well inside the integration of a 300 s manoeuvre (seconds)
         proc.send_signal(signum)
         out, err = proc.communicate(timeout=60)
     finally:
