@@ -5,9 +5,12 @@ from __future__ import annotations
 import json
 
 from drivetrain.cli.common import (
+    CSV,
+    FIGURE,
     add_model_options,
-    check_writable,
+    check_output,
     number,
+    output_error,
     save_figure,
 )
 from drivetrain.cli.metrics_cmd import add_nonlinear_options, json_number, simulate_from_args
@@ -124,15 +127,17 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    check_writable(args.out, "--out")
-    check_writable(args.plot, "--plot")
+    check_output(args.out, "--out", CSV)
+    check_output(args.plot, "--plot", FIGURE)
     maneuver = maneuver_from_args(args)
     model, result = simulate_from_args(args, maneuver)
     fig = result.plot() if args.plot else None
     if args.out:
-        result.to_csv(args.out)
+        with output_error("--out", args.out):
+            result.to_csv(args.out)
     if fig is not None:
-        save_figure(fig, args.plot)
+        with output_error("--plot", args.plot):
+            save_figure(fig, args.plot)
     final = {result.display(n)[0]: float(result.display(n)[1][-1]) for n in result.csv_outputs}
     if args.json:
         doc = {"model": model.name, "maneuver": maneuver.name, "final": final}
