@@ -14,6 +14,7 @@ __all__ = [
     "FileFormatError",
     "ModelError",
     "SimulationError",
+    "MemoryLimitError",
 ]
 
 
@@ -43,3 +44,7 @@ class ModelError(DrivetrainError):
 
 class SimulationError(DrivetrainError):
     """A simulation or analysis could not be carried out as requested."""
+
+
+class MemoryLimitError(SimulationError):
+    """A run would need more memory than the limit; the message gives both sizes."""

@@ -142,10 +142,18 @@ def simulate_from_args(args, maneuver):
             controller=controller_from_args(args),
         )
         return model, result
+    from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
     model = model_from_args(args)
-    return model, simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol)
+    progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}", args.t_end)
+    try:
+        result = simulate(
+            model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol, progress=progress
+        )
+    finally:
+        progress.close()
+    return model, result
 
 
 def json_number(v):

@@ -315,8 +315,12 @@ class CompiledSystem:
         to = np.ascontiguousarray(t_out, dtype=np.float64)
         if to.ndim != 1 or to.size < 1:
             raise ParameterError(f"t_out must be a non-empty 1-D array; got shape {to.shape}")
-        if not np.all(np.isfinite(to)) or np.any(np.diff(to) < 0.0):
-            raise ParameterError("t_out must be finite and non-decreasing")
+        # in blocks: on a fine grid, whole-array temporaries would double its memory
+        block = 1 << 20
+        for a in range(0, to.size, block):
+            part = to[a : a + block + 1]
+            if not np.all(np.isfinite(part)) or np.any(np.diff(part) < 0.0):
+                raise ParameterError("t_out must be finite and non-decreasing")
         if to[0] < tb[0] or to[-1] > tb[-1]:
             raise ParameterError(
                 f"t_out spans [{to[0]}, {to[-1]}] s, outside the segments "

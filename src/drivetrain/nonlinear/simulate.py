@@ -29,6 +29,7 @@ from scipy.integrate import solve_ivp
 
 from drivetrain.components.clutch_friction import ClutchPhase
 from drivetrain.errors import ModelError, ParameterError, SimulationError
+from drivetrain.memory import check_memory, grid_samples
 from drivetrain.nonlinear.integrand import (
     Integrand,
     event_functions,
@@ -244,6 +245,14 @@ def simulate_nonlinear(
             "a launch needs a clutch that can slip: build the model with clutch_friction"
         )
     segments = maneuver.segments(t_end)
+    n_samples = grid_samples(t_end, dt)
+    sup = model.compiled(model.superset_phase)
+    # time, states, outputs, and about a dozen torques, energies and regime flags
+    n_signals = 1 + sup.n + len(sup.output_names) + 12
+    check_memory(
+        8.0 * n_samples * n_signals,
+        f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",
+    )
     steady = None
     if launch:
         phase = ClutchPhase.SLIPPING

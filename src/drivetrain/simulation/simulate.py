@@ -3,25 +3,48 @@
 The integration restarts at every input breakpoint (the tip-in step, the end of
 a pulse, the corners of a throttle table): stepping across a torque jump in one
 go costs the integrator its error control right where the response starts.
+
+With the scipy backend the default method ``"auto"`` is LSODA, unless the model is
+stiff over the run: then Radau IIA with the model's Jacobian.  A very stiff clutch or
+shaft (``clutch.stiffness = 1e9``) adds a lightly damped mode far up the imaginary
+axis, where LSODA's BDF is not stable at large steps and its Adams method must
+follow every oscillation: LSODA then takes over 300 s for a 5 s tip-in, Radau
+(A-stable) about a thousand steps.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
+from drivetrain.memory import check_memory, grid_samples
 from drivetrain.simulation.maneuvers import Maneuver, Segment, TipIn, TorqueMode
 from drivetrain.simulation.result import TimeResult
 
-__all__ = ["simulate", "engine_torque_law", "SCIPY_METHODS", "COMPILED_METHODS", "BACKENDS"]
+__all__ = [
+    "simulate",
+    "engine_torque_law",
+    "stiffness_index",
+    "SCIPY_METHODS",
+    "COMPILED_METHODS",
+    "BACKENDS",
+    "STIFF_INDEX",
+]
 
-SCIPY_METHODS = ("LSODA", "Radau", "BDF", "RK45", "DOP853")
+SCIPY_METHODS = ("auto", "LSODA", "Radau", "BDF", "RK45", "DOP853")
 COMPILED_METHODS = ("dopri5", "rosenbrock", "auto")
 BACKENDS = ("scipy", "compiled")
 
+#: Stiffness index rho * t_end above which method "auto" of the scipy backend takes
+#: Radau instead of LSODA (rho: spectral radius of the state matrix at the initial
+#: state [1/s]).  Above it the fastest mode turns through more than 3000 cycles
+#: (2e4 / 2 pi) over the run; the chapter's models stay below 1.2e4 (the full model,
+#: rho = 1950 1/s, over 6 s), so their results are LSODA's.
+STIFF_INDEX = 2.0e4
 
 def _positive(name: str, value: float) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
@@ -53,6 +76,93 @@ def engine_torque_law(model, steady_torque: float) -> _TorqueLaw:
     return _TorqueLaw(model, steady_torque)
 
 
+def stiffness_index(model, x, engine_torque: float, t_span: float) -> float:
+    """Stiffness index rho * t_span of a model at a state, as method ``"auto"`` uses it.
+
+    Parameters
+    ----------
+    model : DrivelineModel
+    x : array_like
+        State.
+    engine_torque : float
+        Engine torque [N m] held while the state matrix is taken.
+    t_span : float
+        Length of the run [s].
+
+    Returns
+    -------
+    float
+        rho * t_span [-], rho the spectral radius of the state matrix A = df/dx [1/s].
+
+    Notes
+    -----
+    An explicit method (and LSODA's Adams method) needs steps h with roughly
+    rho h < 3 for stability alone, so rho * t_span / 3 steps at least; an implicit
+    A-stable method's step is set by accuracy only.
+    """
+    f_a, _, _ = model._jac_fns
+    a = np.asarray(f_a(list(x), engine_torque), dtype=float)
+    return float(np.max(np.abs(np.linalg.eigvals(a)))) * float(t_span)
+
+
+class _StepWatch:
+    """Called by ``solve_ivp`` after every accepted step (as an event that never fires).
+
+    Counts the steps, reports progress and stops the run after ``max_steps``: an
+    event function sees each accepted (t, y) without changing the integration.
+    """
+
+    def __init__(self, max_steps: int, progress: Callable[[float], None] | None):
+        self.max_steps = max_steps
+        self.progress = progress
+        self.steps = 0
+        self.t = 0.0
+        self.y = None
+        self.at_start = True
+
+    def __call__(self, t, y) -> float:
+        self.t, self.y = t, y
+        if self.at_start:  # solve_ivp's first call, at the start of a segment
+            self.at_start = False
+            return 1.0
+        self.steps += 1
+        if self.progress is not None:
+            self.progress(float(t))
+        if self.steps > self.max_steps:
+            raise _StepLimit
+        return 1.0
+
+
+class _StepLimit(Exception):
+    """Internal: the step budget is spent."""
+
+
+def _jacobian(model, law, omega_expr):
+    """df/dx at (t, x) of a segment: A + B dT_e/domega domega/dx (exact A, B).
+
+    The slope of the engine's torque law with speed is a central difference; it only
+    steers the Newton iteration of an implicit method, not its result.
+    """
+    import sympy as sp
+
+    f_a, f_b, _ = model._jac_fns
+    grad = sp.lambdify([model.states], [sp.diff(omega_expr, s) for s in model.states], "numpy")
+
+    def jac(t, y, seg, omega_fn):
+        w = float(omega_fn(y))
+        try:
+            te = float(law(seg, t, w))
+            h = 1e-6 * max(1.0, abs(w))
+            slope = (float(law(seg, t, w + h)) - float(law(seg, t, w - h))) / (2 * h)
+        except ParameterError:  # a trial state outside the engine map
+            return np.asarray(f_a(list(y), 0.0), dtype=float)
+        a = np.asarray(f_a(list(y), te), dtype=float)
+        b = np.asarray(f_b(list(y), te), dtype=float).reshape(-1)
+        return a + slope * np.outer(b, np.asarray(grad(y), dtype=float))
+
+    return jac
+
+
 def simulate(
     model,
     maneuver: Maneuver | None = None,
@@ -65,6 +175,8 @@ def simulate(
     method: str | None = None,
     initial_state=None,
     backend: str = "scipy",
+    max_steps: int = 200_000,
+    progress: Callable[[float], None] | None = None,
 ) -> TimeResult:
     """Simulate a manoeuvre from steady motion.
 
@@ -83,16 +195,34 @@ def simulate(
     rtol, atol : float
         Integrator tolerances.
     method : str, optional
-        With the scipy backend a ``solve_ivp`` method (default LSODA, which switches
-        to a stiff method by itself); with the compiled backend ``dopri5`` (default),
+        With the scipy backend a ``solve_ivp`` method or ``"auto"`` (default: LSODA,
+        or Radau with the model's Jacobian where :func:`stiffness_index` exceeds
+        :data:`STIFF_INDEX`); with the compiled backend ``dopri5`` (default),
         ``rosenbrock`` (RODAS4, stiff) or ``auto``.
     initial_state : array_like, optional
         States at t = 0 instead of the steady state (the steady torque is still the
         one of ``v0`` before the event).
+    backend : {"scipy", "compiled"}
+        ``solve_ivp`` with the lambdified model, or the compiled kernel (numba).
+    max_steps : int
+        Largest number of integrator steps of the whole run (accepted steps with
+        scipy, accepted and rejected with the compiled backend).
+    progress : callable, optional
+        Scipy backend: called with the time reached [s] after every step.
 
     Returns
     -------
     TimeResult
+        ``info["method"]`` is the method that ran.
+
+    Raises
+    ------
+    MemoryLimitError
+        Before integrating, if the response would not fit the memory limit
+        (:mod:`drivetrain.memory`).
+    SimulationError
+        If the integration fails or takes more than `max_steps` steps (the message
+        gives the time reached and the state there).
     """
     maneuver = maneuver or TipIn()
     t_end = _positive("t_end", t_end)
@@ -106,6 +236,8 @@ def simulate(
         raise ParameterError(
             f"method = {method!r} for the {backend} backend; allowed: {', '.join(allowed)}"
         )
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
+        raise ParameterError(f"max_steps = {max_steps!r} must be an integer >= 1")
     if dt > t_end:
         raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
     if maneuver.needs_clutch_slip:
@@ -119,6 +251,12 @@ def simulate(
             f"v0 = {v0!r} m/s is not allowed; the initial speed must be a finite number >= 0 "
             "(the engine map is defined for forward driving)"
         )
+    n_samples = grid_samples(t_end, dt)
+    n_signals = 1 + len(model.states) + len(model.outputs) + 1  # time, states, outputs, T_e
+    check_memory(
+        8.0 * n_samples * n_signals,
+        f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",
+    )
     steady = model.steady_state(v0)
     x = steady.state_vector if initial_state is None else np.asarray(initial_state, float)
     if x.shape != (len(model.states),):
@@ -128,22 +266,28 @@ def simulate(
         )
     if backend == "compiled":
         return _simulate_compiled(
-            model, maneuver, segments, steady, x, t_end, dt, rtol, atol, method, v0
+            model, maneuver, segments, steady, x, t_end, dt, rtol, atol, method, v0, max_steps
         )
     # imported here: the compiled path and sweeps never need scipy's integrators (nor
     # sympy, which a sweep started from its stored plan does not import at all)
     import sympy as sp
     from scipy.integrate import solve_ivp
 
+    index = None
+    if method == "auto":
+        index = stiffness_index(model, x, steady.engine_torque, t_end)
+        method = "Radau" if index > STIFF_INDEX else "LSODA"
     law = _TorqueLaw(model, steady.engine_torque)
     omega_expr = model.numeric_expressions([model.outputs["engine_speed"]])[0]
     omega_fn = sp.lambdify([model.states], omega_expr, "numpy")
     rhs_fn = model._rhs_fn
+    jac = _jacobian(model, law, omega_expr) if method in ("Radau", "BDF") else None
 
-    n_out = int(round(t_end / dt))
+    n_out = n_samples - 1
     time = np.arange(n_out + 1) * dt
     X = np.empty((len(x), n_out + 1))
     Te = np.empty(n_out + 1)
+    watch = _StepWatch(int(max_steps), progress)
     n_steps = 0
     for k, seg in enumerate(segments):
         last = k == len(segments) - 1
@@ -157,9 +301,22 @@ def simulate(
                 # the step instead of ending the run with a misleading parameter error.
                 return np.full(len(y), np.nan)
 
-        sol = solve_ivp(
-            f, (seg.t_start, seg.t_end), x, method=method, rtol=rtol, atol=atol, dense_output=True
-        )
+        options = {} if jac is None else {"jac": lambda t, y, seg=seg: jac(t, y, seg, omega_fn)}
+        watch.at_start = True
+        try:
+            sol = solve_ivp(
+                f, (seg.t_start, seg.t_end), x, method=method, rtol=rtol, atol=atol,
+                dense_output=True, events=watch, **options,
+            )
+        except _StepLimit:
+            state = ", ".join(
+                f"{n} = {v:.6g}" for n, v in zip(model.state_names, watch.y, strict=True)
+            )
+            raise SimulationError(
+                f"{method} stopped after max_steps = {max_steps} steps at t = {watch.t:.6g} s "
+                f"of {t_end:g} s ({state}); the model may be stiff: try method='Radau', "
+                "or raise max_steps"
+            ) from None
         if not sol.success:
             raise SimulationError(
                 f"integration failed in [{seg.t_start}, {seg.t_end}] s: {sol.message}"
@@ -188,6 +345,7 @@ def simulate(
             "steady_state": steady,
             "steps": n_steps,
             "method": method,
+            "stiffness_index": index,
             "rtol": rtol,
             "atol": atol,
             "v0": v0,
@@ -200,7 +358,7 @@ def _grid(t_end: float, dt: float) -> np.ndarray:
 
 
 def _simulate_compiled(
-    model, maneuver, segments, steady, x0, t_end, dt, rtol, atol, method, v0
+    model, maneuver, segments, steady, x0, t_end, dt, rtol, atol, method, v0, max_steps
 ) -> TimeResult:
     try:
         from drivetrain.simulation.compiled import compiled_driveline
@@ -216,7 +374,9 @@ def _simulate_compiled(
     t_breaks = [s.t_start for s in segments] + [segments[-1].t_end]
     time = _grid(t_end, dt)
     time[-1] = min(time[-1], t_breaks[-1])
-    _, X, Y = cd.system.simulate(x0, P, t_breaks, time, rtol=rtol, atol=atol, method=method)
+    _, X, Y = cd.system.simulate(
+        x0, P, t_breaks, time, rtol=rtol, atol=atol, method=method, max_steps=max_steps
+    )
     outputs = {n: Y[:, i].copy() for i, n in enumerate(cd.output_names)}
     units = {n: model.output_unit(n) for n in outputs}
     return TimeResult(

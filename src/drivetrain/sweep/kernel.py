@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivetrain.errors import ParameterError
+from drivetrain.memory import grid_samples
 from drivetrain.parameters import VehicleParameters
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, plan_path, store_plan
@@ -150,11 +151,44 @@ class SweepSettings:
 
     def grid(self) -> tuple[np.ndarray, np.ndarray]:
         """Segment boundaries and output times [s] (the grid of ``simulate``)."""
+        t_breaks = self.breaks()
+        return t_breaks, self._times(0, t_breaks[-1])
+
+    def breaks(self) -> np.ndarray:
+        """Segment boundaries [s] of the manoeuvre."""
         segments = self.maneuver.segments(self.t_end)
-        t_breaks = np.array([s.t_start for s in segments] + [segments[-1].t_end])
-        t_out = np.arange(int(round(self.t_end / self.dt)) + 1) * self.dt
-        t_out[-1] = min(t_out[-1], t_breaks[-1])
-        return t_breaks, t_out
+        return np.array([s.t_start for s in segments] + [segments[-1].t_end])
+
+    @property
+    def n_samples(self) -> int:
+        """Points of the output grid of :meth:`grid`."""
+        return grid_samples(self.t_end, self.dt)
+
+    def _times(self, first: int, t_last: float) -> np.ndarray:
+        """Points ``first, ..., n`` of the grid, ``k * dt`` with the last capped at `t_last`.
+
+        Built in place (no integer temporary): the values are those of
+        ``np.arange(n + 1) * dt`` to the last bit.
+        """
+        t = np.arange(first, self.n_samples, dtype=np.float64)
+        t *= self.dt
+        t[-1] = min(t[-1], t_last)
+        return t
+
+    def _first_figure_point(self, t_last: float) -> int:
+        """Index of the last grid point at or before the event (0 if none)."""
+        n = self.n_samples - 1
+        event = self.maneuver.event_time
+
+        def at(k: int) -> float:
+            return min(k * self.dt, t_last) if k == n else k * self.dt
+
+        k = min(max(int(math.floor(event / self.dt)), 0), n)
+        while k < n and at(k + 1) <= event:
+            k += 1
+        while k > 0 and at(k) > event:
+            k -= 1
+        return k
 
     def figure_times(self) -> np.ndarray:
         """Output times [s] the response figures are taken on.
@@ -163,11 +197,42 @@ class SweepSettings:
         event on.  Before the event every variant rests in the steady state it starts
         from (the steady torque holds it there), so the earlier grid points only
         repeat that point's values: the figures are those of the whole grid, without
-        evaluating a fifth of it (the first second of the default 5 s tip-in).
+        evaluating a fifth of it (the first second of the default 5 s tip-in).  Only
+        these points are built, not the whole grid.
         """
-        _, t_out = self.grid()
-        first = max(int(np.searchsorted(t_out, self.maneuver.event_time, side="right")) - 1, 0)
-        return np.ascontiguousarray(t_out[first:])
+        t_last = float(self.breaks()[-1])
+        return self._times(self._first_figure_point(t_last), t_last)
+
+    def memory_estimate(self, n_histories: int, n_signals: int) -> tuple[float, str]:
+        """Bytes a chunk of a sweep holds and how they are counted.
+
+        Parameters
+        ----------
+        n_histories : int
+            Variants with full time histories.
+        n_signals : int
+            States and outputs of a history.
+
+        Returns
+        -------
+        (bytes, description)
+            The figure grid (8 bytes a point); with histories also the whole grid and
+            each history twice (the integrator's arrays and the kept copy).  The
+            summary figures themselves stream through the integrator: they need no
+            memory that grows with the grid.
+        """
+        n_fig = self.n_samples - self._first_figure_point(float(self.breaks()[-1]))
+        nbytes = 8.0 * n_fig
+        what = f"the figure grid ({n_fig:,} points x 8 bytes)"
+        if n_histories:
+            # the grid, and per history the integrator's arrays, then the kept copy
+            # with its own time column
+            nbytes += 8.0 * self.n_samples * (1 + n_histories * (2 * n_signals + 1))
+            what = (
+                f"the figure grid and {n_histories} time histories ({self.n_samples:,} "
+                f"samples x {n_signals} signals x 8 bytes, twice)"
+            )
+        return nbytes, what
 
 
 def oscillatory_modes(A: np.ndarray, count: int):
@@ -415,7 +480,7 @@ class SweepKernel:
             and ``histories``: ``[(index, X (nt, nx), Y (nt, nout)), ...]``.
         """
         X0, P, A = self.prepare(names, values, settings)
-        t_breaks, t_out = settings.grid()
+        t_breaks = settings.breaks()
         count = len(self.modes) // 2
         freq, damp = oscillatory_modes(A, count)
         out: dict = {}
@@ -441,6 +506,7 @@ class SweepKernel:
         histories = []
         keep = np.asarray(sorted(set(int(i) for i in keep)), dtype=np.int64)
         if keep.size:
+            _, t_out = settings.grid()
             full = self.system.simulate_batch(
                 X0[keep], P[keep], t_breaks, t_out, full=True, return_states=True, **common
             )

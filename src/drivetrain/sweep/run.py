@@ -9,6 +9,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from drivetrain.errors import ParameterError
+from drivetrain.memory import check_memory
 from drivetrain.sweep.designs import Design
 from drivetrain.sweep.kernel import (
     SweepKernel,
@@ -90,6 +91,13 @@ def _progress(show, total: int, desc: str):
 
     return tqdm(total=total, unit="variant", desc=desc, delay=1.0, file=sys.stderr,
                 leave=False, dynamic_ncols=True)
+
+
+def _n_signals(target) -> int:
+    """States and outputs of a time history of the kernel or model."""
+    if isinstance(target, SweepKernel):
+        return len(target.state_names) + len(target.system.output_names)
+    return len(target.states) + len(target.outputs) + 1  # and the engine torque
 
 
 def _threads(num_threads):
@@ -174,6 +182,10 @@ def run_sweep(
     ParameterError
         For a parameter the model cannot vary (checked before any computing), bad
         settings or indices.
+    MemoryLimitError
+        Before any computing, if the figure grid and the kept histories would not
+        fit the memory limit of :mod:`drivetrain.memory` (checked on this machine,
+        also for a cluster, whose workers build the same figure grid).
     SimulationError
         If the cluster cannot be reached or a chunk fails there.
     """
@@ -195,6 +207,8 @@ def run_sweep(
     )
     n = design.n_variants
     keep = _keep(keep_histories, n)
+    nbytes, what = settings.memory_estimate(len(keep), _n_signals(target))
+    check_memory(nbytes, what)
     names = design.names
     distributed = scheduler is not None
     threads = 1 if (distributed and num_threads is None) else _threads(num_threads)
@@ -254,7 +268,8 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     outputs = {name: np.concatenate([r[name] for r in results]) for name in units}
     status = np.concatenate([r["status"] for r in results])
     n_steps = np.concatenate([r["n_steps"] for r in results])
-    t_breaks, t_out = settings.grid()
+    # the whole grid only for the time histories (a fine grid is large)
+    t_out = settings.grid()[1] if any(r["histories"] for r in results) else None
     histories = {}
     for (a, _), r in zip(bounds, results, strict=True):
         names = r["output_names"]
