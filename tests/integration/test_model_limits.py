@@ -212,3 +212,28 @@ def _static_gain() -> float:
         + f.ratio**2 * (g.damping + f.input_damping) + n**2 * p.engine.damping
     ) / r**2  # Eq. (6.7)
     return n / (r * r_eq)
+
+
+# --- time response of a very stiff clutch ------------------------------------------------
+
+
+def test_very_stiff_clutch_tip_in_approaches_the_driveshaft_model():
+    """Guards against the default method hanging on k_C = 1e9 N m/rad (LSODA: over 300 s
+    without output): the stiffness index picks Radau, and the tip-in response approaches
+    that of the model without clutch compliance (Fig 6.22): speeds within 1e-5 and
+    acceleration and driveshaft twist within 1e-4 of their peaks (5e-6 seen), the clutch
+    twist k_C times smaller than the nominal model's steady one (the same torque)."""
+    from drivetrain.simulation import TipIn, simulate
+
+    kw = dict(v0=5.0, t_end=1.5, rtol=1e-6, atol=1e-8)
+    stiff = simulate(_stiffened("clutch-driveshaft", ("clutch.stiffness",), 1e9), TipIn(), **kw)
+    limit = simulate(build_model("driveshaft", VEHICLE), TipIn(), **kw)
+    assert stiff.info["method"] == "Radau"
+    assert_allclose(stiff["engine_speed"], limit["engine_speed"], rtol=1e-5)
+    assert_allclose(stiff["vehicle_speed"], limit["vehicle_speed"], rtol=1e-5)
+    for name in ("vehicle_acceleration", "driveshaft_twist"):
+        peak = np.max(np.abs(limit[name]))
+        assert_allclose(stiff[name], limit[name], rtol=0, atol=1e-4 * peak, err_msg=name)
+    nominal = build_model("clutch-driveshaft", VEHICLE).steady_state(5.0).outputs["clutch_twist"]
+    k_nominal = load_vehicle(VEHICLE).clutch.stiffness
+    assert_allclose(stiff["clutch_twist"][0], nominal * k_nominal / 1e9, rtol=1e-6)
