@@ -9,7 +9,7 @@ stiff over the run: then Radau IIA with the model's Jacobian.  A very stiff clut
 shaft (``clutch.stiffness = 1e9``) adds a lightly damped mode far up the imaginary
 axis, where LSODA's BDF is not stable at large steps and its Adams method must
 follow every oscillation: LSODA then takes over 300 s for a 5 s tip-in, Radau
-(A-stable) about a thousand steps.
+(A-stable) about 3000 steps, some 10 s.
 """
 
 from __future__ import annotations
@@ -45,6 +45,7 @@ BACKENDS = ("scipy", "compiled")
 #: (2e4 / 2 pi) over the run; the chapter's models stay below 1.2e4 (the full model,
 #: rho = 1950 1/s, over 6 s), so their results are LSODA's.
 STIFF_INDEX = 2.0e4
+
 
 def _positive(name: str, value: float) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
