@@ -268,7 +268,7 @@ def test_signal_while_writing_removes_the_temporary_in_process(tmp_path, capsys,
                         "--out", target)
     assert time.monotonic() - start < 15
     assert got == rc and out == ""
-    assert err == f"drivetrain simulate: {word}\n"
+    assert err.endswith(f"drivetrain simulate: {word}\n") and "Traceback" not in err
     assert len(seen) == 1 and not os.path.exists(seen[0])
     assert target.read_bytes() == EARLIER
     assert listing(tmp_path) == ["o.csv"] and temporaries() == []
@@ -343,6 +343,8 @@ def test_signal_to_a_running_command(tmp_path, phase, signum, rc, word, t_end):
             proc.communicate()
     assert proc.returncode == rc, err
     assert out == ""
-    assert err == f"drivetrain simulate: {word}\n"
+    # a slow machine may show a progress line first; the message is the last line
+    assert err.endswith(f"drivetrain simulate: {word}\n"), err
+    assert "Traceback" not in err
     assert listing(work) == ["o.csv"]  # no temporary file
     assert target.read_bytes() == EARLIER
