@@ -18,11 +18,11 @@ Conventions (pinned by tests, see ``docs/bondgraph.md``):
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import sympy as sp
 
+from drivetrain.bondgraph.expressions import symbol
 from drivetrain.errors import BondGraphError
 
 __all__ = [
@@ -33,8 +33,7 @@ __all__ = [
     "TWO_PORTS",
     "JUNCTIONS",
     "Element",
-    "parse_expression",
-    "symbol",
+    "symbol",  # defined in drivetrain.bondgraph.expressions
 ]
 
 SOURCES = ("Se", "Sf")
@@ -43,57 +42,6 @@ ONE_PORTS = ("Se", "Sf", "I", "C", "R")
 TWO_PORTS = ("TF", "GY", "MTF", "MGY")
 JUNCTIONS = ("0", "1")
 ELEMENT_TYPES = ONE_PORTS + TWO_PORTS + ("DTF",) + JUNCTIONS
-
-# Names a user may call inside an expression; every other name becomes a plain symbol
-# (so that ``I``, ``E``, ``S`` or ``N`` are parameters, not sympy's constants).
-_FUNCTIONS = {
-    name: getattr(sp, name)
-    for name in (
-        "exp", "log", "sqrt", "Abs", "sign", "Piecewise", "Max", "Min", "sin", "cos", "tan",
-        "atan", "atan2", "tanh", "sinh", "cosh", "Heaviside", "pi", "And", "Or", "Not",
-    )
-}
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-
-
-def symbol(name: str) -> sp.Symbol:
-    """The engine's symbol for ``name``: every quantity in a bond graph is real."""
-    return sp.Symbol(name, real=True)
-
-
-def parse_expression(text: str | float | int | sp.Expr, *, where: str = "expression") -> sp.Expr:
-    """Turn a number, a string or a sympy expression into a sympy expression.
-
-    Every name in a string that is not a known function becomes a plain
-    :class:`sympy.Symbol`, so parameter names such as ``I`` or ``E`` are safe.
-
-    Parameters
-    ----------
-    text : str, float, int or sympy.Expr
-        The expression.
-    where : str
-        Where the expression comes from, for the error message.
-
-    Raises
-    ------
-    BondGraphError
-        If the string is not a valid expression.
-    """
-    if isinstance(text, sp.Basic):
-        return text
-    if isinstance(text, bool):
-        raise BondGraphError(f"{where}: expected a number or an expression, got {text!r}")
-    if isinstance(text, int | float):
-        return sp.Integer(text) if isinstance(text, int) else sp.Float(text)
-    if not isinstance(text, str):
-        raise BondGraphError(f"{where}: expected a number or an expression, got {text!r}")
-    local = {name: symbol(name) for name in _NAME.findall(text) if name not in _FUNCTIONS}
-    local.update(_FUNCTIONS)
-    try:
-        return sp.sympify(text, locals=local)
-    except (sp.SympifyError, SyntaxError, TypeError, ValueError) as exc:
-        raise BondGraphError(f"{where}: cannot parse expression {text!r}") from exc
-
 
 @dataclass(frozen=True)
 class Element:

@@ -406,16 +406,25 @@ def derive(graph: BondGraph, *, outputs: dict[str, tuple] | None = None) -> Stat
                 set().union(*(c.free_symbols for c in covs)) & set(states), key=states.index
             )
             cols = [states.index(x) for x in involved]
-            W = sp.diag(*[weights[n] for n in general])
-            U = W * covs.jacobian(involved)
-            V = Gg.extract(cols, list(range(m)))
-            f0s = sp.Matrix([f0[c] for c in cols])
-            small = sp.eye(len(cols)) - V * U
-            zg = list(U * small.LUsolve(f0s)) if cols else [sp.Integer(0)] * m
+            if cols:
+                W = sp.diag(*[weights[n] for n in general])
+                U = W * covs.jacobian(involved)
+                V = Gg.extract(cols, list(range(m)))
+                f0s = sp.Matrix([f0[c] for c in cols])
+                small = sp.eye(len(cols)) - V * U
+                zg = list(U * small.LUsolve(f0s))
+            else:
+                # co-variables free of states (a law such as f = -J on the other
+                # inertia) are constant: the dependent elements do not accelerate
+                zg = [sp.Integer(0)] * m
             for n, z in zip(general, zg, strict=True):
                 z_sub[d.dep_unknown[n]] = z
                 coupled = covs[general.index(n)].free_symbols & set(states)
-                eliminated[n] = "coupled: " + ", ".join(sorted(str(s) for s in coupled))
+                eliminated[n] = (
+                    "coupled: " + ", ".join(sorted(str(s) for s in coupled))
+                    if coupled
+                    else "constant (no state)"
+                )
             new_rhs = []
             for i in range(nstate):
                 e = f0[i]

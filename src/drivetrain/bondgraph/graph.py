@@ -6,13 +6,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from drivetrain.bondgraph.elements import (
-    ONE_PORTS,
-    TWO_PORTS,
-    Element,
-    parse_expression,
-    symbol,
-)
+from drivetrain.bondgraph.elements import ONE_PORTS, TWO_PORTS, Element
+from drivetrain.bondgraph.expressions import parse_expression, symbol
 from drivetrain.errors import BondGraphError
 
 __all__ = ["Bond", "BondGraph", "Fragment"]
