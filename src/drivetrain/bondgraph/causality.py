@@ -49,6 +49,19 @@ class Causality:
         return self.effort_into[bond.index] == name
 
 
+def _subject(names: list[str], singular: str, plural: str) -> str:
+    """``'A' imposes``, ``'A' and 'B' both impose``, ``'A', 'B' and 'C' all impose``.
+
+    Each element is named once, however many bonds bring its variable.
+    """
+    unique = [repr(n) for n in dict.fromkeys(names)]
+    if len(unique) == 1:
+        return f"{unique[0]} {singular}"
+    if len(unique) == 2:
+        return f"{unique[0]} and {unique[1]} both {plural}"
+    return f"{', '.join(unique[:-1])} and {unique[-1]} all {plural}"
+
+
 def _is_strong(receiver: str | None, name: str, kind: str) -> bool | None:
     """Whether a bond is the one that imposes the junction's common variable.
 
@@ -89,7 +102,8 @@ def assign_causality(graph: BondGraph) -> Causality:
                 var = "flow" if why == receiver else "effort"
             raise CausalityError(
                 f"causality conflict on bond [{b.tail!r}, {b.head!r}]: "
-                f"{origin[b.index]!r} and {why!r} both impose its {var}"
+                f"{_subject([origin[b.index], why], 'imposes', 'impose')} its {var}"
+                + (" from both ends" if origin[b.index] == why else "")
             )
 
     def propagate() -> None:
@@ -106,9 +120,10 @@ def assign_causality(graph: BondGraph) -> Causality:
                 if n_strong > 1:
                     who = [origin[b.index] for b, s in zip(bonds, states, strict=True) if s]
                     var = "flow" if kind == "1" else "effort"
+                    through = f" through {len(who)} bonds" if len(set(who)) == 1 else ""
                     raise CausalityError(
-                        f"causality conflict at {name!r} ({kind}): {', '.join(map(repr, who))} "
-                        f"all impose its {var}"
+                        f"causality conflict at {name!r} ({kind}): "
+                        f"{_subject(who, 'imposes', 'impose')} its {var}{through}"
                     )
                 free = [b for b, s in zip(bonds, states, strict=True) if s is None]
                 if n_strong == 1:
@@ -120,9 +135,10 @@ def assign_causality(graph: BondGraph) -> Causality:
                     setc(b, name if kind != "1" else b.other(name), origin_of(bonds, name))
                 elif not free and n_strong == 0:
                     var = "flow" if kind == "1" else "effort"
+                    who = [origin[b.index] for b in bonds]
                     raise CausalityError(
-                        f"causality conflict at {name!r} ({kind}): no element imposes its {var} "
-                        f"({', '.join(repr(origin[b.index]) for b in bonds)} all demand it)"
+                        f"causality conflict at {name!r} ({kind}): no element imposes its {var}; "
+                        f"{_subject(who, 'demands', 'demand')} it"
                     )
             elif kind in ("TF", "MTF", "GY", "MGY"):
                 b_in = next(b for b in bonds if b.head == name)

@@ -18,6 +18,7 @@ Conventions (pinned by tests, see ``docs/bondgraph.md``):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import sympy as sp
@@ -42,6 +43,26 @@ ONE_PORTS = ("Se", "Sf", "I", "C", "R")
 TWO_PORTS = ("TF", "GY", "MTF", "MGY")
 JUNCTIONS = ("0", "1")
 ELEMENT_TYPES = ONE_PORTS + TWO_PORTS + ("DTF",) + JUNCTIONS
+
+def _number(name: str, value: sp.Expr) -> float | None:
+    """A numeric value as a float (``None`` for a symbolic one); it must be finite and real.
+
+    The sign checks compare floats: sympy cannot always decide the sign of an exact
+    constant (``sin(pi/7)**2 + cos(pi/7)**2 - 1``) and would raise a bare TypeError.
+    """
+    if not value.is_number:
+        return None
+    try:
+        number = complex(value.evalf(30)) if value.is_real is True else complex("nan")
+    except (TypeError, ValueError, OverflowError):
+        number = complex("nan")
+    if number.imag != 0 or not math.isfinite(number.real):
+        # nan, infinities and complex numbers would fail (or mislead) the sign checks
+        raise BondGraphError(
+            f"element {name!r}: value must be a finite real number, got {value}"
+        )
+    return number.real
+
 
 @dataclass(frozen=True)
 class Element:
@@ -83,25 +104,18 @@ class Element:
             raise BondGraphError(
                 f"element {self.name!r}: a non-linear law is only allowed on I, C and R"
             )
-        if self.value is not None and self.value.is_number and self.value.is_real is not True:
-            # nan, infinities and complex numbers would fail (or mislead) the sign checks below
+        number = None if self.value is None else _number(self.name, self.value)
+        if number is not None and self.kind in ("I", "C") and not number > 0:
+            what = "inertia" if self.kind == "I" else "stiffness"
             raise BondGraphError(
-                f"element {self.name!r}: value must be a finite real number, got {self.value}"
+                f"element {self.name!r}: {what} must be positive, got {self.value}"
             )
-        if self.value is not None and self.value.is_number and self.kind in ("I", "C"):
-            if not bool(self.value > 0):
-                what = "inertia" if self.kind == "I" else "stiffness"
-                raise BondGraphError(
-                    f"element {self.name!r}: {what} must be positive, got {self.value}"
-                )
-        if self.value is not None and self.value.is_number and self.kind == "R":
-            if bool(self.value < 0):
-                raise BondGraphError(
-                    f"element {self.name!r}: resistance must be non-negative, got {self.value}"
-                )
-        if self.value is not None and self.value.is_number and self.kind in TWO_PORTS:
-            if self.value == 0:
-                raise BondGraphError(f"element {self.name!r}: ratio must be non-zero")
+        if number is not None and self.kind == "R" and number < 0:
+            raise BondGraphError(
+                f"element {self.name!r}: resistance must be non-negative, got {self.value}"
+            )
+        if number is not None and self.kind in TWO_PORTS and number == 0:
+            raise BondGraphError(f"element {self.name!r}: ratio must be non-zero")
 
     @property
     def is_input(self) -> bool:

@@ -55,7 +55,10 @@ def _sign(b: Bond, name: str) -> int:
 
 def _solve_law(law: sp.Expr, given: sp.Symbol, wanted: sp.Symbol, value: sp.Expr, who: str):
     """Invert ``given = law(wanted)`` for ``wanted`` (non-linear R in the other causality)."""
-    sols = sp.solve(sp.Eq(given, law), wanted, dict=True)
+    try:
+        sols = sp.solve(sp.Eq(given, law), wanted, dict=True)
+    except NotImplementedError:  # e.g. f + sin(f), sign(f)
+        sols = []
     if len(sols) != 1:
         raise BondGraphError(
             f"element {who!r}: cannot invert its law {law} for {wanted} "
@@ -277,13 +280,29 @@ def derive(graph: BondGraph, *, outputs: dict[str, tuple] | None = None) -> Stat
     loop_sub: dict[sp.Symbol, sp.Expr] = {}
     if d.loop_eqs:
         unknowns = list(d.loop_vars.values())
-        sol = sp.solve(d.loop_eqs, unknowns, dict=True)
-        if len(sol) != 1 or set(sol[0]) != set(unknowns):
+        through = ", ".join(caus.arbitrary)
+        # sympy.solve can run for minutes and gigabytes on a loop equation such as
+        # x + sin(a + b x) (a law like sin(f) inside the loop), and raises
+        # NotImplementedError on others; only rational equations go to it
+        if not all(eq.is_rational_function(*unknowns) for eq in d.loop_eqs):
             raise BondGraphError(
-                "cannot solve the algebraic loop through "
-                + ", ".join(caus.arbitrary)
-                + " symbolically"
+                f"cannot solve the algebraic loop through {through} symbolically: a "
+                "non-linear law inside it is not a rational function of the loop variables; "
+                "add a storage element to break the loop"
             )
+        if len(unknowns) == 1 and d.loop_eqs[0].is_polynomial(unknowns[0]):
+            degree = sp.degree(d.loop_eqs[0], unknowns[0])
+            if degree > 1:
+                raise BondGraphError(
+                    f"cannot solve the algebraic loop through {through}: its equation is a "
+                    f"polynomial of degree {degree}, with several roots"
+                )
+        try:
+            sol = sp.solve(d.loop_eqs, unknowns, dict=True)
+        except NotImplementedError:
+            sol = []
+        if len(sol) != 1 or set(sol[0]) != set(unknowns):
+            raise BondGraphError(f"cannot solve the algebraic loop through {through} symbolically")
         loop_sub = dict(sol[0])
 
     def fix_loops(e: sp.Expr) -> sp.Expr:

@@ -24,6 +24,7 @@ every number, as written or computed from constants, within double precision
 from __future__ import annotations
 
 import ast
+import keyword
 import math
 from collections.abc import Callable
 
@@ -38,6 +39,7 @@ __all__ = [
     "MAX_DEPTH",
     "MAX_EXPONENT",
     "MAX_LENGTH",
+    "name_problem",
     "parse_expression",
     "symbol",
 ]
@@ -48,7 +50,7 @@ MAX_LENGTH = 2000
 MAX_DEPTH = 50
 """Deepest nesting of calls, powers and signs (a long sum or product counts once)."""
 
-MAX_EXPONENT = 100
+MAX_EXPONENT = 1000
 """Largest magnitude of a constant exponent in ``a ** n``."""
 
 # Exact integers and fractions beyond this many bits would be printed with more digits
@@ -112,8 +114,8 @@ FUNCTIONS: dict[str, tuple[Callable, int, int | None, Callable]] = {
     "sqrt": (sp.sqrt, 1, 1, _sqrt),
     "Abs": (sp.Abs, 1, 1, abs),
     "sign": (sp.sign, 1, 1, _sign),
-    "Min": (sp.Min, 1, None, min),
-    "Max": (sp.Max, 1, None, max),
+    "Min": (sp.Min, 1, None, lambda *x: min(x)),
+    "Max": (sp.Max, 1, None, lambda *x: max(x)),
     "Heaviside": (sp.Heaviside, 1, 2, _heaviside),
 }
 """Functions an expression may call, with their numbers of arguments."""
@@ -196,6 +198,18 @@ class _Parser:
     def __init__(self, text: str, where: str):
         self.text = text
         self.where = where
+        # ast positions are UTF-8 byte offsets on each line
+        self.lines = [line.encode() for line in text.split("\n")]
+
+    def segment(self, node: ast.AST) -> str:
+        """The text of ``node`` as written (ast.get_source_segment re-splits every call)."""
+        first, last = node.lineno - 1, node.end_lineno - 1
+        if first == last:
+            return self.lines[first][node.col_offset : node.end_col_offset].decode()
+        parts = [self.lines[first][node.col_offset :]]
+        parts += self.lines[first + 1 : last]
+        parts.append(self.lines[last][: node.end_col_offset])
+        return b"\n".join(parts).decode()
 
     # -- messages -----------------------------------------------------------------
     def _shown(self) -> str:
@@ -203,10 +217,7 @@ class _Parser:
         return repr(text)
 
     def _piece(self, node: ast.AST) -> str:
-        try:
-            piece = ast.get_source_segment(self.text, node) or ""
-        except (ValueError, IndexError):  # pragma: no cover - positions come from ast
-            piece = ""
+        piece = self.segment(node)
         piece = piece if len(piece) <= 40 else piece[:37] + "..."
         return repr(piece)
 
@@ -312,23 +323,16 @@ class _Parser:
 
     def name(self, node: ast.Name) -> tuple[sp.Expr, float | None]:
         # ast normalises identifiers (NFKC), so the text itself is checked
-        written = ast.get_source_segment(self.text, node) or node.id
-        if not (written.isascii() and written.isidentifier()):
-            raise self.fail(
-                f"name {written!r} is not allowed; names are ASCII letters, digits and "
-                "underscores"
-            )
-        if written.startswith("_"):
-            raise self.fail(
-                f"name {written!r} is not allowed; names start with a letter "
-                "(a leading underscore is reserved)"
-            )
-        if written.lower() in _NOT_FINITE:
-            raise self.not_finite(node, "a name reserved for a non-finite number")
+        written = self.segment(node)
         if written in CONSTANTS:
             return CONSTANTS[written]
         if written in FUNCTIONS or written in CONDITION_FUNCTIONS or written == "Piecewise":
             raise self.fail(f"function {written!r} is used without arguments")
+        if written.lower() in _NOT_FINITE:
+            raise self.not_finite(node, "a name reserved for a non-finite number")
+        problem = name_problem(written)
+        if problem:
+            raise self.fail(f"name {written!r} is not allowed; {problem}")
         return symbol(written), None
 
     def chain(self, node: ast.BinOp, depth: int, *, additive: bool):
@@ -466,6 +470,26 @@ class _Parser:
         )
 
 
+def name_problem(name: str) -> str | None:
+    """Why ``name`` cannot be a parameter, input or state name; ``None`` if it can.
+
+    A name is ASCII letters, digits and underscores and starts with a letter (names
+    with a leading underscore are the engine's own placeholders); it is not a
+    function, ``pi``, or a name that reads as a non-finite number (``nan``, ``inf``).
+    """
+    if not (name.isascii() and name.isidentifier()):
+        return "names are ASCII letters, digits and underscores"
+    if name.startswith("_"):
+        return "names start with a letter (a leading underscore is reserved)"
+    if name in FUNCTIONS or name in CONDITION_FUNCTIONS or name in ("Piecewise", *CONSTANTS):
+        return "it is the name of a function or constant"
+    if name.lower() in _NOT_FINITE:
+        return "it is reserved for a non-finite number"
+    if keyword.iskeyword(name):
+        return "it is a reserved word"
+    return None
+
+
 def parse_expression(text: str | float | int | sp.Expr, *, where: str = "expression") -> sp.Expr:
     """Turn a number, an expression string or a sympy expression into a sympy expression.
 
@@ -517,7 +541,7 @@ def parse_expression(text: str | float | int | sp.Expr, *, where: str = "express
             f"{where}: expression of {len(text)} characters is too long "
             f"(at most {MAX_LENGTH})"
         )
-    source = text.strip()
+    source = text.strip().replace("\r\n", "\n").replace("\r", "\n")
     if not source:
         raise BondGraphError(f"{where}: expression {text!r} is empty")
     parser = _Parser(source, where)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from drivetrain.bondgraph.elements import ONE_PORTS, TWO_PORTS, Element
-from drivetrain.bondgraph.expressions import parse_expression, symbol
+from drivetrain.bondgraph.expressions import name_problem, parse_expression, symbol
 from drivetrain.errors import BondGraphError
 
 __all__ = ["Bond", "BondGraph", "Fragment"]
@@ -95,6 +95,9 @@ class BondGraph:
                 raise BondGraphError(f"{where}: only Se, Sf, MTF and MGY take a signal")
             if expr is not None:
                 raise BondGraphError(f"{where}: give either a signal or a modulus, not both")
+            problem = name_problem(signal) if isinstance(signal, str) else "not a string"
+            if problem:
+                raise BondGraphError(f"{where}: signal must be a name, got {signal!r}: {problem}")
             expr = symbol(signal)
             self.signals.add(signal)
         law_expr = None if law is None else parse_expression(law, where=where)
@@ -118,6 +121,9 @@ class BondGraph:
         For a 1-junction this is the integral of its common flow (a crank angle
         from the crank speed, Problems 6.1-6.3), so that a modulus may depend on it.
         """
+        problem = name_problem(state) if isinstance(state, str) else "not a string"
+        if problem:
+            raise BondGraphError(f"integrator {state!r}: the state must be a name: {problem}")
         if element not in self.elements:
             raise BondGraphError(f"integrator {state!r} names unknown element {element!r}")
         if state in self.integrators:

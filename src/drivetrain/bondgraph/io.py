@@ -90,13 +90,18 @@ def bondgraph_from_dict(data: dict, *, name: str = "model") -> BondGraph:
         value = spec[given[0]] if given else None
         bad_type = value is not None and not isinstance(value, int | float | str)
         if isinstance(value, bool) or bad_type:
-            raise BondGraphError(f"{where}: value must be a number or an expression string")
+            raise BondGraphError(
+                f"{where}: value must be a number or an expression string, "
+                f"got {_toml_type(value)}"
+            )
         signal = spec.get("signal")
-        if signal is not None and not (isinstance(signal, str) and signal.isidentifier()):
+        if signal is not None and not isinstance(signal, str):
             raise BondGraphError(f"{where}: signal must be a name, got {signal!r}")
         law = spec.get("law")
         if law is not None and (isinstance(law, bool) or not isinstance(law, int | float | str)):
-            raise BondGraphError(f"{where}: law must be an expression string")
+            raise BondGraphError(
+                f"{where}: law must be an expression string, got {_toml_type(law)}"
+            )
         bg.add(el_name, kind, value, law=law, signal=signal)
     for i, pair in enumerate(bonds):
         if (
@@ -106,9 +111,29 @@ def bondgraph_from_dict(data: dict, *, name: str = "model") -> BondGraph:
         ):
             raise BondGraphError(f"bond {i + 1}: expected [\"from\", \"to\"], got {pair!r}")
         bg.bond(pair[0], pair[1])
-    for state, el in (data.get("integrators") or {}).items():
+    integrators = data.get("integrators", {})
+    if not isinstance(integrators, dict):
+        raise BondGraphError(
+            f"'integrators' must be a table of state = element, got {_toml_type(integrators)}"
+        )
+    for state, el in integrators.items():
         if not isinstance(el, str):
             raise BondGraphError(f"integrator {state!r}: expected an element name")
         bg.add_integrator(state, el)
     bg.validate()
     return bg
+
+
+def _toml_type(value) -> str:
+    """What a TOML value is, in the format's own words."""
+    if isinstance(value, bool):
+        return f"a boolean ({str(value).lower()})"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, int | float):
+        return "a number"
+    return "a date or time"

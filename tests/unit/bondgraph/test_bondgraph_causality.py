@@ -174,6 +174,39 @@ def test_parallel_rigid_paths_conflict_names_the_junction():
     assert "'z2'" in msg and "'E'" in msg
 
 
+def test_conflict_messages_name_each_element_once():
+    """Guards against "'E', 'E' all impose its effort" and "'E1' all demand it": each
+    element is named once, with a verb that agrees with one or many."""
+    msg = _conflict_message(build(
+        [("E", "Se"), ("z1", "0"), ("a", "1"), ("b", "1"), ("z2", "0"), ("C", "C", "k")],
+        [("E", "z1"), ("z1", "a"), ("z1", "b"), ("a", "z2"), ("b", "z2"), ("z2", "C")],
+    ))
+    assert msg == "causality conflict at 'z2' (0): 'E' imposes its effort through 2 bonds"
+    msg = _conflict_message(build([("E1", "Se"), ("o", "1")], [("E1", "o")]))
+    assert msg == "causality conflict at 'o' (1): no element imposes its flow; 'E1' demands it"
+    msg = _conflict_message(build(
+        [("E1", "Se"), ("E2", "Se"), ("z", "0"), ("C", "C", "k")],
+        [("E1", "z"), ("E2", "z"), ("z", "C")],
+    ))
+    assert msg == "causality conflict on bond ['E2', 'z']: 'E1' and 'E2' both impose its effort"
+
+
+@pytest.mark.parametrize(
+    ("names", "phrase"),
+    [
+        (["A"], "'A' imposes"),
+        (["A", "A", "A"], "'A' imposes"),
+        (["A", "B"], "'A' and 'B' both impose"),
+        (["A", "B", "A"], "'A' and 'B' both impose"),
+        (["A", "B", "C"], "'A', 'B' and 'C' all impose"),
+    ],
+)
+def test_conflict_subject_grammar(names, phrase):
+    from drivetrain.bondgraph.causality import _subject
+
+    assert _subject(names, "imposes", "impose") == phrase
+
+
 def test_conflict_is_a_bond_graph_error():
     assert issubclass(CausalityError, BondGraphError)
 
