@@ -165,3 +165,57 @@ def test_rigid_gear_pair_with_the_law_on_the_dependent_inertia_exits_2(capsys, t
     )
     rc, out, err = _run(capsys, path, ["--json"])
     _assert_one_line(rc, out, err, ["'J2'", "derivative causality"])
+
+
+SINE_IN_A_LOOP = """\
+bonds = [["F", "z"], ["z", "R2"], ["z", "tf"], ["tf", "o"], ["o", "C"], ["o", "R"], ["E", "o"]]
+[elements.z]
+type = "0"
+[elements.F]
+type = "Sf"
+[elements.R2]
+type = "R"
+law = "sin(f)"
+[elements.o]
+type = "1"
+[elements.tf]
+type = "TF"
+value = 0.02
+[elements.C]
+type = "C"
+value = 4
+[elements.R]
+type = "R"
+value = "r"
+[elements.E]
+type = "Se"
+value = 27.1
+"""
+
+
+def test_algebraic_loop_through_a_transcendental_law_exits_2_quickly(capsys, tmp_path):
+    """Guards against sympy.solve running for minutes and gigabytes on the loop equation
+    x + sin(a + b x) (found by the fuzz test): a loop that is not a rational function of
+    its variables is refused with one line."""
+    path = tmp_path / "loop.toml"
+    path.write_text(SINE_IN_A_LOOP, encoding="utf-8")
+    start = time.perf_counter()
+    rc, out, err = _run(capsys, path, ["--json"])
+    assert time.perf_counter() - start < 10.0
+    _assert_one_line(rc, out, err, ["algebraic loop through R2", "rational function"])
+
+
+def test_law_that_sympy_cannot_invert_exits_2(capsys, tmp_path):
+    """Guards against NotImplementedError from sympy.solve (a traceback) when a law
+    such as e = c*f + sin(f) must be inverted for the causality (a flow source
+    drives the resistor through a 0-junction, so it receives its effort)."""
+    path = tmp_path / "law.toml"
+    path.write_text(
+        'bonds = [["F", "z"], ["z", "C"], ["z", "R"]]\n'
+        '[elements.F]\ntype = "Sf"\n[elements.z]\ntype = "0"\n'
+        '[elements.C]\ntype = "C"\nvalue = "k"\n'
+        '[elements.R]\ntype = "R"\nlaw = "c*f + sin(f)"\n',
+        encoding="utf-8",
+    )
+    rc, out, err = _run(capsys, path, [])
+    _assert_one_line(rc, out, err, ["element 'R'", "cannot invert its law"])
