@@ -18,11 +18,12 @@ Conventions (pinned by tests, see ``docs/bondgraph.md``):
 
 from __future__ import annotations
 
-import re
+import math
 from dataclasses import dataclass
 
 import sympy as sp
 
+from drivetrain.bondgraph.expressions import symbol
 from drivetrain.errors import BondGraphError
 
 __all__ = [
@@ -33,8 +34,7 @@ __all__ = [
     "TWO_PORTS",
     "JUNCTIONS",
     "Element",
-    "parse_expression",
-    "symbol",
+    "symbol",  # defined in drivetrain.bondgraph.expressions
 ]
 
 SOURCES = ("Se", "Sf")
@@ -44,55 +44,24 @@ TWO_PORTS = ("TF", "GY", "MTF", "MGY")
 JUNCTIONS = ("0", "1")
 ELEMENT_TYPES = ONE_PORTS + TWO_PORTS + ("DTF",) + JUNCTIONS
 
-# Names a user may call inside an expression; every other name becomes a plain symbol
-# (so that ``I``, ``E``, ``S`` or ``N`` are parameters, not sympy's constants).
-_FUNCTIONS = {
-    name: getattr(sp, name)
-    for name in (
-        "exp", "log", "sqrt", "Abs", "sign", "Piecewise", "Max", "Min", "sin", "cos", "tan",
-        "atan", "atan2", "tanh", "sinh", "cosh", "Heaviside", "pi", "And", "Or", "Not",
-    )
-}
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+def _number(name: str, value: sp.Expr) -> float | None:
+    """A numeric value as a float (``None`` for a symbolic one); it must be finite and real.
 
-
-def symbol(name: str) -> sp.Symbol:
-    """The engine's symbol for ``name``: every quantity in a bond graph is real."""
-    return sp.Symbol(name, real=True)
-
-
-def parse_expression(text: str | float | int | sp.Expr, *, where: str = "expression") -> sp.Expr:
-    """Turn a number, a string or a sympy expression into a sympy expression.
-
-    Every name in a string that is not a known function becomes a plain
-    :class:`sympy.Symbol`, so parameter names such as ``I`` or ``E`` are safe.
-
-    Parameters
-    ----------
-    text : str, float, int or sympy.Expr
-        The expression.
-    where : str
-        Where the expression comes from, for the error message.
-
-    Raises
-    ------
-    BondGraphError
-        If the string is not a valid expression.
+    The sign checks compare floats: sympy cannot always decide the sign of an exact
+    constant (``sin(pi/7)**2 + cos(pi/7)**2 - 1``) and would raise a bare TypeError.
     """
-    if isinstance(text, sp.Basic):
-        return text
-    if isinstance(text, bool):
-        raise BondGraphError(f"{where}: expected a number or an expression, got {text!r}")
-    if isinstance(text, int | float):
-        return sp.Integer(text) if isinstance(text, int) else sp.Float(text)
-    if not isinstance(text, str):
-        raise BondGraphError(f"{where}: expected a number or an expression, got {text!r}")
-    local = {name: symbol(name) for name in _NAME.findall(text) if name not in _FUNCTIONS}
-    local.update(_FUNCTIONS)
+    if not value.is_number:
+        return None
     try:
-        return sp.sympify(text, locals=local)
-    except (sp.SympifyError, SyntaxError, TypeError, ValueError) as exc:
-        raise BondGraphError(f"{where}: cannot parse expression {text!r}") from exc
+        number = complex(value.evalf(30)) if value.is_real is True else complex("nan")
+    except (TypeError, ValueError, OverflowError):
+        number = complex("nan")
+    if number.imag != 0 or not math.isfinite(number.real):
+        # nan, infinities and complex numbers would fail (or mislead) the sign checks
+        raise BondGraphError(
+            f"element {name!r}: value must be a finite real number, got {value}"
+        )
+    return number.real
 
 
 @dataclass(frozen=True)
@@ -135,25 +104,18 @@ class Element:
             raise BondGraphError(
                 f"element {self.name!r}: a non-linear law is only allowed on I, C and R"
             )
-        if self.value is not None and self.value.is_number and self.value.is_real is not True:
-            # nan, infinities and complex numbers would fail (or mislead) the sign checks below
+        number = None if self.value is None else _number(self.name, self.value)
+        if number is not None and self.kind in ("I", "C") and not number > 0:
+            what = "inertia" if self.kind == "I" else "stiffness"
             raise BondGraphError(
-                f"element {self.name!r}: value must be a finite real number, got {self.value}"
+                f"element {self.name!r}: {what} must be positive, got {self.value}"
             )
-        if self.value is not None and self.value.is_number and self.kind in ("I", "C"):
-            if not bool(self.value > 0):
-                what = "inertia" if self.kind == "I" else "stiffness"
-                raise BondGraphError(
-                    f"element {self.name!r}: {what} must be positive, got {self.value}"
-                )
-        if self.value is not None and self.value.is_number and self.kind == "R":
-            if bool(self.value < 0):
-                raise BondGraphError(
-                    f"element {self.name!r}: resistance must be non-negative, got {self.value}"
-                )
-        if self.value is not None and self.value.is_number and self.kind in TWO_PORTS:
-            if self.value == 0:
-                raise BondGraphError(f"element {self.name!r}: ratio must be non-zero")
+        if number is not None and self.kind == "R" and number < 0:
+            raise BondGraphError(
+                f"element {self.name!r}: resistance must be non-negative, got {self.value}"
+            )
+        if number is not None and self.kind in TWO_PORTS and number == 0:
+            raise BondGraphError(f"element {self.name!r}: ratio must be non-zero")
 
     @property
     def is_input(self) -> bool:
