@@ -4,9 +4,10 @@ Every bond has an effort and a flow; after causality assignment each is computed
 by exactly one element. The derivation walks those computations as sympy
 expressions (memoised, so the cost grows linearly with the graph):
 
-* an algebraic loop (a variable that depends on itself through R elements or
-  junctions) gets a placeholder symbol and the loop equations are solved
-  symbolically;
+* an algebraic loop (variables that depend on each other through R elements or
+  junctions) is found beforehand as a strongly connected component of the
+  bond variables' local relations; its variables are solved together by ordered
+  elimination (:mod:`drivetrain.bondgraph.loops`), without expanding anything;
 * a storage element in derivative causality gets an unknown (its effort for an
   I, its flow for a C). Its co-variable is known from the network, so the
   unknown equals ``I d f/dt`` (or ``(1/k) d e/dt``): a linear system in the
@@ -19,7 +20,7 @@ expressions (memoised, so the cost grows linearly with the graph):
 
 from __future__ import annotations
 
-import sys
+import functools
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -27,6 +28,8 @@ import sympy as sp
 from drivetrain.bondgraph.causality import Causality, assign_causality
 from drivetrain.bondgraph.elements import symbol
 from drivetrain.bondgraph.graph import Bond, BondGraph
+from drivetrain.bondgraph.loops import LoopError, cyclic_components, solve_loop
+from drivetrain.bondgraph.nested import Algebra, deep_recursion
 from drivetrain.errors import BondGraphError
 
 __all__ = ["StateEquations", "StateInfo", "derive"]
@@ -55,13 +58,19 @@ def _sign(b: Bond, name: str) -> int:
 
 def _solve_law(law: sp.Expr, given: sp.Symbol, wanted: sp.Symbol, value: sp.Expr, who: str):
     """Invert ``given = law(wanted)`` for ``wanted`` (non-linear R in the other causality)."""
+    return _inverse_law(law, given, wanted, who).xreplace({given: value})
+
+
+@functools.lru_cache(maxsize=256)
+def _inverse_law(law: sp.Expr, given: sp.Symbol, wanted: sp.Symbol, who: str) -> sp.Expr:
+    # memoised: the search for algebraic loops visits each relation once more
     sols = sp.solve(sp.Eq(given, law), wanted, dict=True)
     if len(sols) != 1:
         raise BondGraphError(
             f"element {who!r}: cannot invert its law {law} for {wanted} "
             "(needed by its causality); give the law in the other form"
         )
-    return sols[0][wanted].xreplace({given: value})
+    return sols[0][wanted]
 
 
 class _Deriver:
@@ -72,8 +81,14 @@ class _Deriver:
         self.into = caus.effort_into
         self.memo: dict[tuple[str, int], sp.Expr] = {}
         self.busy: set[tuple[str, int]] = set()
-        self.loop_vars: dict[tuple[str, int], sp.Symbol] = {}
-        self.loop_eqs: list[sp.Expr] = []
+        # while the relations are recorded, a bond variable stands for a placeholder
+        # (or for 0, when only the variables it reads are wanted)
+        self.recording: list[tuple[str, int]] | None = None
+        self.stand_in_zero = False
+        self.placeholder: dict[tuple[str, int], sp.Symbol] = {}
+        self.local: dict[tuple[str, int], tuple[sp.Expr, list[tuple[str, int]]]] = {}
+        self.loop_of: dict[tuple[str, int], int] = {}
+        self.loops: list[list[tuple[str, int]]] = []
         self.dep_unknown: dict[str, sp.Symbol] = {}
         self.state_sym: dict[str, sp.Symbol] = {}
         for name in caus.integral:
@@ -100,25 +115,75 @@ class _Deriver:
 
     def _get(self, var: str, b: Bond) -> sp.Expr:
         key = (var, b.index)
+        if self.recording is not None:
+            self.recording.append(key)
+            return sp.Integer(0) if self.stand_in_zero else self._placeholder(key)
         hit = self.memo.get(key)
         if hit is not None:
             return hit
-        if key in self.busy:
-            # algebraic loop: the variable depends on itself
-            sym = self.loop_vars.get(key)
-            if sym is None:
-                sym = symbol(f"_{var}{b.index}")
-                self.loop_vars[key] = sym
-            return sym
+        loop = self.loop_of.get(key)
+        if loop is not None:
+            self._solve_loop(loop)
+            return self.memo[key]
+        if key in self.busy:  # pragma: no cover - every cycle is a loop found beforehand
+            raise BondGraphError(f"internal: bond variable {key} depends on itself")
         self.busy.add(key)
-        expr = self._effort(b) if var == "e" else self._flow(b)
+        expr = self._relation(key)
         self.busy.discard(key)
-        if key in self.loop_vars:
-            sym = self.loop_vars[key]
-            self.loop_eqs.append(sym - expr)
-            expr = sym
         self.memo[key] = expr
         return expr
+
+    def _relation(self, key: tuple[str, int]) -> sp.Expr:
+        b = self.g.bonds[key[1]]
+        return self._effort(b) if key[0] == "e" else self._flow(b)
+
+    def _placeholder(self, key: tuple[str, int]) -> sp.Symbol:
+        sym = self.placeholder.get(key)
+        if sym is None:
+            sym = sp.Dummy(f"{key[0]}{key[1]}", real=True)
+            self.placeholder[key] = sym
+        return sym
+
+    def _local(self, key: tuple[str, int], zero: bool = False):
+        """The relation of one bond variable in placeholders of the variables it reads,
+        and those variables (with ``zero``, only the variables: each reads as 0)."""
+        self.recording, self.stand_in_zero = [], zero
+        try:
+            expr = self._relation(key)
+            return expr, list(dict.fromkeys(self.recording))
+        finally:
+            self.recording, self.stand_in_zero = None, False
+
+    def find_loops(self) -> None:
+        """Group the bond variables that depend on each other (the algebraic loops)."""
+        keys = [(v, b.index) for b in self.g.bonds for v in ("e", "f")]
+        deps = {k: self._local(k, zero=True)[1] for k in keys}
+        self.loops = cyclic_components(keys, deps)
+        for i, comp in enumerate(self.loops):
+            for k in comp:
+                self.loop_of[k] = i
+                self.local[k] = self._local(k)
+
+    def _solve_loop(self, loop: int) -> None:
+        comp = self.loops[loop]
+        inside = set(comp)
+        known = {}
+        for k in comp:
+            for dep in self.local[k][1]:
+                if dep not in inside:
+                    known[self._placeholder(dep)] = self._get(dep[0], self.g.bonds[dep[1]])
+        unknowns = [self._placeholder(k) for k in comp]
+        try:
+            values = solve_loop(unknowns, [self.local[k][0] for k in comp], known)
+        except LoopError as exc:
+            ends = {self.g.bonds[i].tail for _, i in comp} | {self.g.bonds[i].head for _, i in comp}
+            links = {f"{self.g.bonds[i].tail}->{self.g.bonds[i].head}" for _, i in comp}
+            through = [a for a in self.c.arbitrary if a in ends or a in links]
+            raise BondGraphError(
+                f"cannot solve the algebraic loop through {', '.join(through)}: {exc}"
+            ) from None
+        for k, x in zip(comp, unknowns, strict=True):
+            self.memo[k] = values[x]
 
     def effort(self, b: Bond) -> sp.Expr:
         return self._get("e", b)
@@ -242,57 +307,39 @@ def _flow_at(d: _Deriver, name: str) -> sp.Expr:
 
 def derive(graph: BondGraph, *, outputs: dict[str, tuple] | None = None) -> StateEquations:
     """Assign causality to ``graph`` and derive its explicit state equations."""
+    with deep_recursion():
+        return _derive(graph, outputs)
+
+
+def _derive(graph: BondGraph, outputs: dict[str, tuple] | None) -> StateEquations:
     caus = assign_causality(graph)
     d = _Deriver(graph, caus)
-    old_limit = sys.getrecursionlimit()
-    sys.setrecursionlimit(max(old_limit, 20000))
-    try:
-        states: list[sp.Symbol] = []
-        infos: list[StateInfo] = []
-        rhs: list[sp.Expr] = []
-        for name in caus.integral:
-            el = graph.elements[name]
-            b = d.adj[name][0]
-            sym = d.state_sym[name]
-            states.append(sym)
-            if el.kind == "I":
-                infos.append(StateInfo(sym, name, "p"))
-                rhs.append(d.effort(b))
-            else:
-                infos.append(StateInfo(sym, name, "q"))
-                rhs.append(_sign(b, name) * d.flow(b))
-        for state, name in graph.integrators.items():
-            sym = symbol(state)
-            states.append(sym)
-            infos.append(StateInfo(sym, name, "integral"))
-            rhs.append(_flow_at(d, name))
-        for b in graph.bonds:  # every bond variable, for outputs
-            d.effort(b)
-            d.flow(b)
-        dep_cov = {name: d.element_covariable(name) for name in caus.derivative}
-    finally:
-        sys.setrecursionlimit(old_limit)
+    d.find_loops()
+    states: list[sp.Symbol] = []
+    infos: list[StateInfo] = []
+    rhs: list[sp.Expr] = []
+    for name in caus.integral:
+        el = graph.elements[name]
+        b = d.adj[name][0]
+        sym = d.state_sym[name]
+        states.append(sym)
+        if el.kind == "I":
+            infos.append(StateInfo(sym, name, "p"))
+            rhs.append(d.effort(b))
+        else:
+            infos.append(StateInfo(sym, name, "q"))
+            rhs.append(_sign(b, name) * d.flow(b))
+    for state, name in graph.integrators.items():
+        sym = symbol(state)
+        states.append(sym)
+        infos.append(StateInfo(sym, name, "integral"))
+        rhs.append(_flow_at(d, name))
+    for b in graph.bonds:  # every bond variable, for outputs
+        d.effort(b)
+        d.flow(b)
+    dep_cov = {name: d.element_covariable(name) for name in caus.derivative}
 
-    # 1. algebraic loops
-    loop_sub: dict[sp.Symbol, sp.Expr] = {}
-    if d.loop_eqs:
-        unknowns = list(d.loop_vars.values())
-        sol = sp.solve(d.loop_eqs, unknowns, dict=True)
-        if len(sol) != 1 or set(sol[0]) != set(unknowns):
-            raise BondGraphError(
-                "cannot solve the algebraic loop through "
-                + ", ".join(caus.arbitrary)
-                + " symbolically"
-            )
-        loop_sub = dict(sol[0])
-
-    def fix_loops(e: sp.Expr) -> sp.Expr:
-        return e.xreplace(loop_sub) if loop_sub else e
-
-    rhs = [fix_loops(e) for e in rhs]
-    dep_cov = {k: fix_loops(v) for k, v in dep_cov.items()}
-
-    # 2. storage elements in derivative causality
+    # storage elements in derivative causality (algebraic loops are solved already)
     state_index = {s: i for i, s in enumerate(states)}
     scale: dict[sp.Symbol, sp.Expr] = {}
     z_sub: dict[sp.Symbol, sp.Expr] = {}
@@ -442,7 +489,6 @@ def derive(graph: BondGraph, *, outputs: dict[str, tuple] | None = None) -> Stat
             eliminated[n] = "decoupled (no state)"
 
     def finish(e: sp.Expr) -> sp.Expr:
-        e = fix_loops(e)
         if scale:
             e = e.xreplace(scale)
         if z_sub:
@@ -514,8 +560,9 @@ class StateEquations:
         """Every other free symbol of the equations and outputs, sorted by name."""
         known = set(self.states) | set(self.inputs) | {_TIME}
         free: set[sp.Symbol] = set()
-        for e in list(self.rhs) + list(self.outputs.values()):
-            free |= e.free_symbols
+        with deep_recursion():
+            for e in list(self.rhs) + list(self.outputs.values()):
+                free |= e.free_symbols
         for el in self.graph.elements.values():
             for e in (el.value,):
                 if e is not None:
@@ -618,7 +665,8 @@ class StateEquations:
         D = _sparse_jacobian(ys, u)
         if operating_point:
             sub = {(symbol(k) if isinstance(k, str) else k): v for k, v in operating_point.items()}
-            A, B, C, D = (M.xreplace(sub) for M in (A, B, C, D))
+            with deep_recursion():
+                A, B, C, D = (M.xreplace(sub) for M in (A, B, C, D))
         return A, B, C, D
 
     # -- energy -----------------------------------------------------------------------
@@ -661,16 +709,22 @@ class StateEquations:
         """Plain-text equations, one per line."""
         from drivetrain.bondgraph.render import equations_text
 
-        return equations_text(self)
+        with deep_recursion():
+            return equations_text(self)
 
     def to_latex(self) -> str:
         """LaTeX equations (an ``align`` environment)."""
         from drivetrain.bondgraph.render import equations_latex
 
-        return equations_latex(self)
+        with deep_recursion():
+            return equations_latex(self)
 
     def to_json_dict(self) -> dict:
         """JSON-ready dict: states, inputs, parameters, equations, eliminated."""
+        with deep_recursion():
+            return self._json_dict()
+
+    def _json_dict(self) -> dict:
         return {
             "states": self.state_names(),
             "inputs": [s.name for s in self.inputs],
@@ -692,8 +746,9 @@ class StateEquations:
         import numpy as np
 
         values = _numeric_subs(self.parameters, parameter_values)
-        exprs = [e.xreplace(values) for e in self.rhs]
-        fn = sp.lambdify([self.states, self.inputs], exprs, modules="numpy")
+        with deep_recursion():
+            exprs = [e.xreplace(values) for e in self.rhs]
+            fn = sp.lambdify([self.states, self.inputs], exprs, modules="numpy")
 
         def f(x, u=()):
             return np.asarray(fn(list(x), list(u)), dtype=float)
@@ -710,12 +765,19 @@ def _numeric_subs(params: list[sp.Symbol], values: dict | None) -> dict:
 
 
 def _sparse_jacobian(exprs: list[sp.Expr], syms: list[sp.Symbol]) -> sp.Matrix:
-    """Jacobian built from each expression's own free symbols (linear cost)."""
+    """Jacobian built from each expression's own free symbols (linear cost).
+
+    The derivatives are taken on shared nodes (:mod:`drivetrain.bondgraph.nested`):
+    each part of an expression is differentiated once, however often it recurs and
+    however deep it is nested (the solution of an algebraic loop).
+    """
     index = {s: j for j, s in enumerate(syms)}
     M = sp.zeros(len(exprs), len(syms))
+    alg = Algebra()
     for i, e in enumerate(exprs):
-        for s in e.free_symbols:
+        node = alg.from_sympy(sp.sympify(e))
+        for s in alg.symbols(node):
             j = index.get(s)
             if j is not None:
-                M[i, j] = sp.diff(e, s)
+                M[i, j] = alg.to_sympy(alg.derivative(node, s))
     return M
