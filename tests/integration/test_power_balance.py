@@ -5,11 +5,14 @@ from the sources - power into the resistors). Junctions, transformers, gyrators 
 the DTF are power-conserving, so for every correct derivation this is identically
 zero, whatever the structure, the bond directions or the causality chosen.
 Random linear graphs are generated with hypothesis; fixed graphs cover derivative
-causality (merged and coupled elimination) and an algebraic loop.
+causality (merged and coupled elimination), an algebraic loop and non-linear laws,
+whose stored energy is the integral of the law.
 """
 
 import itertools
 
+import numpy as np
+import pytest
 import sympy as sp
 from hypothesis import HealthCheck, assume, given, note, settings
 from hypothesis import strategies as st
@@ -245,3 +248,67 @@ def test_dependent_spring_whose_flow_is_the_whole_state_equation():
     assert eq.rhs == [0]
     assert vanishes(eq.effective_parameters["C1"] - k1 * k2 / (k1 + k2))
     assert vanishes(eq.power_balance())
+
+
+# -- non-linear laws ------------------------------------------------------------------------
+
+
+def nonlinear_oscillator(spring_law, inertia_law=None):
+    """Torque T on an inertia with a spring and a quadratic damper on one 1-junction."""
+    bg = BondGraph()
+    bg.add("T", "Se")
+    bg.add("w", "1")
+    if inertia_law is None:
+        bg.add("J", "I", "J")
+    else:
+        bg.add("J", "I", law=inertia_law)
+    bg.add("K", "C", law=spring_law)
+    bg.add("D", "R", law="c*f*Abs(f)")
+    for name in ("J", "K", "D"):
+        bg.bond("w", name)
+    bg.bond("T", "w")
+    return bg
+
+
+def test_duffing_spring_energy_and_power_balance():
+    """Guards against stored_energy() leaving out elements with a non-linear law: the power
+    balance of a Duffing spring was minus the spring's power, -(k q + k3 q**3) p/J, instead
+    of zero."""
+    eq = nonlinear_oscillator("k*q + k3*q**3").equations()
+    J, k, k3, p, q = sp.symbols("J k k3 p_J q_K", real=True)
+    assert vanishes(eq.stored_energy() - (p**2 / (2 * J) + k * q**2 / 2 + k3 * q**4 / 4))
+    assert vanishes(eq.power_balance())
+
+
+def test_nonlinear_inertia_energy_is_the_integral_of_its_flow_law():
+    eq = nonlinear_oscillator("k*q", inertia_law="p/m0 + a*p**3").equations()
+    m0, a, k, p, q = sp.symbols("m0 a k p_J q_K", real=True)
+    assert vanishes(eq.stored_energy() - (p**2 / (2 * m0) + a * p**4 / 4 + k * q**2 / 2))
+    assert vanishes(eq.power_balance())
+
+
+def test_backlash_spring_power_balance_at_random_points():
+    """A piecewise law: the balance is zero on every branch (checked away from the kinks)."""
+    law = "Piecewise((k*(q - b/2), q > b/2), (k*(q + b/2), q < -b/2), (0, True))"
+    eq = nonlinear_oscillator(law).equations()
+    balance = eq.power_balance()
+    rng = np.random.default_rng(5)
+    names = ("T", "J", "k", "b", "c", "p_J", "q_K")
+    for q in (-0.37, -0.05, 0.02, 0.41):  # both contact flanks and inside the gap (b = 0.2)
+        values = zip(names, rng.uniform(0.5, 2.0, len(names)), strict=True)
+        point = {sp.Symbol(n, real=True): v for n, v in values}
+        point[sp.Symbol("b", real=True)] = 0.2
+        point[sp.Symbol("q_K", real=True)] = q
+        assert abs(complex(balance.xreplace(point))) < 1e-9
+    # the energy is the dead zone's: nothing inside the gap, k (|q| - b/2)**2 / 2 outside
+    energy = eq.stored_energy().xreplace({sp.Symbol("p_J", real=True): 0})
+    for q, want in ((0.05, 0.0), (0.3, 2.0 * (0.3 - 0.1) ** 2 / 2), (-0.5, 2.0 * 0.4**2 / 2)):
+        value = energy.xreplace({sp.Symbol("q_K", real=True): q, sp.Symbol("k", real=True): 2.0,
+                                 sp.Symbol("b", real=True): 0.2})
+        assert abs(float(value) - want) < 1e-12
+
+
+def test_law_without_a_closed_form_integral_is_reported():
+    eq = nonlinear_oscillator("k*exp(sin(q))").equations()
+    with pytest.raises(BondGraphError, match=r"'K': cannot integrate its law k\*exp\(sin\(q\)\)"):
+        eq.power_balance()

@@ -671,13 +671,30 @@ class StateEquations:
 
     # -- energy -----------------------------------------------------------------------
     def stored_energy(self) -> sp.Expr:
-        """Energy in every linear I and C (merged ones included) as a function of the states."""
+        """Energy in every I and C (merged ones included) as a function of the states.
+
+        A linear inertia stores ``I f**2 / 2`` and a linear spring ``e**2 / (2 k)``. An
+        element with a non-linear law stores the integral of its law from zero: a C
+        with ``e = law(q)`` stores ``E = integral of law dq`` from 0 to its displacement,
+        an I with ``f = law(p)`` stores ``E = integral of law dp`` from 0 to its momentum
+        (such an element always has its own state, ``q_<name>`` or ``p_<name>``).
+
+        Raises
+        ------
+        BondGraphError
+            For a law that sympy cannot integrate in closed form; the message names
+            the element and its law.
+        """
         total = sp.Integer(0)
         for name, el in self.graph.elements.items():
-            if el.kind not in ("I", "C") or el.law is not None:
+            if el.kind not in ("I", "C"):
                 continue
             b = self.graph.bonds_of(name)[0]
-            if el.kind == "I":
+            if el.law is not None:
+                own = symbol("p" if el.kind == "I" else "q")
+                state = symbol(("p_" if el.kind == "I" else "q_") + name)
+                total += _law_energy(el.law, own, name).xreplace({own: state})
+            elif el.kind == "I":
                 f = self.flows[b.index]
                 total += el.value * f**2 / 2
             else:
@@ -754,6 +771,19 @@ class StateEquations:
             return np.asarray(fn(list(x), list(u)), dtype=float)
 
         return f
+
+
+@functools.lru_cache(maxsize=256)
+def _law_energy(law: sp.Expr, own: sp.Symbol, name: str) -> sp.Expr:
+    """Integral of ``law`` over its own variable ``own`` from 0 to ``own``."""
+    s = sp.Dummy(own.name, real=True)
+    energy = sp.integrate(law.xreplace({own: s}), (s, 0, own))
+    if energy.has(sp.Integral):
+        raise BondGraphError(
+            f"element {name!r}: cannot integrate its law {law} over {own} in closed form, "
+            "so its stored energy (and the power balance) is not available"
+        )
+    return energy
 
 
 def _numeric_subs(params: list[sp.Symbol], values: dict | None) -> dict:
