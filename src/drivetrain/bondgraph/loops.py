@@ -165,7 +165,9 @@ class _Linear:
         if a is None or p is alg.zero:
             return p
         own = alg.factors(p)
-        if own:
+        # a product of plain symbols may appear twice: the form without 1/p keeps
+        # p = 0 (a resistance of zero) finite
+        if any(b.kind != ATOM for b in alg.bases(p)):
             loop = alg.factors(a)
             if all(loop.get(u) == e for u, e in own.items()):
                 inv = alg.inverse(p)

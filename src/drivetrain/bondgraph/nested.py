@@ -194,6 +194,14 @@ class Algebra:
         """``1 / n``."""
         return self.power(n, -1)
 
+    def bases(self, n: Node) -> list[Node]:
+        """The non-numeric factors of ``n`` (itself unless it is a product)."""
+        if n.kind == MUL:
+            return [b for b, _ in n.items]
+        if n.kind == NUM:
+            return []
+        return [n]
+
     def factors(self, n: Node) -> dict[int, int]:
         """The non-numeric factors of ``n``: base uid -> exponent."""
         if n.kind == MUL:
