@@ -179,9 +179,9 @@ class _Deriver:
             ends = {self.g.bonds[i].tail for _, i in comp} | {self.g.bonds[i].head for _, i in comp}
             links = {f"{self.g.bonds[i].tail}->{self.g.bonds[i].head}" for _, i in comp}
             through = [a for a in self.c.arbitrary if a in ends or a in links]
-            raise BondGraphError(
-                f"cannot solve the algebraic loop through {', '.join(through)}: {exc}"
-            ) from None
+            where = ", ".join(through) or ", ".join(sorted(ends))
+            msg = f"cannot solve the algebraic loop through {where}: {exc}"
+            raise BondGraphError(msg) from None
         for k, x in zip(comp, unknowns, strict=True):
             self.memo[k] = values[x]
 
