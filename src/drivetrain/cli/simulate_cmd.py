@@ -120,7 +120,7 @@ def add_parser(sub):
     p.add_argument(
         "--json",
         action="store_true",
-        help="print the driveability metrics and final values as JSON",
+        help="print the driveability metrics and final values (with their units) as JSON",
     )
     p.add_argument("--rtol", type=number, default=1e-8, help="relative tolerance (default 1e-8)")
     return p
@@ -138,9 +138,15 @@ def run(args) -> int:
     if fig is not None:
         with output_error("--plot", args.plot):
             save_figure(fig, args.plot)
-    final = {result.display(n)[0]: float(result.display(n)[1][-1]) for n in result.csv_outputs}
+    shown = [result.signals[n] for n in result.csv_outputs]
+    final = {s.column: float(s.to_display(result.outputs[s.name][-1])) for s in shown}
     if args.json:
-        doc = {"model": model.name, "maneuver": maneuver.name, "final": final}
+        doc = {
+            "model": model.name,
+            "maneuver": maneuver.name,
+            "final": final,
+            "units": {s.column: s.display_unit for s in shown},
+        }
         if maneuver.name in ("tip-in", "tip-out", "pulse", "ramp", "table"):
             doc["metrics"] = {
                 k: (None if isinstance(v, float) and v != v else v)
@@ -152,8 +158,8 @@ def run(args) -> int:
         print(json.dumps(doc, indent=2))
     else:
         print(f"{model.name} {maneuver.name}: {len(result.time)} samples, t_end {args.t_end} s")
-        for k, v in final.items():
-            print(f"  final {k:28s} {v:12.5g}")
+        for s in shown:
+            print(f"  final {s.heading:28s} {final[s.column]:12.5g}")
         if args.out:
             print(f"  wrote {args.out}")
         if args.plot:

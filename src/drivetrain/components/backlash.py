@@ -30,6 +30,7 @@ from drivetrain.bondgraph import Fragment, symbol
 from drivetrain.components.base import Built
 from drivetrain.errors import ParameterError
 from drivetrain.parameters._fields import Bound, ComponentParameters, spec
+from drivetrain.signals import ANGLE, TORQUE
 
 __all__ = [
     "LASH_LOCATIONS",
@@ -259,8 +260,10 @@ class Backlash:
         frag.bond("twist", "damper")
         frag.expose("in", "torque")
         frag.expose("out", "torque")
-        b.signals[f"{self.signal_prefix}_twist"] = ("spring", "state")
-        b.signals[f"{self.signal_prefix}_torque"] = ("torque", "effort")
+        b.signal(f"{self.signal_prefix}_twist", "spring", "q", ANGLE,
+                 "twist across the lash and its contact spring (the free play included)")
+        b.signal(f"{self.signal_prefix}_torque", "torque", "e", TORQUE,
+                 "torque carried across the lash (zero in the gap)")
         return b
 
 

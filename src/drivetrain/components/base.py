@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from drivetrain.bondgraph import Fragment
+from drivetrain.signals import Quantity, Signal
 
 __all__ = ["Built", "Binding"]
 
@@ -38,14 +39,14 @@ class Built:
 
     ``ports`` maps ``"in"``/``"out"`` (and e.g. ``"left"``/``"right"``) to the
     fragment's element names; ``signals`` maps signal names such as
-    ``"engine_speed"`` to ``(element, "flow" | "effort")`` inside the fragment;
-    ``priority`` lists inertias that should carry a state when a rigid
-    connection merges others into them.
+    ``"engine_speed"`` to their :class:`~drivetrain.signals.Signal` (element
+    names inside the fragment; see :meth:`signal`); ``priority`` lists inertias
+    that should carry a state when a rigid connection merges others into them.
     """
 
     fragment: Fragment
     bindings: list[Binding] = field(default_factory=list)
-    signals: dict[str, tuple[str, str]] = field(default_factory=dict)
+    signals: dict[str, Signal] = field(default_factory=dict)
     priority: list[str] = field(default_factory=list)
 
     def bind(self, symbol: str, value: float | None, dotted: str, scale: float = 1.0) -> str:
@@ -53,3 +54,14 @@ class Built:
         if value is not None:
             self.bindings.append(Binding(symbol, float(value) * scale, dotted, scale))
         return symbol
+
+    def signal(
+        self, name: str, element: str, variable: str, quantity: Quantity, meaning: str
+    ) -> None:
+        """Declare an output: ``variable`` (``"e"``, ``"f"``, ``"q"``) of a fragment element.
+
+        ``quantity`` fixes the SI unit and the display convention (a rotational
+        flow is an :data:`~drivetrain.signals.ANGULAR_SPEED`, a translational one a
+        :data:`~drivetrain.signals.SPEED`); ``meaning`` is one line.
+        """
+        self.signals[name] = Signal(name, quantity, meaning, element, variable)

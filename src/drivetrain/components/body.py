@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters import VehicleBodyParameters
+from drivetrain.signals import SPEED
 
 __all__ = ["VehicleBody"]
 
@@ -63,6 +64,6 @@ class VehicleBody:
             frag.add("grade", "Se", f"-{b.bind('F_g', force, 'derived: vehicle.grade, mass')}")
             frag.bond("grade", "body")
         frag.expose("in", "body")
-        b.signals["vehicle_speed"] = ("body", "flow")
+        b.signal("vehicle_speed", "body", "f", SPEED, "longitudinal speed of the vehicle body")
         b.priority.append("mass")
         return b

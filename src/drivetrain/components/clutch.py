@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters import ClutchParameters
+from drivetrain.signals import ANGLE, ANGULAR_SPEED, TORQUE
 
 __all__ = ["Clutch"]
 
@@ -57,8 +58,10 @@ class Clutch:
                 frag.bond("torque", "slip")
             frag.bond("torque", "output")
             frag.expose("in", "torque")
-            b.signals["clutch_twist"] = ("spring", "state")
-            b.signals["clutch_torque"] = ("torque", "effort")
+            b.signal("clutch_twist", "spring", "q", ANGLE, "twist of the clutch torsion spring")
+            b.signal("clutch_torque", "torque", "e", TORQUE,
+                     "torque through the clutch (spring and damper)")
         frag.expose("out", "output")
-        b.signals["clutch_speed"] = ("output", "flow")
+        b.signal("clutch_speed", "output", "f", ANGULAR_SPEED,
+                 "speed of the clutch output (disc hub)")
         return b

@@ -31,6 +31,7 @@ from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.errors import ParameterError
 from drivetrain.parameters._fields import Bound, ComponentParameters, Kind, parameter_error, spec
+from drivetrain.signals import ANGULAR_SPEED, TORQUE
 
 __all__ = [
     "FRICTION_TORQUE_SIGNAL",
@@ -200,6 +201,7 @@ class ClutchFriction:
             frag.bond("interface", "friction")
         frag.expose("in", "interface")
         frag.expose("out", "disc")
-        b.signals["clutch_disc_speed"] = ("disc", "flow")
-        b.signals["clutch_interface_torque"] = ("interface", "effort")
+        b.signal("clutch_disc_speed", "disc", "f", ANGULAR_SPEED, "speed of the clutch disc")
+        b.signal("clutch_interface_torque", "interface", "e", TORQUE,
+                 "torque at the friction interface, engine side")
         return b

@@ -37,6 +37,7 @@ from drivetrain.parameters._fields import (
     parameter_error,
     spec,
 )
+from drivetrain.signals import ANGLE, ANGULAR_SPEED, FORCE, SPEED
 
 __all__ = [
     "CrankTrain",
@@ -271,8 +272,9 @@ def _add_cylinder(
         frag.bond(f"piston{tag}", f"piston_friction{tag}")
     frag.bond(f"piston{tag}", f"slider_crank{tag}")
     frag.bond(f"slider_crank{tag}", crank)
-    b.signals[f"piston_speed{tag}"] = (f"piston{tag}", "flow")
-    b.signals[f"gas_force{tag}"] = (f"gas{tag}", "effort")
+    which = f"piston {tag}" if tag else "the piston"
+    b.signal(f"piston_speed{tag}", f"piston{tag}", "f", SPEED, f"speed of {which}")
+    b.signal(f"gas_force{tag}", f"gas{tag}", "e", FORCE, f"gas force on {which}")
 
 
 @dataclass(frozen=True)
@@ -331,7 +333,7 @@ class SingleCylinderEngine:
         _add_cylinder(frag, b, "", "crank", symbol(self.angle_state), geometry, p.piston_friction)
         frag.graph.add_integrator(self.angle_state, "crank")
         frag.expose("out", "crank")
-        b.signals["crank_speed"] = ("crank", "flow")
+        b.signal("crank_speed", "crank", "f", ANGULAR_SPEED, "speed of the crankshaft")
         b.priority.append("crank_inertia")
         return b
 
@@ -403,7 +405,7 @@ class CrankTrain:
             if not self.rigid:
                 frag.add(throw, "1")
                 frag.graph.add_integrator(angle_name, throw)
-                b.signals[f"throw_speed{i}"] = (throw, "flow")
+                b.signal(f"throw_speed{i}", throw, "f", ANGULAR_SPEED, f"speed of crank throw {i}")
             frag.add(
                 f"throw_inertia{i}", "I", b.bind("J_thr", p.throw_inertia, f"{d}.throw_inertia")
             )
@@ -430,7 +432,8 @@ class CrankTrain:
             for i, (left, right) in enumerate(zip(ends, ends[1:], strict=False), start=1):
                 self._add_spring(frag, b, i, left, right)
         frag.expose("out", "flywheel")
-        b.signals["crank_speed"] = ("flywheel", "flow")
+        b.signal("crank_speed", "flywheel", "f", ANGULAR_SPEED,
+                 "speed of the flywheel end of the crank")
         return b
 
     def _add_spring(self, frag: Fragment, b: Built, i: int, left: str, right: str) -> None:
@@ -453,4 +456,5 @@ class CrankTrain:
             )
             frag.bond(f"crank_twist{i}", f"crank_damper{i}")
         frag.bond(f"crank_torque{i}", right)
-        b.signals[f"crank_twist{i}"] = (f"crank_spring{i}", "state")
+        b.signal(f"crank_twist{i}", f"crank_spring{i}", "q", ANGLE,
+                 f"twist of crankshaft section {i}")

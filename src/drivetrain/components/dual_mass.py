@@ -15,6 +15,7 @@ import numpy as np
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters._fields import Bound, ComponentParameters, parameter_error, spec
+from drivetrain.signals import ANGLE, ANGULAR_SPEED, TORQUE
 
 __all__ = ["DualMassFlywheel", "DualMassFlywheelParameters", "two_stage_spring_torque"]
 
@@ -149,8 +150,11 @@ class DualMassFlywheel:
             frag.bond(t, h)
         frag.expose("in", "primary")
         frag.expose("out", "secondary")
-        b.signals["dual_mass_twist"] = ("spring", "state")
-        b.signals["dual_mass_torque"] = ("torque", "effort")
-        b.signals["dual_mass_secondary_speed"] = ("secondary", "flow")
+        b.signal("dual_mass_twist", "spring", "q", ANGLE,
+                 "twist of the dual-mass flywheel's arc spring")
+        b.signal("dual_mass_torque", "torque", "e", TORQUE,
+                 "torque through the dual-mass flywheel's spring")
+        b.signal("dual_mass_secondary_speed", "secondary", "f", ANGULAR_SPEED,
+                 "speed of the secondary flywheel mass")
         b.priority.append("primary_inertia")
         return b

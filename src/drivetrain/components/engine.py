@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters import EngineParameters
+from drivetrain.signals import ANGLE, ANGULAR_SPEED, TORQUE
 
 __all__ = ["Engine"]
 
@@ -58,11 +59,11 @@ class Engine:
             frag.bond("crank_torque", "crank_twist")
             frag.bond("crank_twist", "crank_spring")
             frag.bond("crank_torque", "flywheel")
-            b.signals["crank_twist"] = ("crank_spring", "state")
+            b.signal("crank_twist", "crank_spring", "q", ANGLE, "twist of the crankshaft spring")
         frag.bond("flywheel", "inertia")
         frag.bond("flywheel", "friction")
         frag.expose("out", "flywheel")
-        b.signals["engine_speed"] = ("flywheel", "flow")
-        b.signals["engine_torque"] = ("torque", "effort")
+        b.signal("engine_speed", "flywheel", "f", ANGULAR_SPEED, "speed of the engine flywheel")
+        b.signal("engine_torque", "torque", "e", TORQUE, "engine torque T_e (from the torque map)")
         b.priority.append("inertia")
         return b

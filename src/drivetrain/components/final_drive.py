@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters import FinalDriveParameters
+from drivetrain.signals import ANGULAR_SPEED
 
 __all__ = ["FinalDrive"]
 
@@ -63,7 +64,8 @@ class FinalDrive:
         ]:
             frag.bond(t, h)
         frag.expose("in", "pinion")
-        b.signals["carrier_speed"] = ("carrier", "flow")
+        b.signal("carrier_speed", "carrier", "f", ANGULAR_SPEED,
+                 "speed of the differential carrier (final drive output)")
         if not self.split:
             frag.add(
                 "output_inertia", "I", b.bind("I_d", p.output_inertia, "final_drive.output_inertia")
@@ -101,6 +103,7 @@ class FinalDrive:
             frag.bond(side, f"{side}_inertia")
             frag.bond(side, f"{side}_friction")
             frag.expose(side, side)
-            b.signals[f"{side}_output_speed"] = (side, "flow")
+            b.signal(f"{side}_output_speed", side, "f", ANGULAR_SPEED,
+                     f"speed of the differential's {side} output")
         b.priority.append("left_inertia")
         return b

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters import GearboxParameters
+from drivetrain.signals import ANGULAR_SPEED
 
 __all__ = ["Gearbox"]
 
@@ -60,5 +61,6 @@ class Gearbox:
         frag.bond("output", "friction")
         frag.expose("in", "ratio")
         frag.expose("out", "output")
-        b.signals["gearbox_output_speed"] = ("output", "flow")
+        b.signal("gearbox_output_speed", "output", "f", ANGULAR_SPEED,
+                 "speed of the gearbox output shaft")
         return b

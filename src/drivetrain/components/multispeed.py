@@ -28,6 +28,7 @@ from drivetrain.parameters._fields import (
     parameter_error,
     spec,
 )
+from drivetrain.signals import ANGULAR_SPEED
 
 __all__ = [
     "ConstantMeshGearbox",
@@ -164,7 +165,7 @@ class ThreeShaftGearbox:
             ]:
                 frag.bond(t, h)
             b.priority.append("input_inertia")
-            b.signals["layshaft_speed"] = ("layshaft", "flow")
+            b.signal("layshaft_speed", "layshaft", "f", ANGULAR_SPEED, "speed of the layshaft")
         else:
             n = f"{n1}*{n2}"
             # Eq. (6.1): I_B = (n^2 I_1 + n_2^2 I_2 + I_3) / n^2; Eq. (6.2): I_C = n^2 I_B
@@ -182,7 +183,8 @@ class ThreeShaftGearbox:
         _bearings(frag, b, p, d)
         frag.expose("in", "input")
         frag.expose("out", "output")
-        b.signals["gearbox_output_speed"] = ("output", "flow")
+        b.signal("gearbox_output_speed", "output", "f", ANGULAR_SPEED,
+                 "speed of the gearbox output shaft")
         return b
 
 
@@ -323,6 +325,7 @@ class ConstantMeshGearbox:
         frag.expose("in", "input")
         frag.expose("out", "output")
         b.priority.append("input_inertia")
-        b.signals["layshaft_speed"] = ("layshaft", "flow")
-        b.signals["gearbox_output_speed"] = ("output", "flow")
+        b.signal("layshaft_speed", "layshaft", "f", ANGULAR_SPEED, "speed of the layshaft")
+        b.signal("gearbox_output_speed", "output", "f", ANGULAR_SPEED,
+                 "speed of the gearbox output shaft")
         return b

@@ -30,6 +30,7 @@ from drivetrain.parameters._fields import (
     parameter_error,
     spec,
 )
+from drivetrain.signals import ANGULAR_SPEED, TORQUE
 
 __all__ = [
     "Member",
@@ -251,8 +252,10 @@ class PlanetaryGearSet:
         for m in Member:
             frag.expose(m.value, m.value)
         for m in (driver, driven):
-            b.signals[f"planetary_{m.value}_speed"] = (m.value, "flow")
-        b.signals["planetary_reaction_torque"] = ("held", "effort")
+            b.signal(f"planetary_{m.value}_speed", m.value, "f", ANGULAR_SPEED,
+                     f"speed of the planetary set's {m.value}")
+        b.signal("planetary_reaction_torque", "held", "e", TORQUE,
+                 "reaction torque on the held member of the planetary set")
         return b
 
     def derive_effective_ratio(self) -> sp.Expr:

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
+from drivetrain.signals import ANGLE, ANGULAR_SPEED, TORQUE
 
 __all__ = ["Shaft"]
 
@@ -79,8 +80,10 @@ class Shaft:
                 frag.bond("twist", "damper")
             frag.bond("torque", "output")
             frag.expose("in", "torque")
-            b.signals[f"{self.name}_twist"] = ("spring", "state")
-            b.signals[f"{self.name}_torque"] = ("torque", "effort")
+            b.signal(f"{self.name}_twist", "spring", "q", ANGLE, f"twist of the {self.name} spring")
+            b.signal(f"{self.name}_torque", "torque", "e", TORQUE,
+                     f"torque through the {self.name} (spring and damper)")
         frag.expose("out", "output")
-        b.signals[f"{self.name}_output_speed"] = ("output", "flow")
+        b.signal(f"{self.name}_output_speed", "output", "f", ANGULAR_SPEED,
+                 f"speed of the {self.name} output end")
         return b

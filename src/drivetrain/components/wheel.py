@@ -10,8 +10,11 @@ from dataclasses import dataclass
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters import WheelParameters
+from drivetrain.signals import ANGULAR_SPEED, DISPLACEMENT
 
 __all__ = ["Wheel"]
+
+_SIDE = {"": "", "L": "left ", "R": "right "}
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,8 @@ class Wheel:
                 )
                 frag.bond("tread", "tyre_damper")
             frag.bond("tread_force", "contact")
-            b.signals[f"tyre_deflection{s}"] = ("tyre", "state")
+            b.signal(f"tyre_deflection{s}", "tyre", "q", DISPLACEMENT,
+                     f"longitudinal deflection of the {_SIDE[s]}tyre")
         else:
             frag.bond("radius", "contact")
         if p.mass > 0:
@@ -73,5 +77,5 @@ class Wheel:
             frag.bond("contact", "mass")
         frag.expose("in", "hub")
         frag.expose("out", "contact")
-        b.signals[f"wheel_speed{s}"] = ("hub", "flow")
+        b.signal(f"wheel_speed{s}", "hub", "f", ANGULAR_SPEED, f"speed of the {_SIDE[s]}wheel")
         return b

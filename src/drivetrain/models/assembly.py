@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from drivetrain.bondgraph import BondGraph
 from drivetrain.components.base import Binding, Built
 from drivetrain.errors import ModelError
+from drivetrain.signals import Signal
 
 __all__ = ["Assembly", "assemble_chain", "assemble"]
 
@@ -21,8 +22,10 @@ class Assembly:
         Element names are ``<component>.<element>``.
     bindings : dict[str, Binding]
         Parameter symbol -> its value and source.
-    signals : dict[str, tuple[str, str]]
-        Signal name -> (element, ``"flow"``, ``"effort"`` or ``"state"``).
+    signals : dict[str, Signal]
+        Signal name -> the components' :class:`~drivetrain.signals.Signal`, its
+        element named in the graph (``"clutch.spring"``); a name two components
+        declare is ``<component>.<name>`` the second time.
     components : list[str]
         Component names in order (for the word bond graph).
     links : list[tuple[str, str]]
@@ -31,7 +34,7 @@ class Assembly:
 
     graph: BondGraph
     bindings: dict[str, Binding] = field(default_factory=dict)
-    signals: dict[str, tuple[str, str]] = field(default_factory=dict)
+    signals: dict[str, Signal] = field(default_factory=dict)
     components: list[str] = field(default_factory=list)
     links: list[tuple[str, str]] = field(default_factory=list)
 
@@ -67,9 +70,9 @@ def assemble(
                     f"({old.value} from {old.dotted}, {bnd.value} from {bnd.dotted})"
                 )
             asm.bindings[bnd.symbol] = bnd
-        for sig, (el, var) in built.signals.items():
-            key = sig if sig not in asm.signals else f"{part_name}.{sig}"
-            asm.signals[key] = (f"{part_name}.{el}", var)
+        for name, sig in built.signals.items():
+            key = name if name not in asm.signals else f"{part_name}.{name}"
+            asm.signals[key] = replace(sig, name=key, element=f"{part_name}.{sig.element}")
         graph.state_priority.extend(f"{part_name}.{el}" for el in built.priority)
     for a, pa, b, pb in links:
         try:

@@ -41,8 +41,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-import sympy as sp
-
 from drivetrain.bondgraph import Element, symbol
 from drivetrain.components.base import Binding, Built
 from drivetrain.components.body import VehicleBody
@@ -55,7 +53,13 @@ from drivetrain.components.shaft import Shaft
 from drivetrain.errors import DrivetrainError, FileFormatError, ModelError, ParameterError
 from drivetrain.models.assembly import assemble_chain
 from drivetrain.models.library import ModelSpec
-from drivetrain.models.model import ENGINE_TORQUE, OUTPUT_UNITS, DrivelineModel, _derive_cached
+from drivetrain.models.model import (
+    ENGINE_TORQUE,
+    DrivelineModel,
+    _add_acceleration,
+    _derive_cached,
+    signal_outputs,
+)
 from drivetrain.parameters import VehicleParameters, load_vehicle
 
 __all__ = [
@@ -287,46 +291,12 @@ class CustomModel(DrivelineModel):
                 "T_e are not supported by a custom model; derive the bond graph's equations "
                 "directly (model.assembly.graph.equations())"
             )
-        self.outputs = self._outputs()
+        self.outputs, self.signals = self._outputs()
 
-    def _outputs(self) -> dict[str, sp.Expr]:
-        eq = self.equations
-        own_state = {
-            info.element: s
-            for s, info in zip(eq.states, eq.state_info, strict=True)
-            if info.kind == "q"
-        }
-        out: dict[str, sp.Expr] = {}
-        for name, (el, var) in self.assembly.signals.items():
-            key = name.split(".")[-1]
-            if var == "flow":
-                expr = eq.flow(el)
-            elif var == "effort":
-                expr = eq.effort(el)
-            elif eq.graph.elements[el].law is not None:
-                # a non-linear spring is never merged, so its state is its own twist
-                expr = own_state[el]
-            else:  # displacement of a linear spring: q = e / k
-                expr = sp.cancel(eq.effort(el) / eq.graph.elements[el].value)
-            out[key if key not in out else name] = expr
-        v = out.get("vehicle_speed")
-        if v is not None:
-            rhs = eq.rhs_dict()
-            out["vehicle_acceleration"] = sum(
-                (sp.diff(v, s) * rhs[s] for s in v.free_symbols if s in rhs), sp.Integer(0)
-            )
-        return out
-
-    def output_unit(self, name: str) -> str:
-        """SI unit of an output (by its name's ending for the components' own signals)."""
-        unit = super().output_unit(name)
-        if unit or name in OUTPUT_UNITS:
-            return unit
-        base = name.split(".")[-1]
-        for suffix, u in (("_speed", "rad/s"), ("_twist", "rad"), ("_torque", "N m")):
-            if base.endswith(suffix):
-                return u
-        return ""
+    def _outputs(self):
+        out, sigs = signal_outputs(self.equations, self.assembly.signals)
+        _add_acceleration(self.equations, out, sigs)
+        return out, sigs
 
     def equations_text(self) -> str:
         """The state equations as plain text, one per line."""

@@ -18,27 +18,21 @@ from drivetrain.errors import ModelError, SimulationError
 from drivetrain.models.assembly import Assembly
 from drivetrain.models.library import MODEL_SPECS, assemble_model, model_spec
 from drivetrain.parameters import VehicleParameters, load_vehicle
+from drivetrain.signals import (
+    ACCELERATION,
+    ANGLE,
+    ANGULAR_MOMENTUM,
+    ANGULAR_SPEED,
+    DISPLACEMENT,
+    MOMENTUM,
+    SPEED,
+    TORQUE,
+    Signal,
+)
 
-__all__ = ["DrivelineModel", "SteadyState", "build_model", "OUTPUT_UNITS", "ENGINE_TORQUE"]
+__all__ = ["DrivelineModel", "SteadyState", "build_model", "ENGINE_TORQUE", "signal_outputs"]
 
 ENGINE_TORQUE = symbol("T_e")
-
-# output name -> unit (SI, as computed)
-OUTPUT_UNITS = {
-    "engine_speed": "rad/s",
-    "engine_torque": "N m",
-    "clutch_speed": "rad/s",
-    "clutch_twist": "rad",
-    "clutch_torque": "N m",
-    "crank_twist": "rad",
-    "gearbox_output_speed": "rad/s",
-    "carrier_speed": "rad/s",
-    "driveshaft_twist": "rad",
-    "driveshaft_torque": "N m",
-    "wheel_speed": "rad/s",
-    "vehicle_speed": "m/s",
-    "vehicle_acceleration": "m/s^2",
-}
 
 _EQUATIONS: dict[tuple, StateEquations] = {}
 
@@ -134,11 +128,16 @@ class SteadyState:
     Attributes
     ----------
     states : dict[str, float]
-        Every state variable (momenta [N m s] or [N s], twists [rad]).
+        Every state variable in SI units (momenta [N m s] or [N s], twists [rad];
+        :attr:`state_units`).
     engine_torque : float
         Engine torque that holds the speed [N m].
     outputs : dict[str, float]
         Every named output at the steady state (SI units).
+    signals : dict[str, Signal]
+        What each output is: its unit and display convention.
+    state_units : dict[str, str]
+        SI unit of each state.
     """
 
     model: str
@@ -146,6 +145,8 @@ class SteadyState:
     engine_torque: float
     states: dict[str, float]
     outputs: dict[str, float]
+    signals: dict[str, Signal]
+    state_units: dict[str, str]
 
     @property
     def engine_speed(self) -> float:
@@ -157,35 +158,55 @@ class SteadyState:
         """States in model order."""
         return np.array(list(self.states.values()))
 
+    # what the text and the JSON document show besides the states
+    _SHOWN = ("engine_torque", "engine_speed", "vehicle_speed", "clutch_twist", "driveshaft_twist")
+
+    def _shown(self) -> list[tuple[Signal, float]]:
+        values = dict(self.outputs, engine_torque=self.engine_torque)
+        sigs = dict(self.signals)
+        sigs.setdefault("engine_torque", Signal("engine_torque", TORQUE, "engine torque T_e"))
+        return [
+            (sigs[n], float(sigs[n].to_display(values[n])))
+            for n in self._SHOWN
+            if n in values and n in sigs
+        ]
+
     def to_json_dict(self) -> dict:
-        """The ``drivetrain steady --json`` document."""
-        return {
-            "model": self.model,
-            "states": dict(self.states),
-            "engine_torque_nm": self.engine_torque,
-            "engine_speed_rpm": self.engine_speed * 30.0 / np.pi,
-            "vehicle_speed_m_s": self.outputs["vehicle_speed"],
-            "outputs": dict(self.outputs),
+        """The ``drivetrain steady --json`` document.
+
+        The states in SI units; the engine torque, engine and vehicle speed and the
+        twists under their column names (``clutch_twist_deg``), every output in
+        ``outputs`` the same way, and the unit of each entry in ``units``.
+        """
+        doc: dict = {"model": self.model, "states": dict(self.states)}
+        units: dict = {"states": dict(self.state_units)}
+        for sig, value in self._shown():
+            doc[sig.column] = value
+            units[sig.column] = sig.display_unit
+        doc["outputs"] = {
+            self.signals[n].column: float(self.signals[n].to_display(v))
+            for n, v in self.outputs.items()
         }
+        units["outputs"] = {
+            self.signals[n].column: self.signals[n].display_unit for n in self.outputs
+        }
+        doc["units"] = units
+        return doc
 
     def summary(self) -> str:
-        """Engine speed [rpm], the twists [deg] and the engine torque [N m], as text."""
-        lines = [f"engine speed     {self.engine_speed * 30 / np.pi:9.2f} rpm"]
-        for name in ("clutch_twist", "driveshaft_twist"):
-            if name in self.outputs:
-                deg = np.degrees(self.outputs[name])
-                lines.append(f"{name.replace('_', ' '):16s} {deg:9.4f} deg")
-        lines.append(f"engine torque    {self.engine_torque:9.4f} N m")
-        return "\n".join(lines)
+        """The states [SI], then engine torque, speeds and twists in display units, as text."""
+        rows = [(f"{k} [{self.state_units[k]}]", v) for k, v in self.states.items()]
+        rows += [(sig.heading, v) for sig, v in self._shown()]
+        return "\n".join(f"{label:40s} {value:14.6g}" for label, value in rows)
 
     def to_dataframe(self):
-        """One row per state and output, with units."""
+        """One row per state and output (SI values), with units."""
         import pandas as pd
 
-        rows = [("state", k, v) for k, v in self.states.items()]
-        rows += [("output", k, v) for k, v in self.outputs.items()]
-        rows.append(("input", "engine_torque", self.engine_torque))
-        return pd.DataFrame(rows, columns=["kind", "name", "value"])
+        rows = [("state", k, v, self.state_units[k]) for k, v in self.states.items()]
+        rows += [("output", k, v, self.signals[k].unit) for k, v in self.outputs.items()]
+        rows.append(("input", "engine_torque", self.engine_torque, "N m"))
+        return pd.DataFrame(rows, columns=["kind", "name", "value", "unit"])
 
 
 class DrivelineModel:
@@ -209,6 +230,8 @@ class DrivelineModel:
         The derived state equations (symbolic).
     outputs : dict[str, sympy.Expr]
         Named outputs as functions of states and the engine torque ``T_e``.
+    signals : dict[str, Signal]
+        What each output is (element, variable, unit, display convention).
     """
 
     def __init__(
@@ -228,7 +251,7 @@ class DrivelineModel:
         # interface, a non-linear spring: see drivetrain.nonlinear)
         self.assembly = assemble_model(name, vehicle, gear) if assembly is None else assembly
         self.equations = _derive_cached(self.assembly)
-        self.outputs = self._outputs()
+        self.outputs, self.signals = self._outputs()
 
     # -- symbols and values --------------------------------------------------------
     @property
@@ -255,49 +278,37 @@ class DrivelineModel:
             raise ModelError(f"model {self.name!r}: unbound parameters {', '.join(missing)}")
         return values
 
-    def _outputs(self) -> dict[str, sp.Expr]:
-        eq = self.equations
-        out: dict[str, sp.Expr] = {}
-        for name, (el, var) in self.assembly.signals.items():
-            key = name.split(".")[-1] if "." in name else name
-            if var == "flow":
-                expr = eq.flow(el)
-            elif var == "effort":
-                expr = eq.effort(el)
-            elif eq.graph.elements[el].law is not None:  # non-linear spring: its state
-                expr = symbol(f"q_{el}")
-            else:  # displacement of a spring: q = e / k
-                expr = sp.cancel(eq.effort(el) / eq.graph.elements[el].value)
-            out[key if key not in out else name] = expr
+    def _outputs(self) -> tuple[dict[str, sp.Expr], dict[str, Signal]]:
+        out, sigs = signal_outputs(self.equations, self.assembly.signals)
         if self.spec.split:
             out["driveshaft_twist"] = (
                 out["driveshaft_left_twist"] + out["driveshaft_right_twist"]
             ) / 2
+            sigs["driveshaft_twist"] = Signal(
+                "driveshaft_twist", ANGLE, "mean twist of the left and right driveshafts"
+            )
             out["driveshaft_torque"] = (
                 out["driveshaft_left_torque"] + out["driveshaft_right_torque"]
             )
+            sigs["driveshaft_torque"] = Signal(
+                "driveshaft_torque", TORQUE, "torque of the left and right driveshafts together"
+            )
             out["wheel_speed"] = (out["wheel_speedL"] + out["wheel_speedR"]) / 2
-        v = out["vehicle_speed"]
-        rhs = eq.rhs_dict()
-        out["vehicle_acceleration"] = sum(
-            (sp.diff(v, s) * rhs[s] for s in v.free_symbols if s in rhs), sp.Integer(0)
-        )
-        return out
+            sigs["wheel_speed"] = Signal(
+                "wheel_speed", ANGULAR_SPEED, "mean speed of the left and right wheels"
+            )
+        _add_acceleration(self.equations, out, sigs)
+        return out, sigs
 
-    def output_unit(self, name: str) -> str:
-        """SI unit of an output (one side's output has the unit of the axle's)."""
-        for candidate in (name, name.replace("_left", "").replace("_right", ""), name[:-1]):
-            if candidate in OUTPUT_UNITS:
-                return OUTPUT_UNITS[candidate]
-        for suffix, unit in (
-            ("_speed", "rad/s"),
-            ("_twist", "rad"),
-            ("_torque", "N m"),
-            ("_deflection", "m"),
-        ):
-            if name.rstrip("LR").endswith(suffix):
-                return unit
-        return ""
+    @cached_property
+    def state_units(self) -> dict[str, str]:
+        """SI unit of each state, from the signal that shares its element or its flow.
+
+        A displacement has the unit of a twist or deflection signal of its spring; a
+        momentum is [N m s] where the inertia's flow is an angular-speed signal and
+        [N s] where it is a speed; the integral of a flow has the flow's length unit.
+        """
+        return state_units(self.equations, self.outputs, self.signals)
 
     @property
     def has_clutch_compliance(self) -> bool:
@@ -380,7 +391,8 @@ class DrivelineModel:
             if len(self._steady_states) >= 16:
                 self._steady_states.pop(next(iter(self._steady_states)))
             self._steady_states[v0] = hit
-        return replace(hit, states=dict(hit.states), outputs=dict(hit.outputs))
+        return replace(hit, states=dict(hit.states), outputs=dict(hit.outputs),
+                       signals=dict(hit.signals), state_units=dict(hit.state_units))
 
     @cached_property
     def _steady_states(self) -> dict[float, SteadyState]:
@@ -412,9 +424,8 @@ class DrivelineModel:
             raise SimulationError(f"model {self.name!r}: steady state at {v0} m/s did not converge")
         x, u = z[:n], float(z[n])
         outs = {k: float(v) for k, v in self.evaluate_outputs(x, u).items()}
-        return SteadyState(
-            self.name, v0, u, dict(zip(self.state_names, map(float, x), strict=True)), outs
-        )
+        states = dict(zip(self.state_names, map(float, x), strict=True))
+        return SteadyState(self.name, v0, u, states, outs, dict(self.signals), self.state_units)
 
     def symbolic_state_space(self, outputs=("vehicle_speed", "vehicle_acceleration")):
         """Symbolic A, B, C, D with T_e as input (Example 6.5.4)."""
@@ -494,6 +505,10 @@ class DrivelineModel:
             state_names=tuple(self.state_names),
             input_names=("engine_torque",),
             output_names=tuple(outputs),
+            # energy coordinates are scaled states, of unit sqrt(J)
+            state_units=None if energy_coordinates else tuple(self.state_units.values()),
+            input_units=("N m",),
+            output_units=tuple(self.signals[o].unit for o in outputs),
             state_components=comp,
         )
 
@@ -521,6 +536,90 @@ class DrivelineModel:
             f"DrivelineModel({self.name!r}, vehicle={self.vehicle.name!r}, gear={self.gear}, "
             f"states={self.state_names})"
         )
+
+
+def signal_outputs(
+    eq: StateEquations, signals: dict[str, Signal]
+) -> tuple[dict[str, sp.Expr], dict[str, Signal]]:
+    """The output expression of each of an assembly's signals, and its Signal.
+
+    A flow or effort signal is the element's port variable; a displacement is the
+    spring's state when its law is non-linear (it is never merged), else its effort
+    over its stiffness. A name two components declare keeps its dotted form
+    (``<component>.<name>``) the second time.
+    """
+    own_state = {
+        info.element: s for s, info in zip(eq.states, eq.state_info, strict=True)
+        if info.kind == "q"
+    }
+    out: dict[str, sp.Expr] = {}
+    sigs: dict[str, Signal] = {}
+    for name, sig in signals.items():
+        key = name.split(".")[-1]
+        key = key if key not in out else name
+        el = sig.element
+        if sig.variable == "f":
+            expr = eq.flow(el)
+        elif sig.variable == "e":
+            expr = eq.effort(el)
+        elif sig.variable == "q" and eq.graph.elements[el].law is not None:
+            expr = own_state[el]
+        elif sig.variable == "q":
+            expr = sp.cancel(eq.effort(el) / eq.graph.elements[el].value)
+        else:
+            raise ModelError(
+                f"signal {name!r}: variable {sig.variable!r} of element {el!r} cannot be an "
+                "output; declare its effort (e), flow (f) or displacement (q)"
+            )
+        out[key] = expr
+        sigs[key] = sig.renamed(key)
+    return out, sigs
+
+
+def _add_acceleration(eq: StateEquations, out: dict, sigs: dict) -> None:
+    """Add d(vehicle speed)/dt along the state equations, where there is a vehicle speed."""
+    v = out.get("vehicle_speed")
+    if v is None:
+        return
+    rhs = eq.rhs_dict()
+    out["vehicle_acceleration"] = sum(
+        (sp.diff(v, s) * rhs[s] for s in v.free_symbols if s in rhs), sp.Integer(0)
+    )
+    sigs["vehicle_acceleration"] = sigs["vehicle_speed"].derived(
+        "vehicle_acceleration", "longitudinal acceleration of the vehicle body", ACCELERATION
+    )
+
+
+# the unit of a momentum and of an integrated flow, by the quantity of the flow
+_MOMENTUM_OF = {ANGULAR_SPEED: ANGULAR_MOMENTUM, SPEED: MOMENTUM}
+_INTEGRAL_OF = {ANGULAR_SPEED: ANGLE, SPEED: DISPLACEMENT}
+
+
+def state_units(eq: StateEquations, outputs: dict, signals: dict[str, Signal]) -> dict[str, str]:
+    """SI unit of every state (see :attr:`DrivelineModel.state_units`)."""
+    by_element = {(s.element, s.variable): s for s in signals.values() if s.element}
+    flows = [(outputs[n], s) for n, s in signals.items() if s.quantity in _MOMENTUM_OF]
+    units = {}
+    for sym, info in zip(eq.states, eq.state_info, strict=True):
+        quantity = None
+        if info.kind == "q":
+            sig = by_element.get((info.element, "q"))
+            quantity = sig.quantity if sig is not None else None
+        else:
+            flow = eq.flow(info.element)
+            sig = next((s for e, s in flows if e == flow), None)
+            if sig is None:
+                sig = next((s for e, s in flows if sp.cancel(e - flow) == 0), None)
+            if sig is not None:
+                table = _MOMENTUM_OF if info.kind == "p" else _INTEGRAL_OF
+                quantity = table[sig.quantity]
+        if quantity is None:
+            raise ModelError(
+                f"state {sym.name}: no signal gives its unit; declare a signal of element "
+                f"{info.element!r} (its displacement, or the flow of its junction)"
+            )
+        units[sym.name] = quantity.unit
+    return units
 
 
 def build_model(

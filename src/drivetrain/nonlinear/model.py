@@ -314,13 +314,15 @@ class NonlinearModel:
         if phase != ClutchPhase.LOCKED:
             x = self.map_state(x, ClutchPhase.LOCKED, phase)
             x, te = self._smooth_friction_steady_state(x, te, vehicle_speed)
-        names = self.phase_model(phase).state_names
+        structure = self.phase_model(phase)
         return SteadyState(
             self.name,
             ss.vehicle_speed,
             te,
-            dict(zip(names, map(float, x), strict=True)),
+            dict(zip(structure.state_names, map(float, x), strict=True)),
             ss.outputs,
+            ss.signals,
+            structure.state_units,
         )
 
     def _smooth_friction_steady_state(self, x0, te0, vehicle_speed):

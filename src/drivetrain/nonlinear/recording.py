@@ -19,17 +19,23 @@ from drivetrain.nonlinear.energy import EnergyBalance
 from drivetrain.nonlinear.integrand import Integrand
 from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
+from drivetrain.signals import ANGULAR_SPEED, FORCE, TORQUE, Signal
 from drivetrain.simulation.maneuvers import Segment
 
 __all__ = ["Piece", "record", "mapping_matrix"]
 
-_EXTRA_UNITS = {
-    "clutch_clamp_force": "N",
-    "clutch_capacity": "N m",
-    "clutch_friction_torque": "N m",
-    "clutch_slip_speed": "rad/s",
-    "engine_torque": "N m",
-    "engine_torque_demand": "N m",
+# the outputs the recording adds to the structures' own
+_RECORDED = {
+    s.name: s
+    for s in (
+        Signal("engine_torque", TORQUE, "engine torque applied (the manoeuvre's law, shaped)"),
+        Signal("engine_torque_demand", TORQUE, "engine torque asked for before anti-jerk shaping"),
+        Signal("clutch_friction_torque", TORQUE, "friction torque of the slipping clutch faces"),
+        Signal("clutch_slip_speed", ANGULAR_SPEED,
+               "engine speed minus clutch disc speed (zero while locked)"),
+        Signal("clutch_clamp_force", FORCE, "clamp force on the clutch faces"),
+        Signal("clutch_capacity", TORQUE, "static torque capacity of the clutch at that force"),
+    )
 }
 
 
@@ -79,6 +85,7 @@ def record(
     stored = np.zeros(N)
     te, td, tcl = np.zeros(N), np.zeros(N), np.zeros(N)
     outputs: dict[str, np.ndarray] = {}
+    signals: dict[str, Signal] = {}
     nc = run.nc
     for k, p in enumerate(pieces):
         upper = time <= p.t1 + 1e-12 if k == len(pieces) - 1 else time < p.t1
@@ -98,6 +105,7 @@ def record(
             idx.size
         )
         te[idx], td[idx], tcl[idx] = torque, demand, fr
+        signals.update(comp.model.signals)
         for name, v in comp.outputs(Xp, np.vstack([torque, fr])).items():
             outputs.setdefault(name, np.full(N, np.nan))[idx] = v
         stored[idx] = comp.stored_grid(Xp)
@@ -131,14 +139,13 @@ def record(
         stored=stored,
         switch_losses=loss,
     )
-    base = model.phase_model(sup)
-    units = {n: _EXTRA_UNITS.get(n) or base.output_unit(n) for n in outputs}
+    signals.update(_RECORDED)
     return NonlinearResult(
         time=time,
         states=X,
         state_names=list(names),
         outputs=outputs,
-        units=units,
+        signals={n: signals[n] for n in outputs},
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,

@@ -12,7 +12,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from drivetrain.report.content import EXAMPLE_OF_MODEL, ReportContent, Scenario
-from drivetrain.simulation.result import DISPLAY
 
 __all__ = ["FigureSpec", "figure_specs", "render_figures", "SIGNALS", "CHAPTER_FIGURES"]
 
@@ -93,8 +92,10 @@ def _new_figure(width: float, height: float):
     return Figure(figsize=(width, height), dpi=DPI, layout="constrained")
 
 
-def _label(signal: str) -> str:
-    return DISPLAY[signal][2]
+def _label(scenario: Scenario, signal: str) -> str:
+    """Axis label of an output (its Signal's), from the first result that has it."""
+    result = next(r for r in scenario.results.values() if signal in r.signals)
+    return result.signals[signal].label
 
 
 def _signal_figure(scenario: Scenario, model: str, signal: str, number: str | None):
@@ -105,7 +106,7 @@ def _signal_figure(scenario: Scenario, model: str, signal: str, number: str | No
     ax.plot(result.time, values, color=_STYLE[model]["color"], lw=1.3)
     ax.axvline(scenario.maneuver.event_time, color="0.7", lw=0.8, ls=":")
     ax.set_xlabel("Time [s]")
-    ax.set_ylabel(_label(signal))
+    ax.set_ylabel(_label(scenario, signal))
     title = f"{model} model: {_WHAT[signal]}"
     ax.set_title(f"Fig. {number}  {title}" if number else title, fontsize=9.5)
     ax.grid(True, alpha=0.35)
@@ -135,7 +136,7 @@ def _overlay_figure(scenario: Scenario, title: str, zoom: tuple[float, float] | 
                 keep = (t >= window[0]) & (t <= window[1])
                 t, values = t[keep], values[keep]
             ax.plot(t, values, label=model, **_STYLE.get(model, {}))
-        ax.set_ylabel(_label(signal), fontsize=8.5)
+        ax.set_ylabel(_label(scenario, signal), fontsize=8.5)
         ax.set_xlabel("Time [s]", fontsize=8.5)
         ax.grid(True, alpha=0.35)
         ax.tick_params(labelsize=8)

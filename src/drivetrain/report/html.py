@@ -21,7 +21,6 @@ from drivetrain.report.content import (
     SteadyComparison,
 )
 from drivetrain.report.figures import FigureSpec
-from drivetrain.simulation.result import DISPLAY
 
 __all__ = ["render_html", "format_number", "png_size"]
 
@@ -53,15 +52,15 @@ footer { margin-top: 2.5em; color: #66707a; font-size: 0.85em; border-top: 1px s
          padding-top: 0.5em; }
 """
 
-# output -> table heading with display unit (rpm, deg: DISPLAY's factors)
-_HEADINGS = {
-    "engine_speed": "Engine speed [rpm]",
-    "clutch_twist": "Clutch twist [deg]",
-    "driveshaft_twist": "Driveshaft twist [deg]",
-    "vehicle_speed": "Vehicle speed [m/s]",
-    "vehicle_acceleration": "Vehicle acceleration [m/s²]",
-    "engine_torque": "Engine torque [N m]",
-}
+# outputs of the final-values table, in column order
+_FINAL = (
+    "engine_speed",
+    "clutch_twist",
+    "driveshaft_twist",
+    "vehicle_speed",
+    "vehicle_acceleration",
+    "engine_torque",
+)
 
 
 def format_number(value: float | None, digits: int = 6) -> str:
@@ -207,8 +206,12 @@ def _matrix_table(t: StateSpaceTable) -> str:
 
 
 def _final_table(sc: Scenario) -> str:
-    names = tuple(_HEADINGS)
-    head = "<tr><th>Model</th>" + "".join(f"<th>{_text(_HEADINGS[n])}</th>" for n in names)
+    # the heading and display unit of each column: its Signal, in any result that has it
+    signals = {}
+    for result in sc.results.values():
+        signals.update({n: result.signals[n] for n in _FINAL if n in result.signals})
+    names = [n for n in _FINAL if n in signals]
+    head = "<tr><th>Model</th>" + "".join(f"<th>{_text(signals[n].label)}</th>" for n in names)
     rows = []
     for model in sc.results:
         final = sc.final_values(model)
@@ -217,8 +220,8 @@ def _final_table(sc: Scenario) -> str:
             if n not in final:
                 cells.append('<td class="num">—</td>')
             else:
-                factor = DISPLAY[n][1]
-                cells.append(_num(final[n] * factor, f"final/{sc.key}/{model}/{n}", 6))
+                value = signals[n].to_display(final[n])
+                cells.append(_num(value, f"final/{sc.key}/{model}/{n}", 6))
         rows.append(f"<tr><td>{_text(model)}</td>{''.join(cells)}</tr>")
     return (
         f'<table data-table="final-{escape(sc.key)}">{head}</tr>{"".join(rows)}</table>'

@@ -59,10 +59,11 @@ class ModelComparison:
 
         fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
         for r in self.results:
-            ax1.plot(r.time, r["vehicle_acceleration"], label=r.model)
-            ax2.plot(r.time, r["engine_speed"] * 30 / np.pi)
-        ax1.set_ylabel("Vehicle acceleration [m/s$^2$]")
-        ax2.set_ylabel("Engine speed [rpm]")
+            ax1.plot(r.time, r.display("vehicle_acceleration")[1], label=r.model)
+            ax2.plot(r.time, r.display("engine_speed")[1])
+        first = self.results[0].signals
+        ax1.set_ylabel(first["vehicle_acceleration"].label)
+        ax2.set_ylabel(first["engine_speed"].label)
         ax2.set_xlabel("Time [s]")
         ax1.legend()
         for ax in (ax1, ax2):

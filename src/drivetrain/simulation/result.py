@@ -9,22 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
+from drivetrain.errors import ModelError
 from drivetrain.io import write_text
+from drivetrain.signals import Signal
 
-__all__ = ["TimeResult", "DISPLAY"]
+__all__ = ["TimeResult"]
 
-# SI output -> (display column, factor) for files and plots; rad/s internally
-DISPLAY = {
-    "engine_speed": ("engine_speed_rpm", 30.0 / math.pi, "Engine speed [rpm]"),
-    "vehicle_speed": ("vehicle_speed_m_s", 1.0, "Vehicle speed [m/s]"),
-    "vehicle_acceleration": ("vehicle_acceleration_m_s2", 1.0, "Vehicle acceleration [m/s$^2$]"),
-    "engine_torque": ("engine_torque_nm", 1.0, "Engine torque [N m]"),
-    "clutch_twist": ("clutch_twist_deg", 180.0 / math.pi, "Clutch spring angle [deg]"),
-    "driveshaft_twist": ("driveshaft_twist_deg", 180.0 / math.pi, "Driveshaft torsion [deg]"),
-    "clutch_torque": ("clutch_torque_nm", 1.0, "Clutch torque [N m]"),
-    "driveshaft_torque": ("driveshaft_torque_nm", 1.0, "Driveshaft torque [N m]"),
-    "wheel_speed": ("wheel_speed_rpm", 30.0 / math.pi, "Wheel speed [rpm]"),
-}
 CSV_COLUMNS = (
     "engine_speed",
     "vehicle_speed",
@@ -48,8 +38,10 @@ class TimeResult:
     state_names : list of str
     outputs : dict[str, ndarray]
         Named outputs in SI units (rad/s, rad, m/s, m/s^2, N m).
-    units : dict[str, str]
-        SI unit of each output.
+    signals : dict[str, Signal]
+        What each output is: SI unit, display unit and factor, column name
+        (:mod:`drivetrain.signals`); files and plots show the display units (rpm,
+        deg).
     model : str
         Model name.
     maneuver : object
@@ -62,11 +54,24 @@ class TimeResult:
     states: np.ndarray
     state_names: list[str]
     outputs: dict[str, np.ndarray]
-    units: dict[str, str]
+    signals: dict[str, Signal]
     model: str
     maneuver: object = None
     event_time: float = 0.0
     info: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        missing = [n for n in self.outputs if n not in self.signals]
+        if missing:
+            raise ModelError(
+                f"outputs {', '.join(missing)} have no Signal (unit and meaning); give one "
+                "for every output"
+            )
+
+    @property
+    def units(self) -> dict[str, str]:
+        """SI unit of each output."""
+        return {n: self.signals[n].unit for n in self.outputs}
 
     def __getitem__(self, name: str) -> np.ndarray:
         """An output or state by name (SI units)."""
@@ -78,9 +83,8 @@ class TimeResult:
 
     def display(self, name: str) -> tuple[str, np.ndarray]:
         """(column name with unit, values in display units) of an output."""
-        col, factor, _ = DISPLAY.get(name, (f"{name}_{self.units.get(name, '')}", 1.0, name))
-        col = col.replace("/", "_").replace("^", "").replace(" ", "").rstrip("_")
-        return col, self.outputs[name] * factor
+        sig = self.signals[name]
+        return sig.column, sig.to_display(self.outputs[name])
 
     def to_dataframe(self, *, all_outputs: bool = True, include_states: bool = False):
         """Outputs in display units (rpm, deg, ...), one column each, indexed by time_s."""
@@ -163,7 +167,7 @@ class TimeResult:
         for ax, n in zip(axes, names, strict=True):
             _, values = self.display(n)
             ax.plot(self.time, values, lw=1.2)
-            ax.set_ylabel(DISPLAY.get(n, (None, None, n))[2], fontsize=8)
+            ax.set_ylabel(self.signals[n].label, fontsize=8)
             ax.grid(True, alpha=0.4)
         axes[-1].set_xlabel("Time [s]")
         title = f"{self.model}: {getattr(self.maneuver, 'name', '')}"

@@ -174,13 +174,13 @@ def simulate(
         x = sol.y[:, -1]
     outputs = model.evaluate_outputs(X, Te)
     outputs["engine_torque"] = Te
-    units = {n: model.output_unit(n) for n in outputs}
+    signals = {n: model.signals[n] for n in outputs}
     return TimeResult(
         time=time,
         states=X,
         state_names=list(model.state_names),
         outputs=outputs,
-        units=units,
+        signals=signals,
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
@@ -218,13 +218,13 @@ def _simulate_compiled(
     time[-1] = min(time[-1], t_breaks[-1])
     _, X, Y = cd.system.simulate(x0, P, t_breaks, time, rtol=rtol, atol=atol, method=method)
     outputs = {n: Y[:, i].copy() for i, n in enumerate(cd.output_names)}
-    units = {n: model.output_unit(n) for n in outputs}
+    signals = {n: model.signals[n] for n in outputs}
     return TimeResult(
         time=time,
         states=X.T.copy(),
         state_names=list(model.state_names),
         outputs=outputs,
-        units=units,
+        signals=signals,
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,

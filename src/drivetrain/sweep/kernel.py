@@ -28,12 +28,14 @@ import numpy as np
 
 from drivetrain.errors import ParameterError
 from drivetrain.parameters import VehicleParameters
+from drivetrain.signals import DIMENSIONLESS, FREQUENCY, TIME, Quantity, Signal
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, plan_path, store_plan
 
 __all__ = [
     "MONITORS",
     "RESPONSE_FIGURES",
+    "ResponseFigure",
     "SweepKernel",
     "SweepSettings",
     "SweepSpec",
@@ -49,16 +51,55 @@ __all__ = [
 #: Outputs with summary figures in a sweep (those a model lacks are left out).
 MONITORS = ("vehicle_acceleration", "vehicle_speed", "clutch_twist", "driveshaft_twist")
 
-#: (column, unit, output, kernel figure) of the response figures of every variant.
+
+
+@dataclass(frozen=True)
+class ResponseFigure:
+    """A per-variant figure of a monitored output, computed inside the kernel.
+
+    Attributes
+    ----------
+    column : str
+        Column of the sweep table.
+    output : str
+        The monitored output.
+    figure : str
+        The kernel's summary figure of it (``drivetrain.compiled.SUMMARY_FIELDS``).
+    meaning : str
+        One line.
+    quantity : Quantity or None
+        Its quantity when not that of the output (a time).
+    """
+
+    column: str
+    output: str
+    figure: str
+    meaning: str
+    quantity: Quantity | None = None
+
+    def signal(self, signals: dict[str, Signal]) -> Signal:
+        """The figure's Signal: the output's unit and display convention, unless a time."""
+        return signals[self.output].derived(self.column, self.meaning, self.quantity)
+
+
+#: The response figures of every variant (those of outputs a model lacks are left out).
 RESPONSE_FIGURES = (
-    ("peak_acceleration", "m/s^2", "vehicle_acceleration", "max"),
-    ("peak_time", "s", "vehicle_acceleration", "t_max"),
-    ("min_acceleration", "m/s^2", "vehicle_acceleration", "min"),
-    ("final_acceleration", "m/s^2", "vehicle_acceleration", "final"),
-    ("first_cycle_p2p", "m/s^2", "vehicle_acceleration", "p2p_first_cycle"),
-    ("final_vehicle_speed", "m/s", "vehicle_speed", "final"),
-    ("peak_clutch_twist", "rad", "clutch_twist", "abs_max"),
-    ("peak_driveshaft_twist", "rad", "driveshaft_twist", "abs_max"),
+    ResponseFigure("peak_acceleration", "vehicle_acceleration", "max",
+                   "maximum of the vehicle acceleration on the grid"),
+    ResponseFigure("peak_time", "vehicle_acceleration", "t_max",
+                   "first grid time at the maximum acceleration", TIME),
+    ResponseFigure("min_acceleration", "vehicle_acceleration", "min",
+                   "minimum of the vehicle acceleration on the grid"),
+    ResponseFigure("final_acceleration", "vehicle_acceleration", "final",
+                   "vehicle acceleration at the end time"),
+    ResponseFigure("first_cycle_p2p", "vehicle_acceleration", "p2p_first_cycle",
+                   "first maximum at or after the event minus the first minimum after it"),
+    ResponseFigure("final_vehicle_speed", "vehicle_speed", "final",
+                   "vehicle speed at the end time"),
+    ResponseFigure("peak_clutch_twist", "clutch_twist", "abs_max",
+                   "maximum of the absolute clutch twist"),
+    ResponseFigure("peak_driveshaft_twist", "driveshaft_twist", "abs_max",
+                   "maximum of the absolute driveshaft twist"),
 )
 
 # A parameter of the manoeuvre's torque law, not of the model's equations.
@@ -215,8 +256,8 @@ def oscillatory_modes(A: np.ndarray, count: int):
     return freq, damp
 
 
-def output_columns(model) -> list[tuple[str, str]]:
-    """(column, unit) of every per-variant output of a sweep of `model`, modes first.
+def output_columns(model) -> list[tuple[str, Signal]]:
+    """(column, Signal) of every per-variant output of a sweep of `model`, modes first.
 
     `model` is a :class:`drivetrain.models.DrivelineModel` or a :class:`SweepKernel`
     (then its :attr:`SweepKernel.columns`).
@@ -224,15 +265,26 @@ def output_columns(model) -> list[tuple[str, str]]:
     if isinstance(model, SweepKernel):
         return model.columns
     return mode_columns(len(model.states)) + [
-        (f[0], f[1]) for f in RESPONSE_FIGURES if f[2] in model.outputs
+        (f.column, f.signal(model.signals)) for f in RESPONSE_FIGURES if f.output in model.outputs
     ]
 
 
-def mode_columns(n_states: int) -> list[tuple[str, str]]:
-    """(column, unit) of the modal figures of a model with `n_states` states."""
-    out = [("shuffle_frequency", "Hz"), ("shuffle_damping_ratio", "-")]
+def mode_columns(n_states: int) -> list[tuple[str, Signal]]:
+    """(column, Signal) of the modal figures of a model with `n_states` states."""
+    out = [
+        ("shuffle_frequency", Signal(
+            "shuffle_frequency", FREQUENCY,
+            "natural frequency of the lowest oscillatory mode")),
+        ("shuffle_damping_ratio", Signal(
+            "shuffle_damping_ratio", DIMENSIONLESS, "damping ratio of that mode")),
+    ]
     for k in range(2, n_states // 2 + 1):
-        out += [(f"mode{k}_frequency", "Hz"), (f"mode{k}_damping_ratio", "-")]
+        out += [
+            (f"mode{k}_frequency", Signal(
+                f"mode{k}_frequency", FREQUENCY, f"natural frequency of oscillatory mode {k}")),
+            (f"mode{k}_damping_ratio", Signal(
+                f"mode{k}_damping_ratio", DIMENSIONLESS, f"damping ratio of mode {k}")),
+        ]
     return out
 
 
@@ -324,7 +376,7 @@ class SweepKernel:
         self.system = system
         self.batch = plan.numerics()
         self.monitors = plan.monitors
-        self.figures = tuple(f for f in RESPONSE_FIGURES if f[2] in self.monitors)
+        self.figures = tuple(f for f in RESPONSE_FIGURES if f.output in self.monitors)
         self.modes = mode_columns(len(plan.state_names))
 
     @property
@@ -347,14 +399,15 @@ class SweepKernel:
         """What a worker needs to build the same kernel."""
         return SweepSpec(self.name, self.vehicle, self.gear)
 
-    def output_unit(self, name: str) -> str:
-        """SI unit of an output of the compiled system."""
-        return self.plan.output_units.get(name, "")
+    @property
+    def signals(self) -> dict[str, Signal]:
+        """What each output of the compiled system is (unit, display convention)."""
+        return self.plan.signals
 
     @property
-    def columns(self) -> list[tuple[str, str]]:
-        """(name, unit) of every per-variant output column, modes first."""
-        return self.modes + [(f[0], f[1]) for f in self.figures]
+    def columns(self) -> list[tuple[str, Signal]]:
+        """(name, Signal) of every per-variant output column, modes first."""
+        return self.modes + [(f.column, f.signal(self.signals)) for f in self.figures]
 
     def check(self, names) -> None:
         """ParameterError now (before any computing) for names this model cannot vary."""
@@ -434,8 +487,8 @@ class SweepKernel:
             X0, P, t_breaks, settings.figure_times(), full=False,
             t_from=settings.maneuver.event_time, **common
         )
-        for column, _, output, figure in self.figures:
-            out[column] = np.asarray(res.summary[f"{output}.{figure}"], dtype=float)
+        for f in self.figures:
+            out[f.column] = np.asarray(res.summary[f"{f.output}.{f.figure}"], dtype=float)
         out["status"] = np.asarray(res.status, dtype=np.int64)
         out["n_steps"] = np.asarray(res.n_steps, dtype=np.int64)
         histories = []

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from drivetrain.models.numeric import BatchNumerics, MatrixEntries
+from drivetrain.signals import Signal
 
 __all__ = [
     "MAX_PLANS",
@@ -56,8 +57,8 @@ class SweepPlan:
         States in order.
     outputs : tuple of str
         The model's outputs.
-    output_units : dict of str to str
-        SI unit of every output of the compiled system.
+    signals : dict of str to Signal
+        What every output of the compiled system is (unit, display convention).
     monitors : tuple of str
         Outputs with summary figures in the kernel.
     columns : tuple of str
@@ -82,7 +83,7 @@ class SweepPlan:
     gear: int
     state_names: tuple[str, ...]
     outputs: tuple[str, ...]
-    output_units: dict[str, str]
+    signals: dict[str, Signal]
     monitors: tuple[str, ...]
     columns: tuple[str, ...]
     base: tuple[float, ...]
@@ -103,7 +104,7 @@ class SweepPlan:
             gear=model.gear,
             state_names=tuple(model.state_names),
             outputs=tuple(model.outputs),
-            output_units={n: model.output_unit(n) for n in system.output_names},
+            signals={n: model.signals[n] for n in system.output_names},
             monitors=tuple(monitors),
             columns=numerics.columns,
             base=tuple(float(v) for v in numerics.base),

@@ -79,7 +79,7 @@ def plot_sensitivity(result, outputs=None):
         x = result.column(pname)
         for i, oname in enumerate(outputs):
             ax = axes[i, j]
-            y = np.where(ok, result.column(oname), np.nan)
+            y = np.where(ok, result.display(oname)[1], np.nan)
             ax.plot(x, y, ".", ms=2.5, alpha=0.35, color="C0")
             xm, ym = main_effect(x, y)
             ax.plot(xm, ym, "-", lw=1.6, color="C3")
@@ -135,7 +135,7 @@ def plot_heatmap(result, x: str | None = None, y: str | None = None,
     if x == y:
         raise ParameterError(f"a heat map needs two different parameters; got {x} twice")
     xv, yv = result.column(x), result.column(y)
-    zv = np.where(result.ok, result.column(output), np.nan)
+    zv = np.where(result.ok, result.display(output)[1], np.nan)
     fig, ax = plt.subplots(figsize=(6.0, 4.6))
     xl, yl = np.unique(xv), np.unique(yv)
     if xl.size * yl.size <= xv.size and xl.size > 1 and yl.size > 1:

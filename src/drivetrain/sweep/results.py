@@ -13,6 +13,7 @@ import numpy as np
 from drivetrain.errors import FileFormatError, ParameterError
 from drivetrain.io import atomic_output
 from drivetrain.parameters import parameter_info
+from drivetrain.signals import Signal
 from drivetrain.sweep.designs import Design
 
 __all__ = ["SweepResult", "PARQUET_METADATA_KEY"]
@@ -30,16 +31,17 @@ class SweepResult:
     design : Design
         The variants (parameter values in SI units).
     outputs : dict of str to numpy.ndarray
-        Per-variant figures, in column order: ``shuffle_frequency`` [Hz] and
-        ``shuffle_damping_ratio`` [-] (the oscillatory mode of lowest natural
+        Per-variant figures in SI units, in column order: ``shuffle_frequency`` [Hz]
+        and ``shuffle_damping_ratio`` [-] (the oscillatory mode of lowest natural
         frequency), ``mode2_...`` for higher oscillatory modes (NaN where a variant
         has fewer), then the response figures (``peak_acceleration`` [m/s^2],
         ``peak_time`` [s], ``min_acceleration``, ``final_acceleration``,
         ``first_cycle_p2p`` [m/s^2], ``final_vehicle_speed`` [m/s],
         ``peak_clutch_twist`` and ``peak_driveshaft_twist`` [rad] where the model
         has those compliances).  Response figures are NaN for failed variants.
-    units : dict of str to str
-        Unit of each output.
+    signals : dict of str to Signal
+        What each output is; the table, the files and the plots show its display
+        unit (a twist in degrees, :mod:`drivetrain.signals`).
     status : numpy.ndarray of int
         0 where the integration reached the end (see
         ``drivetrain.compiled.STATUS_MESSAGES``).
@@ -53,14 +55,26 @@ class SweepResult:
 
     design: Design
     outputs: dict[str, np.ndarray]
-    units: dict[str, str]
+    signals: dict[str, Signal]
     status: np.ndarray
     n_steps: np.ndarray
     histories: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        missing = [n for n in self.outputs if n not in self.signals]
+        if missing:
+            raise ParameterError(
+                f"sweep outputs {', '.join(missing)} have no Signal (unit and meaning)"
+            )
+
     def __len__(self) -> int:
         return self.design.n_variants
+
+    @property
+    def units(self) -> dict[str, str]:
+        """SI unit of each output (of :attr:`outputs`)."""
+        return {n: self.signals[n].unit for n in self.outputs}
 
     @property
     def n_variants(self) -> int:
@@ -83,7 +97,7 @@ class SweepResult:
         return self.design.to_dict()
 
     def column(self, name: str) -> np.ndarray:
-        """Values of a varied parameter (dotted name) or an output, one per variant."""
+        """Values of a varied parameter (dotted name) or an output, one per variant [SI]."""
         if name in self.outputs:
             return self.outputs[name]
         if name in self.design.names:
@@ -94,10 +108,20 @@ class SweepResult:
         )
 
     def label(self, name: str) -> str:
-        """``"name [unit]"`` of a varied parameter or an output (the table's column)."""
+        """``"name [unit]"`` of a varied parameter (SI) or an output (display unit).
+
+        The heading of its column in the table and the files, and its axis label.
+        """
         if name in self.outputs:
-            return f"{name} [{self.units[name]}]"
+            return self.signals[name].heading
         return f"{name} [{parameter_info(name).unit}]"
+
+    def display(self, name: str) -> tuple[str, np.ndarray]:
+        """(:meth:`label`, values in that unit) of a varied parameter or an output."""
+        values = self.column(name)
+        if name in self.outputs:
+            values = self.signals[name].to_display(values)
+        return self.label(name), values
 
     def history(self, index: int):
         """The full :class:`drivetrain.simulation.TimeResult` of a kept variant."""
@@ -117,8 +141,9 @@ class SweepResult:
         -------
         pandas.DataFrame
             Columns ``"<dotted name> [<unit>]"`` for the parameters (SI units),
-            ``"<output> [<unit>]"`` for the outputs, then ``status`` and ``n_steps``;
-            the index is the variant number.
+            ``"<output> [<unit>]"`` for the outputs in their display units (the
+            twists in degrees: ``peak_clutch_twist [deg]``), then ``status`` and
+            ``n_steps``; the index is the variant number.
         """
         import pandas as pd
 
@@ -128,8 +153,8 @@ class SweepResult:
 
     def columns(self) -> dict[str, np.ndarray]:
         """The table as ``{column: values}`` (the columns of :meth:`to_dataframe`)."""
-        data = {self.label(n): self.design.column(n) for n in self.design.names}
-        data.update({self.label(n): v for n, v in self.outputs.items()})
+        data = dict(self.display(n) for n in self.design.names)
+        data.update(self.display(n) for n in self.outputs)
         data["status"] = self.status
         data["n_steps"] = self.n_steps
         return data

@@ -16,7 +16,7 @@ from drivetrain.sweep.kernel import (
     SweepSpec,
     check_varied,
     kernel_from_plan,
-    mode_columns,
+    output_columns,
     sweep_kernel,
 )
 from drivetrain.sweep.results import SweepResult
@@ -246,12 +246,9 @@ def run_sweep(
 def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_start):
     """The SweepResult of the chunk results; `mdl` is the kernel or the model."""
     from drivetrain.simulation import TimeResult
-    from drivetrain.sweep.kernel import RESPONSE_FIGURES
 
-    modes = mode_columns(len(mdl.state_names))
-    figures = [(f[0], f[1]) for f in RESPONSE_FIGURES if f[0] in results[0]]
-    units = dict(modes + figures)
-    outputs = {name: np.concatenate([r[name] for r in results]) for name in units}
+    signals = {c: s for c, s in output_columns(mdl) if c in results[0]}
+    outputs = {name: np.concatenate([r[name] for r in results]) for name in signals}
     status = np.concatenate([r["status"] for r in results])
     n_steps = np.concatenate([r["n_steps"] for r in results])
     t_breaks, t_out = settings.grid()
@@ -265,7 +262,7 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
                 states=X.T.copy(),
                 state_names=list(mdl.state_names),
                 outputs={n: Y[:, k].copy() for k, n in enumerate(names)},
-                units={n: mdl.output_unit(n) for n in names},
+                signals={n: mdl.signals[n] for n in names},
                 model=mdl.name,
                 maneuver=settings.maneuver,
                 event_time=settings.maneuver.event_time,
@@ -309,7 +306,7 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     return SweepResult(
         design=design,
         outputs=outputs,
-        units=units,
+        signals=signals,
         status=status,
         n_steps=n_steps,
         histories=histories,
