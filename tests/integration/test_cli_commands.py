@@ -86,7 +86,7 @@ def test_simulate_with_defaults(capsys):
     assert out.startswith("clutch-driveshaft tip-in: 5001 samples")
     expected = simulate(build_model("clutch-driveshaft"), TipIn(), v0=5.0, t_end=5.0)
     final_v = float(
-        next(line for line in out.splitlines() if "vehicle_speed_m_s" in line).split()[-1]
+        next(line for line in out.splitlines() if "vehicle_speed [m/s]" in line).split()[-1]
     )
     assert_allclose(final_v, expected["vehicle_speed"][-1], rtol=1e-4)  # printed to 5 digits
 

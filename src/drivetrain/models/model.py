@@ -163,12 +163,10 @@ class SteadyState:
 
     def _shown(self) -> list[tuple[Signal, float]]:
         values = dict(self.outputs, engine_torque=self.engine_torque)
-        sigs = dict(self.signals)
-        sigs.setdefault("engine_torque", Signal("engine_torque", TORQUE, "engine torque T_e"))
         return [
-            (sigs[n], float(sigs[n].to_display(values[n])))
+            (self.signals[n], float(self.signals[n].to_display(values[n])))
             for n in self._SHOWN
-            if n in values and n in sigs
+            if n in self.signals
         ]
 
     def to_json_dict(self) -> dict:

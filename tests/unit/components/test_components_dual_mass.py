@@ -84,7 +84,8 @@ def test_linearisation_at_zero_twist_sees_the_first_stage():
 def test_signals_and_ports():
     built = DualMassFlywheel(TWO_STAGE).build()
     assert built.fragment.ports == {"in": "primary", "out": "secondary"}
-    assert built.signals["dual_mass_twist"] == ("spring", "state")
+    twist = built.signals["dual_mass_twist"]
+    assert (twist.element, twist.variable, twist.unit) == ("spring", "q", "rad")
     assert built.fragment.graph.elements["spring"].law is not None
     assert DualMassFlywheel(LINEAR).build().fragment.graph.elements["spring"].law is None
 

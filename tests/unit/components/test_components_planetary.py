@@ -135,7 +135,8 @@ def test_member_inertias_merge_into_the_energy_equivalent(fixed, driver, driven)
 
 def test_reaction_torque_signal_is_the_held_members_effort():
     built = PlanetaryGearSet(PARAMS, fixed="sun").build()
-    assert built.signals["planetary_reaction_torque"] == ("held", "effort")
+    torque = built.signals["planetary_reaction_torque"]
+    assert (torque.element, torque.variable, torque.unit) == ("held", "e", "N m")
     assert built.fragment.graph.elements["held"].kind == "Sf"
     assert built.fragment.graph.elements["held"].value == 0
     # the held member's inertia stores nothing and is left out

@@ -86,9 +86,9 @@ def test_outputs_and_units(models, name):
     for output in ("engine_speed", "engine_torque", "vehicle_speed", "vehicle_acceleration",
                    "clutch_speed", "carrier_speed"):
         assert output in model.outputs
-    assert model.output_unit("engine_speed") == "rad/s"
-    assert model.output_unit("vehicle_speed") == "m/s"
-    assert model.output_unit("vehicle_acceleration") == "m/s^2"
+    assert model.signals["engine_speed"].unit == "rad/s"
+    assert model.signals["vehicle_speed"].unit == "m/s"
+    assert model.signals["vehicle_acceleration"].unit == "m/s^2"
     assert ("clutch_twist" in model.outputs) == model.has_clutch_compliance
     assert ("driveshaft_twist" in model.outputs) == model.has_driveshaft_compliance
     # every output is a function of the states and T_e only, plus parameters

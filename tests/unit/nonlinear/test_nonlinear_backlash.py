@@ -151,6 +151,9 @@ def test_fragment_ports_share_the_torque_junction():
     frag = built.fragment
     assert frag.ports == {"in": "torque", "out": "torque"}
     assert frag.graph.elements["torque"].kind == "0"
-    assert built.signals == {"lash_twist": ("spring", "state"), "lash_torque": ("torque", "effort")}
+    assert {n: (s.element, s.variable, s.unit) for n, s in built.signals.items()} == {
+        "lash_twist": ("spring", "q", "rad"),
+        "lash_torque": ("torque", "e", "N m"),
+    }
     # the damper's law reads the spring's state under the name it has once placed
     assert symbol("q_x.spring") in frag.graph.elements["damper"].law.free_symbols

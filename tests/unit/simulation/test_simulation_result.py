@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
+from drivetrain.signals import ACCELERATION, ANGLE, ANGULAR_SPEED, SPEED, TORQUE, Signal
 from drivetrain.simulation import TimeResult, TipIn
 
 
@@ -23,14 +24,14 @@ def make_result(with_clutch=True, with_shaft=True):
         outputs["clutch_twist"] = 0.01 * t  # rad
     if with_shaft:
         outputs["driveshaft_twist"] = 0.002 * t  # rad
-    units = {
-        "engine_speed": "rad/s",
-        "vehicle_speed": "m/s",
-        "vehicle_acceleration": "m/s^2",
-        "engine_torque": "N m",
-        "wheel_speed": "rad/s",
-        "clutch_twist": "rad",
-        "driveshaft_twist": "rad",
+    quantities = {
+        "engine_speed": ANGULAR_SPEED,
+        "vehicle_speed": SPEED,
+        "vehicle_acceleration": ACCELERATION,
+        "engine_torque": TORQUE,
+        "wheel_speed": ANGULAR_SPEED,
+        "clutch_twist": ANGLE,
+        "driveshaft_twist": ANGLE,
     }
     states = np.vstack([30.0 + 3.0 * t, 6000.0 + 1200.0 * t])
     return TimeResult(
@@ -38,7 +39,7 @@ def make_result(with_clutch=True, with_shaft=True):
         states=states,
         state_names=["p_engine.inertia", "p_vehicle.mass"],
         outputs=outputs,
-        units={k: units[k] for k in outputs},
+        signals={k: Signal(k, quantities[k], f"test {k}") for k in outputs},
         model="test",
         maneuver=TipIn(t_step=0.5),
         event_time=0.5,
@@ -121,3 +122,28 @@ def test_plot_one_panel_per_present_signal():
     fig = make_result().plot(["vehicle_speed"])
     assert len(fig.axes) == 1
     plt.close(fig)
+
+
+def test_plot_labels_are_the_signals():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = make_result().plot()
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == ["Engine speed [rpm]", "Clutch twist [deg]", "Driveshaft twist [deg]",
+                      "Vehicle speed [m/s]", "Vehicle acceleration [m/s²]"]
+    assert_allclose(fig.axes[1].lines[0].get_ydata(), np.degrees(0.01 * make_result().time))
+    plt.close(fig)
+
+
+def test_an_output_without_a_signal_is_refused():
+    """Every output states its unit: a TimeResult refuses one without a Signal."""
+    from drivetrain.errors import ModelError
+
+    r = make_result()
+    with pytest.raises(ModelError, match="outputs extra have no Signal"):
+        TimeResult(r.time, r.states, r.state_names, {**r.outputs, "extra": r.time},
+                   r.signals, "test")
+    assert r.units["clutch_twist"] == "rad" and r.units["engine_speed"] == "rad/s"

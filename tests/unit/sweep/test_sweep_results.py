@@ -8,12 +8,13 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from drivetrain.errors import FileFormatError, ParameterError
+from drivetrain.signals import ACCELERATION, ANGLE, DIMENSIONLESS, FREQUENCY, Signal
 from drivetrain.sweep import SweepResult, grid_design, latin_hypercube
 from drivetrain.sweep.plots import main_effect
 from drivetrain.sweep.results import PARQUET_METADATA_KEY
 
 
-def make_result(design, f):
+def make_result(design, f, twist=False):
     x = design.to_dict()
     y = f(x)
     outputs = {
@@ -21,11 +22,14 @@ def make_result(design, f):
         "shuffle_damping_ratio": 0.1 + 0.0 * y,
         "peak_acceleration": 2.0 * y,
     }
-    units = {"shuffle_frequency": "Hz", "shuffle_damping_ratio": "-",
-             "peak_acceleration": "m/s^2"}
+    quantities = {"shuffle_frequency": FREQUENCY, "shuffle_damping_ratio": DIMENSIONLESS,
+                  "peak_acceleration": ACCELERATION, "peak_clutch_twist": ANGLE}
+    if twist:
+        outputs["peak_clutch_twist"] = 1e-4 * y  # rad
+    signals = {k: Signal(k, quantities[k], f"test {k}") for k in outputs}
     n = len(design)
     status = np.zeros(n, dtype=np.int64)
-    return SweepResult(design, outputs, units, status, np.full(n, 7),
+    return SweepResult(design, outputs, signals, status, np.full(n, 7),
                        info={"model": "clutch-driveshaft", "maneuver": "tip-in", "seed": None})
 
 
@@ -170,3 +174,39 @@ def test_parquet_keeps_nan_figures_of_failed_variants(tmp_path):
     got = table.column("peak_acceleration [m/s^2]").to_numpy()
     assert_allclose(got, [600.0, np.nan, 1000.0], rtol=0, equal_nan=True)
     assert_array_equal(table.column("status").to_numpy(), [0, 1, 0])
+
+
+def test_twists_are_degrees_in_the_table_files_and_plots(tmp_path):
+    """A twist [rad] in memory is ``<name> [deg]`` in the table, the CSV and Parquet
+    files and on the plots' axes, its values times 180/pi."""
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    d = grid_design(["clutch.stiffness=300:700:5", "driveshaft.damping=100,200"])
+    res = make_result(d, lambda x: x["clutch.stiffness"] + x["driveshaft.damping"], twist=True)
+    rad = 1e-4 * (d.column("clutch.stiffness") + d.column("driveshaft.damping"))
+    deg = rad * 180.0 / np.pi
+    assert_allclose(res.column("peak_clutch_twist"), rad, rtol=1e-15)  # SI in memory
+    assert res.units["peak_clutch_twist"] == "rad"
+    assert_allclose(res.to_dataframe()["peak_clutch_twist [deg]"], deg, rtol=1e-15)
+    res.to_csv(tmp_path / "s.csv")
+    assert_allclose(pd.read_csv(tmp_path / "s.csv")["peak_clutch_twist [deg]"], deg, rtol=1e-15)
+    res.to_parquet(tmp_path / "s.parquet")
+    table = pq.read_table(tmp_path / "s.parquet")
+    assert_allclose(table.column("peak_clutch_twist [deg]").to_numpy(), deg, rtol=1e-15)
+    fig = res.plot(outputs=["peak_clutch_twist"])
+    ax = fig.axes[0]
+    assert ax.get_ylabel() == "peak_clutch_twist [deg]"
+    assert_allclose(np.sort(ax.get_lines()[0].get_ydata()), np.sort(deg), rtol=1e-15)
+    fig = res.plot_heatmap(output="peak_clutch_twist")
+    Z = np.asarray(fig.axes[0].collections[0].get_array()).reshape(2, 5)
+    k, c = np.meshgrid(np.linspace(300, 700, 5), [100.0, 200.0])
+    assert_allclose(Z, 1e-4 * (k + c) * 180.0 / np.pi, rtol=1e-12)
+    assert fig.axes[1].get_ylabel() == "peak_clutch_twist [deg]"  # the colour bar
+
+
+def test_an_output_without_a_signal_is_refused():
+    d = grid_design(["clutch.stiffness=300,400"])
+    with pytest.raises(ParameterError, match="peak_time have no Signal"):
+        SweepResult(d, {"peak_time": np.zeros(2)}, {}, np.zeros(2, dtype=np.int64),
+                    np.zeros(2, dtype=np.int64))

@@ -6,6 +6,8 @@ analysed with :func:`drivetrain.linear.modes`; the sweep's per-variant figures,
 computed inside the compiled batch kernel from parameter matrices, must agree.
 """
 
+import math
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -107,6 +109,16 @@ def test_table_has_units_and_one_row_per_variant(sweep):
     assert "shuffle_frequency [Hz]" in df.columns
     assert "peak_acceleration [m/s^2]" in df.columns
     assert_allclose(df["vehicle.mass [kg]"], VARIANTS["vehicle.mass"], rtol=0)
+
+
+def test_table_twists_are_degrees_of_the_scipy_runs(sweep, references):
+    """The table shows the peak twists in degrees (the CSV convention of ``simulate``):
+    180/pi times the largest |twist| [rad] of each variant's own scipy simulation."""
+    df = sweep.to_dataframe()
+    for name in ("clutch_twist", "driveshaft_twist"):
+        expected = [math.degrees(np.max(np.abs(ref.outputs[name]))) for _, ref in references]
+        assert_allclose(df[f"peak_{name} [deg]"], expected, rtol=1e-6)
+        assert sweep.units[f"peak_{name}"] == "rad"
 
 
 def test_chunks_do_not_change_the_results(sweep):
