@@ -53,6 +53,8 @@ def test_simulate_csv_and_json_name_the_same_units(simulated):
     }
     for c in columns:
         assert_allclose(doc["final"][c], df[c].iloc[-1], rtol=1e-8)  # the CSV has 9 digits
+    assert set(doc["metric_units"]) == set(doc["metrics"])
+    assert doc["metric_units"]["first_peak_acceleration"] == "m/s^2"
     # the run starts from the steady state: its twist in degrees
     assert_allclose(df["driveshaft_twist_deg"].iloc[0], THETA_S0_DEG, rtol=1e-8)
 

@@ -185,6 +185,7 @@ def run(args) -> int:
             "model": model.name,
             "maneuver": maneuver.name,
             "metrics": {k: json_number(v) for k, v in values.items()},
+            "metric_units": DriveabilityMetrics.units(),
         }
         energy = getattr(result, "energy", None)
         if energy is not None:

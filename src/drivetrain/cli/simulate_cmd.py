@@ -152,6 +152,7 @@ def run(args) -> int:
                 k: (None if isinstance(v, float) and v != v else v)
                 for k, v in result.metrics.to_dict().items()
             }
+            doc["metric_units"] = type(result.metrics).units()
         if getattr(result, "energy", None) is not None:
             doc["energy_balance"] = {k: json_number(v) for k, v in result.energy.to_dict().items()}
             doc["events"] = [e.to_dict() for e in result.events]

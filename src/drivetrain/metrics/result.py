@@ -9,9 +9,16 @@ import numpy as np
 
 __all__ = ["DriveabilityMetrics"]
 
+# a field's unit as its column suffix -> the unit as written beside a value
+_UNIT_TEXT = {"s": "s", "m_s2": "m/s^2", "m_s3": "m/s^3", "hz": "Hz", "m_s1_75": "m/s^1.75",
+              "": "-"}
 
-def _unit(unit: str) -> dict[str, str]:
-    return {"unit": unit}
+
+def _unit(unit: str, text: str | None = None) -> dict[str, str]:
+    """Field metadata: the unit as a column suffix, and written out where that differs."""
+    return {"unit": unit, "text": _UNIT_TEXT[unit] if text is None else text}
+
+
 
 
 @dataclass(frozen=True)
@@ -98,7 +105,7 @@ class DriveabilityMetrics:
     vdv_unweighted: float = field(metadata=_unit("m_s1_75"))
     settle_band: float = field(metadata=_unit(""))
     delay_threshold: float = field(metadata=_unit(""))
-    jerk_cutoff_hz: float = field(metadata=_unit(""))
+    jerk_cutoff_hz: float = field(metadata=_unit("", "Hz"))  # the name carries the unit
 
     @staticmethod
     def column_names() -> dict[str, str]:
@@ -108,6 +115,11 @@ class DriveabilityMetrics:
             unit = f.metadata["unit"]
             out[f.name] = f"{f.name}_{unit}" if unit else f.name
         return out
+
+    @staticmethod
+    def units() -> dict[str, str]:
+        """Field name -> its unit (``"m/s^2"``; ``"-"`` for a ratio, a count or a flag)."""
+        return {f.name: f.metadata["text"] for f in fields(DriveabilityMetrics)}
 
     def to_dict(self) -> dict[str, float | int | bool]:
         """Field name -> value, as plain Python numbers."""

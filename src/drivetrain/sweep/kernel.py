@@ -52,7 +52,6 @@ __all__ = [
 MONITORS = ("vehicle_acceleration", "vehicle_speed", "clutch_twist", "driveshaft_twist")
 
 
-
 @dataclass(frozen=True)
 class ResponseFigure:
     """A per-variant figure of a monitored output, computed inside the kernel.
@@ -271,20 +270,15 @@ def output_columns(model) -> list[tuple[str, Signal]]:
 
 def mode_columns(n_states: int) -> list[tuple[str, Signal]]:
     """(column, Signal) of the modal figures of a model with `n_states` states."""
-    out = [
-        ("shuffle_frequency", Signal(
-            "shuffle_frequency", FREQUENCY,
-            "natural frequency of the lowest oscillatory mode")),
-        ("shuffle_damping_ratio", Signal(
-            "shuffle_damping_ratio", DIMENSIONLESS, "damping ratio of that mode")),
-    ]
-    for k in range(2, n_states // 2 + 1):
-        out += [
-            (f"mode{k}_frequency", Signal(
-                f"mode{k}_frequency", FREQUENCY, f"natural frequency of oscillatory mode {k}")),
-            (f"mode{k}_damping_ratio", Signal(
-                f"mode{k}_damping_ratio", DIMENSIONLESS, f"damping ratio of mode {k}")),
-        ]
+    modes = [("shuffle", "the lowest oscillatory mode")]
+    modes += [(f"mode{k}", f"oscillatory mode {k}") for k in range(2, n_states // 2 + 1)]
+    out = []
+    for prefix, which in modes:
+        for column, quantity, what in (
+            (f"{prefix}_frequency", FREQUENCY, "natural frequency"),
+            (f"{prefix}_damping_ratio", DIMENSIONLESS, "damping ratio"),
+        ):
+            out.append((column, Signal(column, quantity, f"{what} of {which}")))
     return out
 
 

@@ -62,6 +62,19 @@ def test_to_dataframe_has_one_row_with_unit_columns(metrics):
         assert_allclose(df[column].iloc[0], getattr(metrics, field), rtol=0)
 
 
+def test_units_name_every_field_as_its_column_does(metrics):
+    """The units the JSON documents carry: one per field, the column's suffix written out."""
+    units = DriveabilityMetrics.units()
+    assert list(units) == list(metrics.to_dict())
+    assert units["response_delay"] == "s"
+    assert units["first_peak_acceleration"] == "m/s^2"
+    assert units["max_jerk"] == "m/s^3"
+    assert units["shuffle_frequency"] == "Hz"
+    assert units["vdv"] == "m/s^1.75"
+    assert units["damping_ratio"] == units["settled"] == "-"
+    assert units["jerk_cutoff_hz"] == "Hz"
+
+
 def test_plot_marks_the_figures(metrics):
     import matplotlib.pyplot as plt
     from matplotlib.figure import Figure
