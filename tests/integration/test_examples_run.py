@@ -69,8 +69,8 @@ def test_example_6_5_1_writes_nothing_unless_asked_and_prints_the_steady_state(t
     proc = run_script(EXAMPLES / "example_6_5_1.py", tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert list(tmp_path.iterdir()) == []
-    rpm = float(re.search(r"engine speed\s+([\d.]+) rpm", proc.stdout).group(1))
+    rpm = float(re.search(r"engine_speed \[rpm\]\s+([\d.]+)", proc.stdout).group(1))
     assert rpm == pytest.approx(12 * 5 / 0.3 * 30 / math.pi, abs=0.006)
-    twist = float(re.search(r"clutch twist\s+([\d.]+) deg", proc.stdout).group(1))
+    twist = float(re.search(r"clutch_twist \[deg\]\s+([\d.]+)", proc.stdout).group(1))
     R_CC = 20 + (0.1 + 0.1 + 16 * (0.5 + 0.02)) / 0.3**2
     assert twist == pytest.approx(math.degrees(0.3 * R_CC * 5 / (12 * 500)), abs=6e-5)

@@ -87,7 +87,9 @@ class TimeResult:
         return sig.column, sig.to_display(self.outputs[name])
 
     def to_dataframe(self, *, all_outputs: bool = True, include_states: bool = False):
-        """Outputs in display units (rpm, deg, ...), one column each, indexed by time_s."""
+        """Outputs in display units, one column each (each Signal's ``column``:
+        ``engine_speed_rpm``, ``clutch_twist_deg``), after ``time_s``; the states
+        (``include_states``) in SI units under their own names."""
         import pandas as pd
 
         names = list(self.outputs) if all_outputs else self.csv_outputs
