@@ -85,6 +85,68 @@ def test_state_units(models):
         assert list(model.state_units) == model.state_names, name
 
 
+def _chains():
+    """Drivelines that together use every component type, and compliances the textbook
+    set leaves out (crankshaft, tyres, wheel mass), and the non-linear structures."""
+    from drivetrain.models.custom import build_custom_model
+    from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model
+    from drivetrain.parameters import load_vehicle
+
+    textbook = load_vehicle("textbook")
+    mesh = {"input_inertia": 0.005, "layshaft_inertia": 0.008, "output_inertia": 0.006,
+            "constant_mesh_ratio": 1.6, "pair_ratios": [2.0, 1.0],
+            "gear_inertias": [0.003, 0.002], "gear": 1}
+    three = {"input_shaft_inertia": 0.01, "layshaft_inertia": 0.02,
+             "output_shaft_inertia": 0.03, "first_stage_ratio": 1.5,
+             "second_stage_ratio": 2.0, "lumping": "none"}
+    ends = [("final_drive", {}), ("shaft", {}), ("wheel", {}), ("vehicle", {})]
+    for middle in (
+        [("constant_mesh_gearbox", mesh)],
+        [("three_shaft_gearbox", three),
+         ("planetary", {"sun_teeth": 30, "ring_teeth": 72, "fixed": "ring"})],
+        [("dual_mass_flywheel", {"primary_inertia": 0.14, "secondary_inertia": 0.08,
+                                  "stiffness": 350.0, "damping": 1.5}),
+         ("gearbox", {"gear": 2})],
+    ):
+        chain = [("engine", {}), ("clutch", {}), *middle, *ends]
+        if middle[0][0] == "dual_mass_flywheel":  # between the engine and the clutch
+            chain[1], chain[2] = chain[2], chain[1]
+        yield [t for t, _ in chain], build_custom_model(chain, vehicle=textbook)
+    extras = {"wheel.tyre_stiffness": 1e5, "wheel.tyre_damping": 100.0, "wheel.mass": 15.0,
+              "engine.crank_stiffness": 5e3, "engine.crank_inertia": 0.05}
+    for name in ("straight-ahead", "full"):
+        yield [name], build_model(name, overrides=extras)
+    nonlinear = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05},
+                                      clutch_friction=ClutchFrictionParameters())
+    for phase in nonlinear.phases:
+        yield ["lash", phase.value], nonlinear.phase_model(phase)
+
+
+def test_every_component_type_gives_signals_and_state_units():
+    """Every output of every component type has a Signal, and every state a unit (a
+    momentum N m s or N s, a twist rad, a tyre deflection m)."""
+    from drivetrain.components.registry import component_type_names
+
+    used = set()
+    chains = list(_chains())
+    for label, model in chains:
+        used |= set(label)
+        assert set(model.signals) == set(model.outputs), label
+        assert all(s.unit and s.meaning for s in model.signals.values()), label
+        units = model.state_units
+        assert list(units) == model.state_names, label
+        for state, unit in units.items():
+            expected = {"p": ("N m s", "N s"), "q": ("rad", "m")}[state[0]]
+            assert unit in expected, (label, state, unit)
+        if "lash" not in label:  # a linear model: no operating point needed
+            ss = model.state_space()
+            assert ss.state_units == tuple(units.values())
+            assert ss.output_units == ("m/s", "m/s^2")
+    assert set(component_type_names()) <= used
+    full = next(m for label, m in chains if label == ["full"]).state_units
+    assert full["q_wheel_left.tyre"] == "m" and full["p_engine.crank_inertia"] == "N m s"
+
+
 def test_steady_state_text_and_json_carry_the_units(models):
     ss = models["clutch"].steady_state(5.0)
     theta = ss.outputs["clutch_twist"]  # rad

@@ -60,6 +60,8 @@ class Engine:
             frag.bond("crank_twist", "crank_spring")
             frag.bond("crank_torque", "flywheel")
             b.signal("crank_twist", "crank_spring", "q", ANGLE, "twist of the crankshaft spring")
+            b.signal("crank_speed", "crank", "f", ANGULAR_SPEED,
+                     "speed of the crank side of the crankshaft spring")
         frag.bond("flywheel", "inertia")
         frag.bond("flywheel", "friction")
         frag.expose("out", "flywheel")

@@ -24,6 +24,7 @@ from drivetrain.signals import (
     ANGULAR_MOMENTUM,
     ANGULAR_SPEED,
     DISPLACEMENT,
+    FORCE,
     MOMENTUM,
     SPEED,
     TORQUE,
@@ -588,33 +589,71 @@ def _add_acceleration(eq: StateEquations, out: dict, sigs: dict) -> None:
     )
 
 
-# the unit of a momentum and of an integrated flow, by the quantity of the flow
+# the unit of a momentum, of an integrated flow and of a displacement, by the quantity
+# of the flow or effort the storage element shares
 _MOMENTUM_OF = {ANGULAR_SPEED: ANGULAR_MOMENTUM, SPEED: MOMENTUM}
 _INTEGRAL_OF = {ANGULAR_SPEED: ANGLE, SPEED: DISPLACEMENT}
+_DISPLACEMENT_OF = {TORQUE: ANGLE, FORCE: DISPLACEMENT}
+
+
+def _sharing(graph, element: str, junction: str) -> set[str]:
+    """`element` and every element that shares its port variable through `junction`s.
+
+    A 1-junction gives every bond the same flow, a 0-junction the same effort;
+    junctions of the same kind bonded together share it too.
+    """
+    seen = {element}
+    todo = [element]
+    while todo:
+        name = todo.pop()
+        if name != element and graph.elements[name].kind != junction:
+            continue
+        for b in graph.bonds_of(name):
+            other = b.other(name)
+            if other not in seen:
+                seen.add(other)
+                todo.append(other)
+    return seen
 
 
 def state_units(eq: StateEquations, outputs: dict, signals: dict[str, Signal]) -> dict[str, str]:
-    """SI unit of every state (see :attr:`DrivelineModel.state_units`)."""
-    by_element = {(s.element, s.variable): s for s in signals.values() if s.element}
+    """SI unit of every state (see :attr:`DrivelineModel.state_units`).
+
+    The quantity comes from a signal of the storage element's own port: its
+    displacement, a flow on the 1-junctions it shares its flow with (a momentum, an
+    integrated flow), an effort on the 0-junctions it shares its effort with (a
+    displacement); else, for a merged inertia, from the flow signal equal to its flow.
+    """
+    graph = eq.graph
+    by_element: dict[tuple[str, str], Signal] = {}
+    for s in signals.values():
+        if s.element is not None:
+            by_element.setdefault((s.element, s.variable), s)
     flows = [(outputs[n], s) for n, s in signals.items() if s.quantity in _MOMENTUM_OF]
     units = {}
     for sym, info in zip(eq.states, eq.state_info, strict=True):
-        quantity = None
+        el = info.element
         if info.kind == "q":
-            sig = by_element.get((info.element, "q"))
-            quantity = sig.quantity if sig is not None else None
+            table, variable, junction = _DISPLACEMENT_OF, "e", "0"
+            own = by_element.get((el, "q"))
         else:
-            flow = eq.flow(info.element)
-            sig = next((s for e, s in flows if e == flow), None)
-            if sig is None:
-                sig = next((s for e, s in flows if sp.cancel(e - flow) == 0), None)
-            if sig is not None:
-                table = _MOMENTUM_OF if info.kind == "p" else _INTEGRAL_OF
-                quantity = table[sig.quantity]
+            table = _MOMENTUM_OF if info.kind == "p" else _INTEGRAL_OF
+            variable, junction, own = "f", "1", None
+        quantity = own.quantity if own is not None else None
+        if quantity is None:
+            for name in sorted(_sharing(graph, el, junction)):
+                sig = by_element.get((name, variable))
+                if sig is not None and sig.quantity in table:
+                    quantity = table[sig.quantity]
+                    break
+        if quantity is None and variable == "f":
+            flow = eq.flow(el)
+            sig = next((s for e, s in flows if e == flow or sp.cancel(e - flow) == 0), None)
+            quantity = None if sig is None else table[sig.quantity]
         if quantity is None:
             raise ModelError(
                 f"state {sym.name}: no signal gives its unit; declare a signal of element "
-                f"{info.element!r} (its displacement, or the flow of its junction)"
+                f"{el!r} or of the junction it is bonded to (a flow, or an effort for a spring)"
             )
         units[sym.name] = quantity.unit
     return units
