@@ -202,3 +202,16 @@ def test_one_convention_for_every_quantity():
             continue
         assert (q.display_unit, q.factor) == (q.unit, 1.0), q.name
     assert SPEED.token == "m_s"
+
+
+def test_the_suffix_guessing_is_gone():
+    """Units come from Signals only: no table of units by name, no unit by name suffix."""
+    import drivetrain.models as models_pkg
+    import drivetrain.models.model as model_module
+    import drivetrain.simulation.result as result_module
+
+    for name in models_pkg.__all__:
+        getattr(models_pkg, name)  # every advertised name exists
+    assert not hasattr(model_module, "OUTPUT_UNITS")
+    assert not hasattr(model_module.DrivelineModel, "output_unit")
+    assert not hasattr(result_module, "DISPLAY")

@@ -24,7 +24,6 @@ _SOURCES = {
     "ModelSpec": "library",
     "assemble_model": "library",
     "ENGINE_TORQUE": "model",
-    "OUTPUT_UNITS": "model",
     "DrivelineModel": "model",
     "SteadyState": "model",
     "build_model": "model",
