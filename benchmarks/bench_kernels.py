@@ -171,12 +171,13 @@ def best_times(fn, repeat: int) -> tuple[float, float]:
 
 
 def child(cache_dir: str) -> None:
-    """Second process: build the system and run it from the on-disk cache."""
+    """Second process: build the system and run it from the cache directory."""
+    os.environ["DRIVETRAIN_CACHE_DIR"] = cache_dir
     t0 = time.perf_counter()
     from drivetrain.compiled import compile_system
 
     t_import = time.perf_counter() - t0
-    system = compile_system(**driveline_equations(), cache_dir=cache_dir)
+    system = compile_system(**driveline_equations())
     t_generate = time.perf_counter() - t0 - t_import
     x0, P = parameter_segments(TABLE_6_1)
     t_out = np.linspace(0.0, T_END, 5001)
@@ -203,6 +204,7 @@ def main() -> None:
     from drivetrain.compiled import compile_system
 
     cache_dir = tempfile.mkdtemp(prefix="drivetrain-bench-kernels-")
+    os.environ["DRIVETRAIN_CACHE_DIR"] = cache_dir
     eqs = driveline_equations()
     t_out = np.linspace(0.0, T_END, 5001)
     t_breaks = np.array([0.0, T_TIP_IN, T_END])
@@ -211,7 +213,7 @@ def main() -> None:
 
     # -- compile (fresh cache) --------------------------------------------------
     t0 = time.perf_counter()
-    system = compile_system(**eqs, cache_dir=cache_dir)
+    system = compile_system(**eqs)
     t_gen = time.perf_counter() - t0
     t0 = time.perf_counter()
     system.simulate(x0, P, t_breaks, t_out, rtol=rtol, atol=atol)

@@ -3,7 +3,8 @@
 :func:`compile_system` turns plain sympy equations (states, parameters, right-hand
 sides, outputs) into a numba module with the right-hand side, outputs, exact
 Jacobian and integrators (Dormand-Prince 5(4), RODAS4) specialised to them, cached
-on disk so that later processes start without compiling.
+in the cache directory (:mod:`drivetrain.cache`) so that later processes start
+without compiling.
 
 Examples
 --------
@@ -15,9 +16,8 @@ Examples
 
 import importlib
 
-# Submodule of each public name.  They are imported on first use, so that a module
-# that needs only the cache directory (the derived-equations cache of
-# drivetrain.models) does not import numba.
+# Submodule of each public name.  They are imported on first use, so that importing
+# the package does not import numba.
 _PUBLIC = {
     "STATUS_MESSAGES": "results",
     "STIFFNESS_LIMIT": "templates",
@@ -27,7 +27,6 @@ _PUBLIC = {
     "CompiledSystem": "system",
     "StiffnessEstimate": "system",
     "compile_system": "system",
-    "kernel_cache_dir": "cache",
 }
 
 __all__ = [
@@ -39,7 +38,6 @@ __all__ = [
     "CompiledSystem",
     "StiffnessEstimate",
     "compile_system",
-    "kernel_cache_dir",
 ]
 
 

@@ -17,11 +17,13 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from drivetrain.compiled.cache import (
-    cached_source,
+from drivetrain.cache import (
+    discard_entry,
+    entry_key,
+    load_entry,
     load_kernel_module,
-    record_source,
-    system_key,
+    record_kernel_files,
+    store_entry,
 )
 from drivetrain.compiled.results import STATUS_MESSAGES, BatchResult
 from drivetrain.compiled.templates import METHODS, NSTATS, NSUMMARY, SUMMARY_FIELDS
@@ -149,7 +151,6 @@ def compile_system(
     outputs: Mapping[str, sympy.Expr],
     time: sympy.Symbol | None = None,
     monitors: Sequence[str] | None = None,
-    cache_dir: str | Path | None = None,
 ) -> CompiledSystem:
     """Generate, cache and load the numba kernels of an ODE system.
 
@@ -171,8 +172,6 @@ def compile_system(
     monitors : list of str, optional
         Names of the outputs with summary figures in
         :meth:`CompiledSystem.simulate_batch`; default all outputs.
-    cache_dir : str or pathlib.Path, optional
-        Cache directory; default :func:`drivetrain.compiled.cache.kernel_cache_dir`.
 
     Returns
     -------
@@ -183,12 +182,15 @@ def compile_system(
     ModelError
         If the symbols or expressions are inconsistent or use unsupported functions.
     SimulationError
-        If numba is not installed or the kernel cache cannot be written.
+        If numba is not installed.
 
     Notes
     -----
     The Jacobian df/dx is derived symbolically (exact); derivatives of
-    discontinuous functions (``Heaviside``, ``sign``) are taken as zero.
+    discontinuous functions (``Heaviside``, ``sign``) are taken as zero.  The
+    generated module and numba's machine code are kept in the cache directory
+    (:mod:`drivetrain.cache`), so a later process loads them instead of generating
+    and compiling again.
     """
     import sympy
 
@@ -223,8 +225,8 @@ def compile_system(
         raise SimulationError(
             "compiled kernels need numba; install it with pip install 'drivetrain[fast]'"
         )
-    directory = None if cache_dir is None else Path(cache_dir)
-    key = system_key(
+    key = entry_key(
+        "sources",
         sympy.srepr(symbolic.rhs),
         sympy.srepr(symbolic.outputs),
         repr(symbolic.monitors),
@@ -232,11 +234,14 @@ def compile_system(
         repr(symbolic.output_names),
         repr((len(xs), len(ps))),
     )
-    source = cached_source(key, directory)
-    if source is None:
+    entry = load_entry("sources", key)
+    source = entry.get("source") if isinstance(entry, dict) else None
+    if not isinstance(source, str):
+        if entry is not None:
+            discard_entry("sources", key, "not a generated module")
         source = generate_source(symbolic)
-        record_source(key, source, directory)
-    module = load_kernel_module(source, directory)
+        store_entry("sources", key, {"source": source})
+    module = load_kernel_module(source)
     return CompiledSystem(
         module=module,
         state_names=tuple(str(s) for s in states),
@@ -276,6 +281,18 @@ class CompiledSystem:
         self.rhs = module.rhs
         self.outputs = module.outputs
         self.jac = module.jac
+        self._overloads: dict[str, int] = {}
+
+    def _kernel(self, name: str):
+        """The kernel `name` of the module."""
+        return getattr(self._module, name)
+
+    def _called(self, name: str) -> None:
+        """After a kernel call: record the files numba wrote if it compiled something."""
+        count = len(getattr(self._module, name).overloads)
+        if self._overloads.get(name) != count:
+            self._overloads[name] = count
+            record_kernel_files(self._module)
 
     def __repr__(self) -> str:
         return (
@@ -425,10 +442,14 @@ class CompiledSystem:
         Y = np.empty((to.size, self.n_outputs))
         S = np.empty((1, NSUMMARY))
         stats = np.zeros(NSTATS)
-        run = getattr(self._module, f"run_{method}")
-        status = run(
-            x0, P, tb, to, rtol, atol, max_steps, X, Y, S, _FLAG_X | _FLAG_Y, float(tb[0]), stats
-        )
+        name = f"run_{method}"
+        try:
+            status = self._kernel(name)(
+                x0, P, tb, to, rtol, atol, max_steps, X, Y, S, _FLAG_X | _FLAG_Y, float(tb[0]),
+                stats,
+            )
+        finally:
+            self._called(name)
         if status != 0:
             raise self._error(int(status), stats, tb)
         return to, X, Y
@@ -521,8 +542,10 @@ class CompiledSystem:
         S = np.empty((nv, nmon, NSUMMARY) if flags & _FLAG_SUMMARY else (1, nmon, NSUMMARY))
         status = np.zeros(nv, dtype=np.int64)
         stats = np.zeros((nv, NSTATS))
-        kernel = getattr(self._module, f"batch_{method}")
 
+        # Summary-only Dormand-Prince runs integrate two variants per pass.
+        paired = method == "dopri5" and flags == _FLAG_SUMMARY
+        name = "batch_pairs_dopri5" if paired else f"batch_{method}"
         previous_threads = numba.get_num_threads()
         if num_threads is not None:
             if not 1 <= int(num_threads) <= numba.config.NUMBA_NUM_THREADS:
@@ -534,18 +557,17 @@ class CompiledSystem:
         try:
             threads = numba.get_num_threads()
             # Chunks much smaller than nv / threads balance variants of unequal cost.
-            # Summary-only Dormand-Prince runs integrate two variants per pass.
-            paired = method == "dopri5" and flags == _FLAG_SUMMARY
             units = (nv + 1) // 2 if paired else nv
             with numba.parallel_chunksize(max(1, units // (threads * 16))):
                 if paired:
-                    self._module.batch_pairs_dopri5(X0, P, tb, to, rtol, atol, max_steps, S,
-                                                    t_from, status, stats)
+                    self._kernel(name)(X0, P, tb, to, rtol, atol, max_steps, S, t_from, status,
+                                       stats)
                 else:
-                    kernel(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags, t_from,
-                           status, stats)
+                    self._kernel(name)(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags,
+                                       t_from, status, stats)
         finally:
             numba.set_num_threads(previous_threads)
+            self._called(name)
 
         failed = status != 0
         if np.any(failed):
@@ -637,9 +659,12 @@ class CompiledSystem:
                 f"x must have {self.n_states} and p {self.n_params} values; got "
                 f"{x.shape} and {p.shape}"
             )
-        stiff, rho, h = self._module.segment_is_stiff(
-            float(t), x, p, float(h_max), float(rtol), float(atol)
-        )
+        try:
+            stiff, rho, h = self._kernel("segment_is_stiff")(
+                float(t), x, p, float(h_max), float(rtol), float(atol)
+            )
+        finally:
+            self._called("segment_is_stiff")
         return StiffnessEstimate(bool(stiff), float(rho), float(h))
 
     def cache_stats(self) -> dict[str, tuple[int, int]]:

@@ -9,19 +9,14 @@ needs no sympy, is :class:`drivetrain.models.numeric.BatchNumerics`
 
 from __future__ import annotations
 
-import hashlib
 import inspect
-import pickle
-import sys
 from dataclasses import dataclass
 from functools import cached_property
-from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph.equations import _sparse_jacobian
-from drivetrain.compiled.cache import store_pickle
 from drivetrain.errors import ParameterError
 from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel
 from drivetrain.models.numeric import BatchNumerics, MatrixEntries
@@ -50,52 +45,23 @@ def _derive_entries(matrices: list[sp.Matrix], params: list[sp.Symbol]) -> Matri
     return MatrixEntries(entries, [m.shape for m in matrices], source)
 
 
-_FORMAT = "1"
-
-
-def _cache_path(model: DrivelineModel, params: list[sp.Symbol]) -> Path | None:
-    """File of the cached entries of `model` (None: no disk cache).
+def _key(model: DrivelineModel, params: list[sp.Symbol]) -> str:
+    """Cache key of the matrix entries of `model`.
 
     The matrices are functions of the right-hand side, the speed output, the
-    states, input and parameter order, and of the code that linearises them.
+    states, input and parameter order (and of the code that linearises them, which
+    every key covers).
     """
-    try:
-        from drivetrain.compiled.cache import kernel_cache_dir
+    from drivetrain.cache import entry_key
 
-        here = Path(__file__).resolve()
-        h = hashlib.sha256()
-        for part in (
-            _FORMAT,
-            sys.version,
-            sp.__version__,
-            np.__version__,
-            sp.srepr(list(model.equations.rhs)),
-            sp.srepr(model.outputs["vehicle_speed"]),
-            sp.srepr(list(model.states)),
-            sp.srepr(ENGINE_TORQUE),
-            sp.srepr(params),
-        ):
-            h.update(part.encode("utf-8") + b"\0")
-        for path in (here, here.parent.parent / "bondgraph" / "equations.py"):
-            h.update(path.read_bytes() + b"\0")
-        return kernel_cache_dir() / "batch" / f"{h.hexdigest()[:32]}.pkl"
-    except Exception:  # noqa: BLE001 - the disk cache is optional
-        return None
-
-
-def _load(path: Path | None) -> MatrixEntries | None:
-    if path is None:
-        return None
-    try:
-        with open(path, "rb") as fh:
-            entries, shapes, source = pickle.load(fh)
-        return MatrixEntries(entries, shapes, source)
-    except Exception:  # noqa: BLE001 - missing or unusable: linearise instead
-        return None
-
-
-def _store(path: Path | None, value: MatrixEntries) -> None:
-    store_pickle(path, value.data())
+    return entry_key(
+        "matrices",
+        sp.srepr(list(model.equations.rhs)),
+        sp.srepr(model.outputs["vehicle_speed"]),
+        sp.srepr(list(model.states)),
+        sp.srepr(ENGINE_TORQUE),
+        sp.srepr(params),
+    )
 
 
 @dataclass
@@ -141,12 +107,17 @@ class BatchModel:
 
     @cached_property
     def _matrices(self) -> MatrixEntries:
-        path = _cache_path(self.model, self.parameters)
-        cached = _load(path)
-        if cached is not None:
-            return cached
+        from drivetrain.cache import discard_entry, load_entry, store_entry
+
+        key = _key(self.model, self.parameters)
+        data = load_entry("matrices", key)
+        if data is not None:
+            try:
+                return MatrixEntries.from_data(data)
+            except (ValueError, SyntaxError, NameError) as exc:
+                discard_entry("matrices", key, str(exc))
         value = self._derive_matrices()
-        _store(path, value)
+        store_entry("matrices", key, value.data())
         return value
 
     def _derive_matrices(self) -> MatrixEntries:

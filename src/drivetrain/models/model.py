@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-import hashlib
-import pickle
-import sys
 from dataclasses import dataclass, replace
 from functools import cached_property
-from pathlib import Path
 
 import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph import StateEquations, graph_dot, symbol
-from drivetrain.compiled.cache import store_pickle
 from drivetrain.errors import ModelError, SimulationError
 from drivetrain.models.assembly import Assembly
 from drivetrain.models.library import MODEL_SPECS, assemble_model, model_spec
@@ -40,9 +35,6 @@ OUTPUT_UNITS = {
     "vehicle_acceleration": "m/s^2",
 }
 
-_EQUATIONS: dict[tuple, StateEquations] = {}
-
-
 def structure_key(asm: Assembly) -> tuple:
     """A hashable key of an assembly's structure (elements, laws, bonds), memoised on it.
 
@@ -63,68 +55,24 @@ def _signature(asm: Assembly) -> tuple:
 
 
 def _derive_cached(asm: Assembly) -> StateEquations:
-    key = structure_key(asm)
-    eq = _EQUATIONS.get(key)
-    if eq is None:
-        path = _equations_path(key)
-        eq = _load_equations(path)
-        if eq is None:
-            eq = asm.graph.equations()
-            _store_equations(path, eq)
-        _EQUATIONS[key] = eq
+    """The state equations of an assembly's structure, read from the cache if derived before.
+
+    The symbolic derivation costs more than the rest of building a model, so the
+    equations of each structure are kept in the cache directory
+    (:mod:`drivetrain.cache`; sympy objects, so pickled).  A structure whose laws
+    cannot be pickled is derived by every process.
+    """
+    from drivetrain.cache import discard_entry, entry_key, load_entry, store_entry
+
+    key = entry_key("equations", repr(structure_key(asm)))
+    eq = load_entry("equations", key)
+    if isinstance(eq, StateEquations):
+        return eq
+    if eq is not None:
+        discard_entry("equations", key, "not state equations")
+    eq = asm.graph.equations()
+    store_entry("equations", key, eq)
     return eq
-
-
-# The symbolic derivation costs more than the rest of a sweep process's start-up, so
-# later processes read the derived equations from a pickle next to the compiled
-# kernels.  The file name covers the structure key, the sources of the derivation
-# (drivetrain.bondgraph) and the sympy and Python versions: a change of any of them
-# reads another file.  The disk cache is only an accelerator: any failure to read
-# or write it falls back to deriving.
-_EQUATIONS_FORMAT = "1"
-_BONDGRAPH_FINGERPRINT: str | None = None
-
-
-def _bondgraph_fingerprint() -> str:
-    global _BONDGRAPH_FINGERPRINT
-    if _BONDGRAPH_FINGERPRINT is None:
-        import drivetrain.bondgraph as bg
-
-        h = hashlib.sha256()
-        for path in sorted(Path(bg.__file__).resolve().parent.glob("*.py")):
-            h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-        _BONDGRAPH_FINGERPRINT = h.hexdigest()
-    return _BONDGRAPH_FINGERPRINT
-
-
-def _equations_path(key: tuple) -> Path | None:
-    """File of the pickled equations of structure `key` (None: no disk cache)."""
-    try:
-        from drivetrain.compiled.cache import kernel_cache_dir
-
-        h = hashlib.sha256()
-        for part in (_EQUATIONS_FORMAT, sys.version, sp.__version__, _bondgraph_fingerprint(),
-                     repr(key)):
-            h.update(part.encode("utf-8") + b"\0")
-        return kernel_cache_dir() / "equations" / f"{h.hexdigest()[:32]}.pkl"
-    except Exception:  # noqa: BLE001 - the disk cache is optional
-        return None
-
-
-def _load_equations(path: Path | None) -> StateEquations | None:
-    if path is None:
-        return None
-    try:
-        with open(path, "rb") as fh:
-            eq = pickle.load(fh)
-    except Exception:  # noqa: BLE001 - a missing or unreadable file: derive instead
-        return None
-    return eq if isinstance(eq, StateEquations) else None
-
-
-def _store_equations(path: Path | None, eq: StateEquations) -> None:
-    # e.g. an unpicklable custom law or a read-only disk: the next process derives.
-    store_pickle(path, eq)
 
 
 @dataclass(frozen=True)

@@ -70,9 +70,37 @@ class MatrixEntries:
         if source is not None:
             self._f = _compile(source)
 
-    def data(self) -> tuple:
-        """``(entries, shapes, source)``: plain data that rebuilds the object."""
-        return self.entries, self.shapes, self.source
+    def data(self) -> dict:
+        """Plain data (lists, ints, a string) that :meth:`from_data` turns back into the object."""
+        return {
+            "entries": [[[int(i), int(j)] for i, j in ent] for ent in self.entries],
+            "shapes": [[int(r), int(c)] for r, c in self.shapes],
+            "source": self.source,
+        }
+
+    @classmethod
+    def from_data(cls, data) -> MatrixEntries:
+        """The object of :meth:`data`.
+
+        Raises
+        ------
+        ValueError
+            If `data` is not what :meth:`data` returns (a damaged cache entry).
+        """
+        try:
+            entries = [[(int(i), int(j)) for i, j in ent] for ent in data["entries"]]
+            shapes = [(int(r), int(c)) for r, c in data["shapes"]]
+            source = data["source"]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not matrix entries: {exc}") from exc
+        ok = len(entries) == len(shapes) and all(
+            0 <= i < r and 0 <= j < c
+            for ent, (r, c) in zip(entries, shapes, strict=False)
+            for i, j in ent
+        )
+        if not ok or not (source is None or isinstance(source, str)):
+            raise ValueError("not matrix entries: inconsistent entries, shapes or source")
+        return cls(entries, shapes, source)
 
     def fill(self, columns, nv: int) -> list[np.ndarray]:
         """The matrices (nv, rows, cols) for parameter columns."""

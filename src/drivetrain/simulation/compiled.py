@@ -18,7 +18,13 @@ from drivetrain.models.batch import BatchModel
 from drivetrain.models.model import ENGINE_TORQUE
 from drivetrain.simulation.maneuvers import Segment
 
-__all__ = ["CompiledDriveline", "compiled_driveline", "maneuver_system", "SEGMENT_PARAMETERS"]
+__all__ = [
+    "CompiledDriveline",
+    "compiled_driveline",
+    "compiled_system",
+    "maneuver_system",
+    "SEGMENT_PARAMETERS",
+]
 
 TIME = symbol("t")
 # per-segment parameters appended to the model's parameter vector
@@ -30,9 +36,6 @@ SEGMENT_PARAMETERS = (
     "seg_steady_torque",
     "seg_braking",
 )
-
-_CACHE: dict[tuple, CompiledDriveline] = {}
-
 
 def maneuver_system(model, engine_map: EngineTorqueMap):
     """Parameters, right-hand sides and outputs of a model driven by the segment torque law.
@@ -67,25 +70,78 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
     return params, rhs, outputs
 
 
+def _key(model, monitors) -> tuple:
+    """What the compiled system of a model depends on: structure, outputs, engine map."""
+    from drivetrain.models.model import structure_key
+
+    em = model.vehicle.engine_map
+    return (
+        model.name,
+        structure_key(model.assembly),
+        tuple(sorted(model.assembly.bindings)),
+        tuple(sorted(model.assembly.signals.items())),
+        em.wot_speed,
+        em.wot_torque,
+        str(em.fit),
+        em.degree,
+        em.mt_a,
+        em.mt_b,
+        em.mt_c,
+        em.mt_d,
+        None if monitors is None else tuple(monitors),
+    )
+
+
+def compiled_system(model, monitors=None):
+    """The compiled system of a model driven by the segment torque law.
+
+    Compiled once per model structure, engine map and monitored outputs: later
+    processes load it from the cache directory, later calls in a process get the
+    same object (setting it up from the model again costs a quarter of a second,
+    a hundred compiled tip-ins).
+
+    Parameters
+    ----------
+    model : DrivelineModel
+    monitors : sequence of str, optional
+        Outputs with summary figures in batch runs; default all.
+
+    Returns
+    -------
+    drivetrain.compiled.CompiledSystem
+    """
+    from drivetrain.cache import remember
+
+    def build():
+        from drivetrain.compiled import compile_system
+
+        params, rhs, outputs = maneuver_system(model, EngineTorqueMap.from_vehicle(model.vehicle))
+        return compile_system(
+            model.states, params, rhs, outputs, time=TIME,
+            monitors=None if monitors is None else list(monitors),
+        )
+
+    return remember("compiled systems", _key(model, monitors), build)
+
+
 class CompiledDriveline:
     """A compiled kernel of a model with its parameter layout.
 
     Attributes
     ----------
+    model : DrivelineModel
     system : drivetrain.compiled.CompiledSystem
     batch : BatchModel
         Parameter matrices and steady states of variants.
+    output_names : tuple of str
+        Outputs of the system, in order.
     """
 
-    def __init__(self, model, engine_map: EngineTorqueMap):
-        from drivetrain.compiled import compile_system
-
+    def __init__(self, model):
         self.model = model
         self.batch = BatchModel(model)
-        params, rhs, outputs = maneuver_system(model, engine_map)
-        self.output_names = tuple(outputs)
-        self.params = params
-        self.system = compile_system(model.states, params, rhs, outputs, time=TIME)
+        self.system = compiled_system(model)
+        self.output_names = self.system.output_names
 
     def segment_matrix(
         self, base: np.ndarray, segments: list[Segment], steady_torque: np.ndarray, braking: float
@@ -93,7 +149,7 @@ class CompiledDriveline:
         """Parameter vectors (nv x nseg x np) for variants ``base`` (nv x n_model_params)."""
         base = np.atleast_2d(base)
         nv, nseg = len(base), len(segments)
-        P = np.empty((nv, nseg, len(self.params)))
+        P = np.empty((nv, nseg, self.system.n_params))
         P[:, :, : base.shape[1]] = base[:, None, :]
         for k, s in enumerate(segments):
             P[:, k, base.shape[1] :] = np.column_stack(
@@ -109,38 +165,6 @@ class CompiledDriveline:
         return P
 
 
-def _key(model) -> tuple:
-    from drivetrain.models.model import structure_key
-
-    em = model.vehicle.engine_map
-    return (
-        structure_key(model.assembly),
-        tuple(sorted(model.assembly.bindings)),
-        em.wot_speed,
-        em.wot_torque,
-        str(em.fit),
-        em.degree,
-        em.mt_a,
-        em.mt_b,
-        em.mt_c,
-        em.mt_d,
-    )
-
-
 def compiled_driveline(model) -> CompiledDriveline:
-    """The compiled kernel of a model (compiled once per structure and engine map)."""
-    key = _key(model)
-    hit = _CACHE.get(key)
-    if hit is None or hit.model is not model:
-        engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
-        if hit is None:
-            hit = CompiledDriveline(model, engine_map)
-            _CACHE[key] = hit
-        else:
-            # same structure: share the compiled system, rebind the model's values
-            fresh = object.__new__(CompiledDriveline)
-            fresh.__dict__.update(hit.__dict__)
-            fresh.model = model
-            fresh.batch = BatchModel(model)
-            return fresh
-    return hit
+    """The compiled kernel of a model with the model's parameter values."""
+    return CompiledDriveline(model)

@@ -21,15 +21,15 @@ to the last bit).
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
 
+from drivetrain.cache import discard_entry, remember
 from drivetrain.errors import ParameterError
 from drivetrain.parameters import VehicleParameters
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
-from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, plan_path, store_plan
+from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, store_plan
 
 __all__ = [
     "MONITORS",
@@ -264,42 +264,12 @@ def check_varied(model, names, batch=None) -> None:
     _probe(model.vehicle, names, batch)
 
 
-class _Compiled:
-    """Compiled system of one model structure with its parameter layout."""
-
-    def __init__(self, model, monitors: tuple[str, ...]):
-        from drivetrain.compiled import compile_system
-        from drivetrain.engine import EngineTorqueMap
-        from drivetrain.simulation.compiled import TIME, maneuver_system
-
-        engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
-        params, rhs, outputs = maneuver_system(model, engine_map)
-        self.equations = model.equations  # keeps the cache key's object alive
-        self.system = compile_system(
-            model.states, params, rhs, outputs, time=TIME, monitors=list(monitors)
-        )
-
-
-_COMPILED: dict[tuple, _Compiled] = {}
-# The kernels of the last few model objects: a new SweepKernel means a new BatchModel,
-# which lambdifies the model's matrices again (a few tenths of a second).
-_BY_MODEL: OrderedDict[int, SweepKernel] = OrderedDict()
-# The kernels read from plans in this process, by plan key.
-_BY_PLAN: OrderedDict[str, SweepKernel] = OrderedDict()
-
-
-def _remember(cache: OrderedDict, key, kernel: SweepKernel) -> None:
-    cache[key] = kernel
-    while len(cache) > 4:
-        cache.popitem(last=False)
-
-
 class SweepKernel:
     """The compiled sweep system of one model, with the model's parameter values.
 
     Create with :func:`sweep_kernel` from a built model (compiled once per model
-    structure and engine map in a process, loaded from numba's disk cache in later
-    processes), or with :func:`kernel_from_plan` from a model name and parameter set
+    structure and engine map, loaded from the cache directory in later processes),
+    or with :func:`kernel_from_plan` from a model name and parameter set
     whose plan an earlier process stored.
 
     Attributes
@@ -452,6 +422,10 @@ class SweepKernel:
         return out
 
 
+#: The in-memory table of sweep kernels (by model, plan key or worker spec).
+_TABLE = "sweep kernels"
+
+
 def _is_named(model) -> bool:
     """True if `model` is exactly what ``build_model(model.name, vehicle, gear)`` builds.
 
@@ -483,7 +457,7 @@ def _store_plan_of(model, requested, plan: SweepPlan) -> None:
         if not _is_named(model):
             return
         key = plan_key(model.name, model.vehicle, model.gear, requested)
-        if not plan_path(key).is_file() or load_plan(key) is None:
+        if load_plan(key) is None:
             store_plan(key, plan)
     except Exception:  # noqa: BLE001 - the plan only saves a later process time
         pass
@@ -512,21 +486,21 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
                 f"monitors {unknown} are not outputs of model {model.name!r}; outputs: "
                 f"{', '.join(model.outputs)}"
             )
-    mine = _BY_MODEL.get(id(model))
-    if mine is not None and mine.model is model and mine.monitors == monitors:
-        return mine
-    key = (id(model.equations), model.vehicle.engine_map, monitors)
-    hit = _COMPILED.get(key)
-    if hit is None or hit.equations is not model.equations:
-        hit = _Compiled(model, monitors)
-        _COMPILED[key] = hit
-    from drivetrain.models.batch import BatchModel
 
-    plan = SweepPlan.of(model, BatchModel(model), hit.system, monitors)
-    kernel = SweepKernel(plan, model.vehicle, hit.system, model)
-    _store_plan_of(model, requested, plan)
-    _remember(_BY_MODEL, id(model), kernel)
-    return kernel
+    def build():
+        from drivetrain.models.batch import BatchModel
+        from drivetrain.simulation.compiled import compiled_system
+
+        system = compiled_system(model, monitors)
+        plan = SweepPlan.of(model, BatchModel(model), system, monitors)
+        _store_plan_of(model, requested, plan)
+        return SweepKernel(plan, model.vehicle, system, model)
+
+    # A new kernel of the same model evaluates its matrices and checks its plan
+    # again (a few hundredths of a second per sweep); the table holds the model,
+    # so its id stays its own.
+    return remember(_TABLE, ("model", id(model), monitors), build, limit=4,
+                    valid=lambda kernel: kernel.model is model)
 
 
 def kernel_from_plan(
@@ -571,22 +545,18 @@ def kernel_from_plan(
         key = plan_key(model, params, gear, monitors)
     except Exception:  # noqa: BLE001 - the model's builder reports bad arguments
         return None
-    kernel = _BY_PLAN.get(key)
-    if kernel is not None:
-        return kernel
-    plan = load_plan(key)
-    if plan is None or plan.model != model or plan.gear != gear:
-        return None
-    try:
-        kernel = SweepKernel(plan, params, plan.load_system())
-    except Exception:  # noqa: BLE001 - a stale plan (module gone, bad data): build instead
-        return None
-    _remember(_BY_PLAN, key, kernel)
-    return kernel
 
+    def build():
+        plan = load_plan(key)
+        if plan is None or plan.model != model or plan.gear != gear:
+            return None
+        try:
+            return SweepKernel(plan, params, plan.load_system())
+        except Exception as exc:  # noqa: BLE001 - unusable data: build the model instead
+            discard_entry("plans", key, f"unusable: {type(exc).__name__}")
+            return None
 
-# Workers keep the kernels of the last few specs they were sent.
-_WORKER_KERNELS: OrderedDict[SweepSpec, SweepKernel] = OrderedDict()
+    return remember(_TABLE, ("plan", key), build, limit=4)
 
 
 def evaluate_spec_chunk(
@@ -603,10 +573,9 @@ def evaluate_spec_chunk(
     once and keeps the kernel, so later chunks of the same sweep cost only the
     integration.
     """
-    kernel = _WORKER_KERNELS.get(spec)
-    if kernel is None:
-        kernel = kernel_from_plan(spec.model, spec.vehicle, spec.gear)
-        if kernel is None:
-            kernel = sweep_kernel(spec.build())
-        _remember(_WORKER_KERNELS, spec, kernel)
+
+    def build():
+        return kernel_from_plan(spec.model, spec.vehicle, spec.gear) or sweep_kernel(spec.build())
+
+    kernel = remember(_TABLE, ("spec", spec), build, limit=4)
     return kernel.evaluate(names, values, settings, keep, num_threads)

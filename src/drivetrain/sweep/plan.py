@@ -5,24 +5,20 @@ and prints its expressions (about half a second of every sweep process).  What t
 kernel then uses is plain data: parameter columns and values, the bindings of the
 dotted names, the source of the lambdified matrix entries, and the source of the
 generated kernel module with its state, parameter and output names.  The first
-process stores that data as a :class:`SweepPlan` in the kernel cache directory; a
-later process with the same model, vehicle, gear and code reads it back and starts
-without sympy.
+process stores that data as a :class:`SweepPlan` (plain JSON data) in the cache
+directory (:mod:`drivetrain.cache`); a later process with the same model, vehicle,
+gear and code reads it back and starts without sympy.
 
-The key of a plan is a hash of everything that determines it: the model name, the
-complete parameter set, the gear, the monitored outputs, the source of the
-``drivetrain`` package and the versions of Python, numpy, sympy and numba.  A
-missing, unreadable or stale plan is simply not used (the kernel is built from the
-model instead).
+The key of a plan covers everything that determines it: the model name, the
+complete parameter set, the gear and the monitored outputs (and, as every cache
+key, the source of the ``drivetrain`` package and the versions of Python, numba,
+sympy and numpy).  A missing or stale plan is simply not used (the kernel is built
+from the model instead); a damaged one is deleted first.
 """
 
 from __future__ import annotations
 
-import hashlib
-import pickle
-import sys
-from dataclasses import dataclass
-from pathlib import Path
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -30,16 +26,11 @@ from drivetrain.models.numeric import BatchNumerics, MatrixEntries
 
 __all__ = [
     "MAX_PLANS",
-    "PLAN_FORMAT",
     "SweepPlan",
     "load_plan",
     "plan_key",
-    "plan_path",
     "store_plan",
 ]
-
-#: Version of the stored layout; a new one never reads old plans.
-PLAN_FORMAT = "1"
 
 
 @dataclass(frozen=True)
@@ -66,7 +57,7 @@ class SweepPlan:
         Value of each column for the model's parameter set [SI].
     sources : dict of str to tuple of (int, float)
         Dotted parameter name -> (column, scale) pairs it writes.
-    matrices : tuple
+    matrices : dict
         ``MatrixEntries.data()`` of A, B and d(vehicle speed)/dx.
     segment_parameters : tuple of str
         Per-segment kernel parameters after the columns
@@ -87,7 +78,7 @@ class SweepPlan:
     columns: tuple[str, ...]
     base: tuple[float, ...]
     sources: dict[str, tuple[tuple[int, float], ...]]
-    matrices: tuple
+    matrices: dict
     segment_parameters: tuple[str, ...]
     kernel_source: str
     system_names: tuple[tuple[str, ...], ...]
@@ -119,57 +110,68 @@ class SweepPlan:
             ),
         )
 
+    def data(self) -> dict:
+        """The plan as JSON data (:meth:`from_data` reads it back)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_data(cls, data) -> SweepPlan:
+        """The plan of :meth:`data`.
+
+        Raises
+        ------
+        ValueError
+            If `data` is not a plan's (a damaged cache entry).
+        """
+        names = [f.name for f in fields(cls)]
+        if not isinstance(data, dict) or sorted(data) != sorted(names):
+            raise ValueError("not a sweep plan")
+        try:
+            plan = cls(
+                model=str(data["model"]),
+                gear=int(data["gear"]),
+                state_names=tuple(map(str, data["state_names"])),
+                outputs=tuple(map(str, data["outputs"])),
+                output_units={str(k): str(v) for k, v in data["output_units"].items()},
+                monitors=tuple(map(str, data["monitors"])),
+                columns=tuple(map(str, data["columns"])),
+                base=tuple(float(v) for v in data["base"]),
+                sources={
+                    str(k): tuple((int(c), float(s)) for c, s in v)
+                    for k, v in data["sources"].items()
+                },
+                matrices=dict(data["matrices"]),
+                segment_parameters=tuple(map(str, data["segment_parameters"])),
+                kernel_source=data["kernel_source"],
+                system_names=tuple(tuple(map(str, names)) for names in data["system_names"]),
+            )
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not a sweep plan: {exc}") from exc
+        if not isinstance(plan.kernel_source, str) or len(plan.system_names) != 4:
+            raise ValueError("not a sweep plan: no kernel module")
+        if len(plan.base) != len(plan.columns):
+            raise ValueError("not a sweep plan: a value for each column is missing")
+        return plan
+
     def numerics(self) -> BatchNumerics:
         """Parameter matrices, state matrices and steady states of variants."""
-        entries, shapes, source = self.matrices
         return BatchNumerics(
             self.model, self.columns, np.array(self.base), self.sources,
-            MatrixEntries(entries, shapes, source),
+            MatrixEntries.from_data(self.matrices),
         )
 
     def load_system(self):
         """The compiled system (:class:`drivetrain.compiled.CompiledSystem`) of the plan.
 
-        The generated module is imported from the kernel cache (written there again
-        if it went missing), so numba loads its cached machine code.
+        The generated module is imported from the cache (written there again if it
+        went missing or was damaged), so numba loads its cached machine code.
         """
-        from drivetrain.compiled.cache import load_kernel_module
+        from drivetrain.cache import load_kernel_module
         from drivetrain.compiled.system import CompiledSystem
 
         states, params, outputs, monitors = self.system_names
         module = load_kernel_module(self.kernel_source)
         return CompiledSystem(module, states, params, outputs, monitors, self.kernel_source)
-
-
-def _fingerprint() -> str | None:
-    """Hash of the drivetrain package's source (a few milliseconds), None if unreadable."""
-    try:
-        root = Path(__file__).resolve().parent.parent
-        h = hashlib.sha256()
-        for path in sorted(root.rglob("*.py")):
-            h.update(path.relative_to(root).as_posix().encode("utf-8") + b"\0")
-            h.update(path.read_bytes() + b"\0")
-        return h.hexdigest()
-    except OSError:
-        return None
-
-
-# Taken when the package is imported, not when the first plan is written: a plan
-# stored by code loaded before an edit must not carry the key of the edited code.
-_FINGERPRINT = _fingerprint()
-
-
-def _versions() -> str:
-    """Versions of Python and of the packages whose output a plan holds."""
-    from importlib import metadata
-
-    parts = [sys.version, np.__version__]
-    for name in ("sympy", "numba"):
-        try:
-            parts.append(f"{name} {metadata.version(name)}")
-        except metadata.PackageNotFoundError:
-            parts.append(f"{name} absent")
-    return "\n".join(parts)
 
 
 def plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
@@ -189,44 +191,31 @@ def plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
     Returns
     -------
     str
-        A hex digest.
-
-    Raises
-    ------
-    OSError
-        If the package's source cannot be read (then no plan is used).
+        A hex digest (:func:`drivetrain.cache.entry_key`).
     """
-    if _FINGERPRINT is None:
-        raise OSError("the drivetrain package's source cannot be read: no sweep plans")
-    h = hashlib.sha256()
-    for part in (
-        PLAN_FORMAT,
+    from drivetrain.cache import entry_key
+
+    return entry_key(
+        "plans",
         repr(model),
         repr(vehicle),
         repr(gear),
         repr(None if monitors is None else tuple(monitors)),
-        _FINGERPRINT,
-        _versions(),
-    ):
-        h.update(part.encode("utf-8") + b"\0")
-    return h.hexdigest()[:32]
-
-
-def plan_path(key: str) -> Path:
-    """File of the plan `key` in the kernel cache directory."""
-    from drivetrain.compiled.cache import kernel_cache_dir
-
-    return kernel_cache_dir() / "plans" / f"{key}.pkl"
+    )
 
 
 def load_plan(key: str) -> SweepPlan | None:
-    """The stored plan `key`, or None if it is missing or cannot be read."""
-    try:
-        with open(plan_path(key), "rb") as fh:
-            plan = pickle.load(fh)  # noqa: S301 - written by store_plan in the user's cache
-    except Exception:  # noqa: BLE001 - missing or unusable: build the kernel instead
+    """The stored plan `key`, or None if there is none that checks out."""
+    from drivetrain.cache import discard_entry, load_entry
+
+    data = load_entry("plans", key)
+    if data is None:
         return None
-    return plan if isinstance(plan, SweepPlan) else None
+    try:
+        return SweepPlan.from_data(data)
+    except ValueError as exc:
+        discard_entry("plans", key, str(exc))
+        return None
 
 
 #: Plans kept in the cache; storing one more removes the least recently written.
@@ -234,21 +223,13 @@ MAX_PLANS = 64
 
 
 def store_plan(key: str, plan: SweepPlan) -> None:
-    """Write a plan atomically (best effort: a failure only costs a later process time).
+    """Write a plan (best effort: a failure only costs a later process time).
 
     Every parameter set (``--set`` values included) and gear has its own plan, so
     the oldest beyond :data:`MAX_PLANS` are removed: a removed plan only makes the
     next sweep of its model build the model again.
     """
-    from drivetrain.compiled.cache import store_pickle
+    from drivetrain.cache import prune_entries, store_entry
 
-    path = plan_path(key)
-    if not store_pickle(path, plan):
-        return
-    try:
-        plans = sorted(path.parent.glob("*.pkl"), key=lambda p: p.stat().st_mtime)
-        for old in plans[:-MAX_PLANS]:
-            if old != path:
-                old.unlink(missing_ok=True)
-    except OSError:  # another process cleaning up at the same time
-        pass
+    if store_entry("plans", key, plan.data()):
+        prune_entries("plans", MAX_PLANS)

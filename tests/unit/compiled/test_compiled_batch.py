@@ -18,17 +18,12 @@ k, c, force = sp.symbols("k c force")
 
 
 @pytest.fixture(scope="module")
-def cache_dir(request):
-    return request.config.cache.mkdir("drivetrain-kernels")
-
-
-@pytest.fixture(scope="module")
-def shuttle(cache_dir):
+def shuttle():
     """Mass on a spring with a force step (a tip-in in miniature), two monitored outputs."""
     return compile_system(
         [q, v], [k, c, force], [v, force - k * q - c * v],
         {"position": q, "spring_force": k * q, "velocity": v},
-        monitors=["position", "spring_force"], cache_dir=cache_dir,
+        monitors=["position", "spring_force"],
     )
 
 
@@ -182,12 +177,12 @@ def test_plot_draws_one_trace_per_variant(shuttle):
 
 
 @pytest.fixture(scope="module")
-def shuttle_squared(cache_dir):
+def shuttle_squared():
     """The shuttle with a monitor that is not affine in the states (energy-like)."""
     return compile_system(
         [q, v], [k, c, force], [v, force - k * q - c * v],
         {"position": q, "spring_energy": k * q**2 / 2, "velocity": v},
-        monitors=["position", "spring_energy"], cache_dir=cache_dir,
+        monitors=["position", "spring_energy"],
     )
 
 

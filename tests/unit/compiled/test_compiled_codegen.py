@@ -18,11 +18,6 @@ a, b, mode = sp.symbols("a b mode")
 t = sp.Symbol("t")
 
 
-@pytest.fixture(scope="module")
-def cache_dir(request):
-    return request.config.cache.mkdir("drivetrain-kernels")
-
-
 # Each output next to the same function written with Python's math module.
 CASES = {
     "piecewise_param": (
@@ -77,10 +72,10 @@ POINTS = [
 
 
 @pytest.fixture(scope="module")
-def printed(cache_dir):
+def printed():
     return compile_system(
         [x, y], [a, b, mode], [y, -x], {name: e for name, (e, _) in CASES.items()},
-        time=t, cache_dir=cache_dir,
+        time=t,
     )
 
 
@@ -123,9 +118,9 @@ def _nonlinear():
     return [x, y, z], [k, c], rhs
 
 
-def test_jacobian_matches_central_differences(cache_dir):
+def test_jacobian_matches_central_differences():
     states, params, rhs = _nonlinear()
-    system = compile_system(states, params, rhs, {}, cache_dir=cache_dir)
+    system = compile_system(states, params, rhs, {})
     rng = np.random.default_rng(4)
     for _ in range(5):
         xv = rng.uniform(-1.5, 1.5, 3)
@@ -143,9 +138,9 @@ def test_jacobian_matches_central_differences(cache_dir):
         assert_allclose(J, num, rtol=1e-6, atol=1e-7)
 
 
-def test_rhs_matches_sympy_evaluation(cache_dir):
+def test_rhs_matches_sympy_evaluation():
     states, params, rhs = _nonlinear()
-    system = compile_system(states, params, rhs, {}, cache_dir=cache_dir)
+    system = compile_system(states, params, rhs, {})
     xv, p = np.array([0.4, -0.9, 1.2]), np.array([1.7, 0.3])
     dx = np.empty(3)
     system.rhs(0.0, xv, p, dx)
@@ -153,37 +148,36 @@ def test_rhs_matches_sympy_evaluation(cache_dir):
     assert_allclose(dx, [float(e.subs(subs)) for e in rhs], rtol=1e-13)
 
 
-def test_unsupported_function_is_rejected(cache_dir):
+def test_unsupported_function_is_rejected():
     with pytest.raises(ModelError, match="floor"):
-        compile_system([x], [a], [sp.floor(x) * a], {}, cache_dir=cache_dir)
+        compile_system([x], [a], [sp.floor(x) * a], {})
     with pytest.raises(ModelError, match="f"):
-        compile_system([x], [a], [sp.Function("f")(x)], {}, cache_dir=cache_dir)
+        compile_system([x], [a], [sp.Function("f")(x)], {})
 
 
-def test_stray_symbol_is_named(cache_dir):
+def test_stray_symbol_is_named():
     with pytest.raises(ModelError, match="omega"):
-        compile_system([x], [a], [a * x + sp.Symbol("omega")], {}, cache_dir=cache_dir)
+        compile_system([x], [a], [a * x + sp.Symbol("omega")], {})
     with pytest.raises(ModelError, match="time"):
-        compile_system([x], [a], [a * x * t], {}, cache_dir=cache_dir)
+        compile_system([x], [a], [a * x * t], {})
 
 
-def test_inconsistent_lengths_and_names_are_rejected(cache_dir):
+def test_inconsistent_lengths_and_names_are_rejected():
     with pytest.raises(ModelError, match="2 expressions for 1 states"):
-        compile_system([x], [a], [a, x], {}, cache_dir=cache_dir)
+        compile_system([x], [a], [a, x], {})
     with pytest.raises(ModelError, match="both states and params"):
-        compile_system([x], [x], [x], {}, cache_dir=cache_dir)
+        compile_system([x], [x], [x], {})
     with pytest.raises(ModelError, match="not outputs"):
-        compile_system([x], [a], [-a * x], {"q": x}, monitors=["speed"], cache_dir=cache_dir)
+        compile_system([x], [a], [-a * x], {"q": x}, monitors=["speed"])
 
 
-def test_memoised_exponential_of_time_and_parameters(cache_dir):
+def test_memoised_exponential_of_time_and_parameters():
     # dx/dt = exp(-a t) exp(-b): with x(0) = 0, x = exp(-b) (1 - exp(-a t)) / a in the
     # first segment; in the second (a2, b2, from t1) it goes on from x(t1) with
     # exp(-b2) (exp(-a2 t1) - exp(-a2 t)) / a2.  A constant argument (a = 0 in a
     # segment) must give the same as a moving one, and a new segment must not reuse
     # the exponential of the previous one.
-    system = compile_system([x], [a, b], [sp.exp(-a * t - b)], {"x": x}, time=t,
-                            cache_dir=cache_dir)
+    system = compile_system([x], [a, b], [sp.exp(-a * t - b)], {"x": x}, time=t,)
     assert "math.exp(m_0_arg)" in system.source
     t1, t_end = 1.0, 3.0
     t_out = np.linspace(0.0, t_end, 31)
@@ -204,7 +198,7 @@ def test_memoised_exponential_of_time_and_parameters(cache_dir):
         assert_allclose(Y[:, 0], want, rtol=1e-8, atol=1e-10)
 
 
-def test_power_with_time_dependent_base_uses_memoised_logarithm(cache_dir):
+def test_power_with_time_dependent_base_uses_memoised_logarithm():
     # b(t)**x with b = 1 + 0.8 exp(-c t) > 0 becomes exp(x log b) with log b memoised
     # (the engine map's throttle term raised to a power of the engine speed); the
     # solution must be that of the plain power, here from an independent DOP853 run.
@@ -212,8 +206,7 @@ def test_power_with_time_dependent_base_uses_memoised_logarithm(cache_dir):
 
     tr = sp.Symbol("t", real=True)  # a real time: then b is known to be positive
     base = 1 + sp.Float(0.8) * sp.exp(-b * tr)
-    system = compile_system([x], [a, b], [-a * base**x], {"x": x}, time=tr,
-                            cache_dir=cache_dir)
+    system = compile_system([x], [a, b], [-a * base**x], {"x": x}, time=tr,)
     rhs_source = system.source.split("def _rhs")[1].split("def _jac")[0]
     assert "math.log(m_1_arg)" in rhs_source and "**" not in rhs_source
     t_out = np.linspace(0.0, 2.0, 21)

@@ -16,21 +16,16 @@ from drivetrain.errors import ParameterError, SimulationError
 METHODS = ["dopri5", "rosenbrock"]
 
 
-@pytest.fixture(scope="module")
-def cache_dir(request):
-    return request.config.cache.mkdir("drivetrain-kernels")
-
-
 # -- damped oscillator  x'' + c x' + k x = force ---------------------------------------
 # The same equations as in test_compiled_batch.py: one compiled module serves both.
 @pytest.fixture(scope="module")
-def oscillator(cache_dir):
+def oscillator():
     q, v = sp.symbols("q v")
     k, c, force = sp.symbols("k c force")
     return compile_system(
         [q, v], [k, c, force], [v, force - k * q - c * v],
         {"position": q, "spring_force": k * q, "velocity": v},
-        monitors=["position", "spring_force"], cache_dir=cache_dir,
+        monitors=["position", "spring_force"],
     )
 
 
@@ -86,13 +81,13 @@ T = sp.Symbol("t")
 
 
 @pytest.fixture(scope="module")
-def linear5(cache_dir):
+def linear5():
     xs = sp.symbols(f"x0:{N}")
     u = F0 + F1 * sp.sin(W * T)
     rhs = [sum(A_SYMS[N * i + j] * xs[j] for j in range(N)) + B_SYMS[i] * u for i in range(N)]
     outputs = {"x_sum": sum(xs), "force": u}
     return compile_system(list(xs), list(A_SYMS) + list(B_SYMS) + [F0, F1, W], rhs, outputs,
-                          time=T, cache_dir=cache_dir)
+                          time=T)
 
 
 def linear5_params(seed: int, f0: float, f1: float, w: float):

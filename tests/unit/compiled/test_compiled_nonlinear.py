@@ -16,15 +16,9 @@ eps = sp.Symbol("eps")
 
 
 @pytest.fixture(scope="module")
-def cache_dir(request):
-    return request.config.cache.mkdir("drivetrain-kernels")
-
-
-@pytest.fixture(scope="module")
-def van_der_pol(cache_dir):
+def van_der_pol():
     # Scaled form (Hairer & Wanner, Vol. II, IV.1): stiff for small eps.
-    return compile_system([y1, y2], [eps], [y2, ((1 - y1**2) * y2 - y1) / eps], {"y1": y1},
-                          cache_dir=cache_dir)
+    return compile_system([y1, y2], [eps], [y2, ((1 - y1**2) * y2 - y1) / eps], {"y1": y1})
 
 
 def vdp_reference(e, t_out):

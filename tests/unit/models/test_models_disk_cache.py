@@ -1,4 +1,4 @@
-"""Disk caches of the derived equations and of the batch matrices (a later process reads them)."""
+"""Cached derived equations and batch matrices: a later process reads them, a damaged one heals."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 from numpy.testing import assert_allclose
 
-import drivetrain.models.model as model_module
+import drivetrain.cache as cache
 from drivetrain.models import build_model
 from drivetrain.models.batch import BatchModel
 from drivetrain.models.model import ENGINE_TORQUE
@@ -16,7 +16,7 @@ from drivetrain.models.model import ENGINE_TORQUE
 @pytest.fixture
 def cache_dir(tmp_path, monkeypatch):
     monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(model_module, "_EQUATIONS", {})
+    monkeypatch.setattr(cache, "_SAID", set())
     return tmp_path
 
 
@@ -26,27 +26,42 @@ def _fresh_equations(name):
     return model.assembly.graph.equations()
 
 
-def test_equations_written_then_read_back(cache_dir):
+def _same_equations(got, want):
+    assert got.states == want.states
+    for a, b in zip(got.rhs, want.rhs, strict=True):
+        assert sp.simplify(a - b) == 0
+
+
+def test_equations_written_then_read_back(cache_dir, monkeypatch):
     first = build_model("clutch-driveshaft")
     files = list((cache_dir / "equations").glob("*.pkl"))
     assert len(files) == 1
-    model_module._EQUATIONS.clear()  # as in a new process
+
+    def fail(self):
+        raise AssertionError("the equations must be read, not derived")
+
+    from drivetrain.bondgraph import BondGraph
+
+    monkeypatch.setattr(BondGraph, "equations", fail)
     second = build_model("clutch-driveshaft")
+    monkeypatch.undo()
     assert second.equations is not first.equations
-    expected = _fresh_equations("clutch-driveshaft")
-    assert second.equations.states == expected.states
-    for got, want in zip(second.equations.rhs, expected.rhs, strict=True):
-        assert sp.simplify(got - want) == 0
+    _same_equations(second.equations, _fresh_equations("clutch-driveshaft"))
 
 
-def test_unreadable_equations_file_falls_back(cache_dir):
+@pytest.mark.parametrize("damage", [b"not a pickle", None])
+def test_damaged_equations_file_is_discarded_and_derived_again(cache_dir, capsys, damage):
     build_model("clutch")
     (path,) = (cache_dir / "equations").glob("*.pkl")
-    path.write_bytes(b"not a pickle")
-    model_module._EQUATIONS.clear()
+    data = path.read_bytes()
+    path.write_bytes(damage if damage is not None else data[: len(data) // 2])
     model = build_model("clutch")
-    expected = _fresh_equations("clutch")
-    assert [str(e) for e in model.equations.rhs] == [str(e) for e in expected.rhs]
+    _same_equations(model.equations, _fresh_equations("clutch"))
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "discarded a corrupt cache entry (equations/" in err
+    assert path.is_file() and path.read_bytes() != damage  # written again, whole
+    build_model("clutch")
+    assert capsys.readouterr().err == ""
 
 
 def _numeric_a(model):
@@ -55,10 +70,10 @@ def _numeric_a(model):
     return np.array(A.subs(model.parameter_values).evalf(), dtype=float)
 
 
-def test_batch_matrices_written_then_read_back(cache_dir):
+def test_batch_matrices_written_as_plain_data_then_read_back(cache_dir):
     model = build_model("clutch-driveshaft")
     BatchModel(model).state_matrices(BatchModel(model).parameter_matrix({}))
-    files = list((cache_dir / "batch").glob("*.pkl"))
+    files = list((cache_dir / "matrices").glob("*.json"))
     assert len(files) == 1
     other = build_model("clutch-driveshaft", overrides={"clutch.stiffness": 650.0})
     batch = BatchModel(other)
@@ -66,11 +81,25 @@ def test_batch_matrices_written_then_read_back(cache_dir):
     assert_allclose(A[0], _numeric_a(other), rtol=1e-12, atol=1e-12)
 
 
-def test_unreadable_batch_file_falls_back(cache_dir):
+def test_damaged_batch_file_is_discarded_and_derived_again(cache_dir, capsys):
     model = build_model("clutch-driveshaft")
     BatchModel(model).state_matrices(BatchModel(model).parameter_matrix({}))
-    (path,) = (cache_dir / "batch").glob("*.pkl")
+    (path,) = (cache_dir / "matrices").glob("*.json")
     path.write_bytes(b"\x80\x05garbage")
     batch = BatchModel(model)
     A, _ = batch.state_matrices(batch.parameter_matrix({}))
     assert_allclose(A[0], _numeric_a(model), rtol=1e-12, atol=1e-12)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "discarded a corrupt cache entry (matrices/" in err
+
+
+def test_batch_data_that_checks_out_but_is_not_matrices_is_discarded(cache_dir, capsys):
+    model = build_model("clutch-driveshaft")
+    BatchModel(model).state_matrices(BatchModel(model).parameter_matrix({}))
+    (path,) = (cache_dir / "matrices").glob("*.json")
+    path.write_bytes(cache._seal("matrices", b'{"entries": [[[9, 9]]], "shapes": [[2, 2]], '
+                                             b'"source": null}'))
+    batch = BatchModel(model)
+    A, _ = batch.state_matrices(batch.parameter_matrix({}))
+    assert_allclose(A[0], _numeric_a(model), rtol=1e-12, atol=1e-12)
+    assert "inconsistent entries" in capsys.readouterr().err

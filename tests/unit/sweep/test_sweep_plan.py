@@ -1,6 +1,6 @@
 """Stored sweep plans: a later sweep starts from plain data, without sympy, with the same results.
 
-The first sweep of a named model stores its plan in the kernel cache; a later one
+The first sweep of a named model stores its plan in the cache; a later one
 reads it back instead of building the model.  The two paths must give the same
 numbers to the last bit, a process that starts from the plan must not import sympy,
 and a plan that cannot be used must only cost the time of building the model.
@@ -20,15 +20,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
+import drivetrain.cache
 import drivetrain.models
 import drivetrain.sweep.kernel as kernel_module
+from drivetrain.cache import entry_path
 from drivetrain.cli.main import main
 from drivetrain.models import DrivelineModel, build_model, load_custom_model
 from drivetrain.models.library import assemble_model
 from drivetrain.parameters import load_vehicle
 from drivetrain.sweep import list_design, run_sweep
 from drivetrain.sweep.kernel import kernel_from_plan
-from drivetrain.sweep.plan import load_plan, plan_key, plan_path, store_plan
+from drivetrain.sweep.plan import load_plan, plan_key, store_plan
 
 MODEL = "clutch-driveshaft"
 VARIANTS = {"clutch.stiffness": [350.0, 650.0], "driveshaft.damping": [150.0, 260.0]}
@@ -37,21 +39,23 @@ RWD = Path(__file__).resolve().parents[3] / "examples" / "rwd_propshaft.toml"
 
 
 @pytest.fixture(scope="module")
-def kernel_dir(request, tmp_path_factory):
-    """A kernel cache kept between test runs (numba compiles the kernel once), no plans."""
-    cache = getattr(request.config, "cache", None)
-    if cache is not None:
-        return Path(cache.mkdir("drivetrain-sweep-plans"))
-    return tmp_path_factory.mktemp("drivetrain-sweep-plans")
+def kernel_dir():
+    """The session's cache directory (numba compiles the kernel once); plans are removed."""
+    return Path(os.environ["DRIVETRAIN_CACHE_DIR"])
 
 
 @pytest.fixture
 def cache_dir(kernel_dir, monkeypatch):
     shutil.rmtree(kernel_dir / "plans", ignore_errors=True)
     monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(kernel_dir))
+    monkeypatch.setattr(drivetrain.cache, "_SAID", set())
     # as in a new process: no kernel read from a plan yet
-    monkeypatch.setattr(kernel_module, "_BY_PLAN", type(kernel_module._BY_PLAN)())
+    drivetrain.cache.forget("sweep kernels")
     return kernel_dir
+
+
+def plan_path(key):
+    return entry_path("plans", key)
 
 
 def _forbid_building(monkeypatch):
@@ -114,25 +118,31 @@ def test_other_values_or_gear_have_another_plan(cache_dir):
     assert kernel.plan.base[col] == 800.0
 
 
-def test_a_corrupt_plan_falls_back_to_building_the_model(cache_dir):
+def test_a_corrupt_plan_falls_back_to_building_the_model(cache_dir, capsys):
     design = list_design(VARIANTS)
     cold = run_sweep(design, MODEL, progress=False, **SHORT)
     key = plan_key(MODEL, load_vehicle("textbook"), 1)
     plan_path(key).write_bytes(b"\x80\x05not a plan")
+    drivetrain.cache.forget("sweep kernels")
     assert kernel_from_plan(MODEL) is None
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "discarded a corrupt cache entry (plans/" in err
     again = run_sweep(design, MODEL, progress=False, **SHORT)
     _assert_same(again, cold)
     # building the model stored a readable plan again
     assert load_plan(key) is not None
 
 
-def test_a_plan_with_unusable_data_is_not_used(cache_dir):
+def test_a_plan_with_unusable_data_is_not_used(cache_dir, capsys):
     run_sweep(list_design(VARIANTS), MODEL, progress=False, **SHORT)
     key = plan_key(MODEL, load_vehicle("textbook"), 1)
     plan = load_plan(key)
-    entries, shapes, _ = plan.matrices
-    store_plan(key, dataclasses.replace(plan, matrices=(entries, shapes, "def broken(:")))
+    broken = dict(plan.matrices, source="def broken(:")
+    store_plan(key, dataclasses.replace(plan, matrices=broken))
+    drivetrain.cache.forget("sweep kernels")
     assert kernel_from_plan(MODEL) is None
+    assert "plans/" in capsys.readouterr().err
+    assert load_plan(key) is None  # discarded: the next sweep stores a good one
 
 
 def test_models_with_another_graph_leave_no_plan():
@@ -205,6 +215,6 @@ def test_the_oldest_plans_beyond_the_limit_are_removed(cache_dir, monkeypatch):
         store_plan(k, plan)
         stamp = 1_000_000 + age  # written in this order, oldest first
         os.utime(plan_path(k), (stamp, stamp))
-    names = sorted(p.stem for p in plan_path(key).parent.glob("*.pkl"))
+    names = sorted(p.stem for p in plan_path(key).parent.glob("*.json"))
     assert names == sorted(keys[-3:])  # the model's own, older plan went first
     assert load_plan(keys[-1]) is not None
