@@ -863,7 +863,8 @@ def cache_info() -> dict:
     Returns
     -------
     dict
-        ``path``, ``state`` (``"usable"``, ``"read-only"`` or ``"not used: ..."``),
+        ``path``, ``state`` (``"usable"``, ``"read-only"``, ``"not used: <why>"`` or
+        ``"not created yet ..."``),
         ``bytes`` (all of drivetrain's files), ``entries`` (kind -> count, with
         ``kernels`` the generated modules), ``bytes_by_kind``, ``numba_files`` and
         ``numba_bytes`` (numba's and Python's compiled files of the modules) and
@@ -871,6 +872,7 @@ def cache_info() -> dict:
     """
     root = cache_dir()
     state = cache_state(create=False)
+    summary = state.summary if root.exists() else "not created yet (made on first use)"
     files = _ours(root) if root.is_dir() else {k: [] for k in (_KERNELS, "numba", *KINDS)}
     entries = {kind: len(files[kind]) for kind in KINDS}
     entries[_KERNELS] = sum(1 for p in files[_KERNELS] if p.suffix == ".py")
@@ -881,7 +883,7 @@ def cache_info() -> dict:
             others += sum(1 for n in names if Path(dirpath, n) not in mine)
     return {
         "path": str(root),
-        "state": state.summary,
+        "state": summary,
         "bytes": _size(mine),
         "entries": entries,
         "bytes_by_kind": {kind: _size(paths) for kind, paths in files.items()},

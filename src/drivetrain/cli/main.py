@@ -29,6 +29,7 @@ COMMANDS = {
     "metrics": "metrics_cmd",
     "campbell": "campbell_cmd",
     "app": "app_cmd",
+    "cache": "cache_cmd",
 }
 
 
@@ -46,6 +47,7 @@ HELP = {
     "metrics": "driveability metrics of a manoeuvre",
     "campbell": "Campbell diagram of the modes against engine orders",
     "app": "interactive study window with sliders",
+    "cache": "show or clear the cache of compiled kernels and derived equations",
 }
 
 
