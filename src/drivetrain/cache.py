@@ -822,9 +822,13 @@ def forget(kind: str | None = None) -> None:
 
 
 # -- inspection ---------------------------------------------------------------------------------
+# Folders of entries inside ``kernels/`` where releases before this layout kept them.
+_LEGACY = ("index", "equations", "batch", "plans")
+
+
 def _ours(root: Path) -> dict[str, list[Path]]:
     """The files drivetrain put in `root`, by kind (numba's files under ``"numba"``)."""
-    out: dict[str, list[Path]] = {k: [] for k in (_KERNELS, "numba", *KINDS)}
+    out: dict[str, list[Path]] = {k: [] for k in (_KERNELS, "numba", *KINDS, "legacy")}
     for kind, form in KINDS.items():
         folder = root / kind
         if folder.is_dir() and not folder.is_symlink():
@@ -844,6 +848,10 @@ def _ours(root: Path) -> dict[str, list[Path]]:
             out["numba"] = [
                 p for p in pycache.iterdir() if p.is_file() and p.name.startswith(_PREFIX)
             ]
+        for name in _LEGACY:
+            old = folder / name
+            if old.is_dir() and not old.is_symlink():
+                out["legacy"] += [p for p in old.iterdir() if p.is_file()]
     return out
 
 
@@ -867,13 +875,15 @@ def cache_info() -> dict:
         ``"not created yet ..."``),
         ``bytes`` (all of drivetrain's files), ``entries`` (kind -> count, with
         ``kernels`` the generated modules), ``bytes_by_kind``, ``numba_files`` and
-        ``numba_bytes`` (numba's and Python's compiled files of the modules) and
-        ``other_files`` (files in the directory that are not drivetrain's).
+        ``numba_bytes`` (numba's and Python's compiled files of the modules),
+        ``legacy_files`` (entries in the folders of earlier releases, which clear
+        removes) and ``other_files`` (files in the directory that are not
+        drivetrain's).
     """
     root = cache_dir()
     state = cache_state(create=False)
     summary = state.summary if root.exists() else "not created yet (made on first use)"
-    files = _ours(root) if root.is_dir() else {k: [] for k in (_KERNELS, "numba", *KINDS)}
+    files = _ours(root)
     entries = {kind: len(files[kind]) for kind in KINDS}
     entries[_KERNELS] = sum(1 for p in files[_KERNELS] if p.suffix == ".py")
     mine = {p for paths in files.values() for p in paths}
@@ -889,6 +899,7 @@ def cache_info() -> dict:
         "bytes_by_kind": {kind: _size(paths) for kind, paths in files.items()},
         "numba_files": len(files["numba"]),
         "numba_bytes": _size(files["numba"]),
+        "legacy_files": len(files["legacy"]),
         "other_files": others,
     }
 
@@ -902,7 +913,7 @@ def clear_cache() -> dict:
         ``path``, ``files`` and ``bytes`` removed, and ``other_files`` left in place.
     """
     root = cache_dir()
-    files = _ours(root) if root.is_dir() else {}
+    files = _ours(root)
     removed = 0
     freed = 0
     for paths in files.values():
@@ -914,7 +925,9 @@ def clear_cache() -> dict:
                 continue
             removed += 1
             freed += size
-    for folder in [root / _KERNELS / _PYCACHE, root / _KERNELS, *(root / k for k in KINDS)]:
+    legacy = [root / _KERNELS / name for name in _LEGACY]
+    for folder in [*legacy, root / _KERNELS / _PYCACHE, root / _KERNELS,
+                   *(root / k for k in KINDS)]:
         try:
             folder.rmdir()  # only if empty
         except OSError:

@@ -65,7 +65,8 @@ def test_cluster_results_equal_the_in_process_run(cluster):
 
     with Client(cluster) as client:
         held = client.run(
-            lambda: len(__import__("drivetrain.sweep.kernel", fromlist=["_"])._WORKER_KERNELS)
+            lambda: sum(key[0] == "spec" for key in __import__(
+                "drivetrain.cache", fromlist=["_"])._MEMO.get("sweep kernels", ()))
         )
     assert len(held) == 2 and sum(held.values()) >= 1
 

@@ -59,6 +59,9 @@ def run(args) -> int:
         print(f"  {label:26s} {info['entries'][kind]:6d}  {_size(sizes[kind]):>9s}")
     print(f"  {'compiled code (numba)':26s} {info['numba_files']:6d}  "
           f"{_size(info['numba_bytes']):>9s}  files")
+    if info["legacy_files"]:
+        print(f"  {'entries of earlier releases':26s} {info['legacy_files']:6d}  "
+              f"{_size(sizes['legacy']):>9s}")
     print(f"  {'total':26s} {'':6s}  {_size(info['bytes']):>9s}")
     if info["other_files"]:
         print(f"  and {info['other_files']} files that drivetrain did not write "

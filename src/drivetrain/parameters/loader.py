@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import difflib
 import enum
-import functools
 import json
 import math
 import os
@@ -98,9 +97,7 @@ def load_vehicle(name_or_path: str | os.PathLike[str]) -> VehicleParameters:
     return _load_shipped(text)
 
 
-@functools.cache
 def _load_shipped(name: str) -> VehicleParameters:
-    # Parameter sets are immutable, so one parsed copy per shipped name can be shared.
     entry = _shipped_dir() / f"{name}.toml"
     return read_vehicle_toml(entry.read_text(encoding="utf-8"), str(entry))
 

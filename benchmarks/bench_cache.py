@@ -1,0 +1,208 @@
+"""Benchmark: what each layer of the cache saves, against the same work without it.
+
+Every layer that drivetrain keeps is measured against its absence in the same run:
+
+* the on-disk entries (``drivetrain.cache``), as whole processes of the commands that
+  use them: ``drivetrain simulate --out f.csv`` (derived equations), a repeated
+  ``drivetrain sweep`` (its sweep plan), and a sweep of parameter values that have
+  no plan yet (derived equations, model matrices, the recorded kernel source and
+  numba's machine code).  "Without" deletes that kind of entry before each run and
+  keeps every other;
+* the in-memory tables, within one process: the compiled system of a model
+  (repeated ``simulate(..., backend="compiled")``), the sweep kernel of a model or
+  plan (repeated ``run_sweep``), and the rigid-ratio derivation of Problem 6.7;
+* layers that were removed, for the record: an in-memory table of derived
+  equations (only the disk read it would save is timed) and of parsed parameter
+  sets.
+
+Processes are timed as the best of a few runs, wall time and CPU time (user +
+system, which other load on the machine moves less).  Run with
+``python benchmarks/bench_cache.py`` (``--quick``: one run per row and no
+recompilation row).  The cache is a fresh temporary folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+MODEL = "clutch-driveshaft"
+
+
+def cli() -> list[str]:
+    script = Path(sys.executable).parent / "drivetrain"
+    return [str(script)] if script.is_file() else [sys.executable, "-m", "drivetrain.cli.main"]
+
+
+def process_time(cmd, env, before=None, repeat: int = 3) -> tuple[float, float]:
+    """Best wall and CPU time [s] of a command, `before` run ahead of each."""
+    wall = cpu = float("inf")
+    for _ in range(repeat):
+        if before is not None:
+            before()
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
+        w = time.perf_counter() - t0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        c = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+        wall, cpu = min(wall, w), min(cpu, c)
+    return wall, cpu
+
+
+def call_time(fn, before=None, repeat: int = 3) -> float:
+    """Best wall time [s] of a call, `before` run ahead of each."""
+    best = float("inf")
+    for _ in range(repeat):
+        if before is not None:
+            before()
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one run per row, no recompiling")
+    args = parser.parse_args()
+    root = Path(tempfile.mkdtemp(prefix="drivetrain-bench-cache-"))
+    try:
+        run(args, root)
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def run(args, root: Path) -> None:
+    repeat = 1 if args.quick else 3
+    os.environ["DRIVETRAIN_CACHE_DIR"] = str(root)
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    out = root.parent / f"{root.name}-out"
+    out.mkdir()
+    load0 = os.getloadavg()[0]
+
+    def remove(*kinds):
+        def clean():
+            for kind in kinds:
+                if kind == "numba":
+                    for p in (root / "kernels" / "__pycache__").glob("*"):
+                        p.unlink()
+                    for p in (root / "kernels").glob("*.json"):
+                        p.unlink()
+                else:
+                    for p in (root / kind).glob("*"):
+                        p.unlink()
+        return clean
+
+    simulate = cli() + ["simulate", "--out", str(out / "f.csv")]
+    sweep = cli() + ["sweep", "--quiet", "--out", str(out / "s.parquet"),
+                     "--vary", "clutch.stiffness=500"]
+    # other values: no plan is stored for them (the plans are removed before each run)
+    other = cli() + ["sweep", "--quiet", "--out", str(out / "o.parquet"),
+                     "--set", "vehicle.mass=1500", "--vary", "clutch.stiffness=500"]
+
+    t0 = time.perf_counter()
+    subprocess.run(sweep, env=env, check=True, capture_output=True)  # compiles the kernel
+    t_first = time.perf_counter() - t0
+    subprocess.run(simulate, env=env, check=True, capture_output=True)
+    subprocess.run(other, env=env, check=True, capture_output=True)
+
+    rows = []  # (layer, what is timed, with, without)
+    rows.append(("equations (disk)", "drivetrain simulate --out f.csv",
+                 process_time(simulate, env, repeat=repeat),
+                 process_time(simulate, env, remove("equations"), repeat)))
+    rows.append(("sweep plan (disk)", "drivetrain sweep, repeated",
+                 process_time(sweep, env, repeat=repeat),
+                 process_time(sweep, env, remove("plans"), repeat)))
+    base = process_time(other, env, remove("plans"), repeat)
+    for kind, label in (("equations", "equations (disk)"), ("matrices", "model matrices (disk)"),
+                        ("sources", "kernel source (disk)")):
+        rows.append((label, "drivetrain sweep, new values", base,
+                     process_time(other, env, remove("plans", kind), repeat)))
+    if not args.quick:
+        rows.append(("numba machine code (disk)", "drivetrain sweep, new values", base,
+                     process_time(other, env, remove("plans", "numba"), 1)))
+
+    # -- in one process -------------------------------------------------------------------
+    from drivetrain.cache import entry_key, forget, load_entry
+    from drivetrain.models import build_model
+    from drivetrain.models.model import structure_key
+    from drivetrain.parameters import load_vehicle
+    from drivetrain.physics import rigid_ratio
+    from drivetrain.simulation import TipIn
+    from drivetrain.simulation import simulate as simulate_model
+    from drivetrain.sweep import grid_design, run_sweep
+
+    model = build_model(MODEL)
+    tip_in = TipIn()
+    design = grid_design(["clutch.stiffness=400:600:10"])
+
+    def front_end():
+        simulate_model(model, tip_in, backend="compiled")
+
+    def sweep_model():
+        run_sweep(design, model, progress=False)
+
+    def sweep_name():
+        run_sweep(design, MODEL, progress=False)
+
+    def ratio():
+        rigid_ratio.optimal_overall_ratio(0.2, 50.0, engine_torque=100.0)
+
+    def no_ratio_table():
+        rigid_ratio._optimum_fn.cache_clear()
+        rigid_ratio.derive_rigid_ratio.cache_clear()
+
+    front_end(), sweep_model(), sweep_name(), ratio()
+    n = 3 * repeat
+    memory = [
+        ("compiled systems (memory)", "simulate(backend='compiled')", call_time(front_end,
+         repeat=n), call_time(front_end, lambda: forget("compiled systems"), repeat)),
+        ("sweep kernels (memory)", "run_sweep(design, model), 10 variants",
+         call_time(sweep_model, repeat=n),
+         call_time(sweep_model, lambda: forget("sweep kernels"), repeat)),
+        ("sweep kernels (memory)", "run_sweep(design, name), 10 variants",
+         call_time(sweep_name, repeat=n),
+         call_time(sweep_name, lambda: forget("sweep kernels"), repeat)),
+        ("rigid-ratio derivation (memory)", "optimal_overall_ratio", call_time(ratio, repeat=n),
+         call_time(ratio, no_ratio_table, repeat)),
+    ]
+    key = entry_key("equations", repr(structure_key(model.assembly)))
+    t_build = call_time(lambda: build_model(MODEL), repeat=n)
+    t_read = call_time(lambda: load_entry("equations", key), repeat=n)
+    t_vehicle = call_time(lambda: load_vehicle("textbook"), repeat=n)
+
+    # -- report ---------------------------------------------------------------------------
+    print(f"Cache layers: {MODEL} model, tip-in; fresh cache {root}")
+    print(f"machine: {os.cpu_count()} cores, load average at start {load0:.1f}, end "
+          f"{os.getloadavg()[0]:.1f}; first sweep on the empty cache {t_first:.1f} s "
+          "(compiles the kernel)")
+    print()
+    print("whole processes, best of runs: wall [s] / CPU [s]")
+    print(f"{'layer':28s} {'process':34s} {'with':>13s} {'without':>13s} {'ratio':>8s}")
+    for layer, what, (w1, c1), (w0, c0) in rows:
+        print(f"{layer:28s} {what:34s} {w1:5.2f} / {c1:5.2f} {w0:5.2f} / {c0:5.2f} "
+              f"{c0 / c1:7.2f}x  {'pays' if c0 > 1.05 * c1 else 'does not pay'}")
+    print()
+    print("within one process, best of calls [ms]")
+    print(f"{'layer':32s} {'call':40s} {'with':>9s} {'without':>9s} {'ratio':>9s}")
+    for layer, what, t1, t0 in memory:
+        print(f"{layer:32s} {what:40s} {t1 * 1e3:9.2f} {t0 * 1e3:9.1f} {t0 / t1:8.0f}x")
+    print()
+    print("removed layers:")
+    print(f"  equations in memory: build_model takes {t_build * 1e3:.0f} ms with the disk read "
+          f"of {t_read * 1e3:.1f} ms that a table would save ({t_read / t_build:.1%})")
+    print(f"  parsed parameter sets in memory: load_vehicle('textbook') takes "
+          f"{t_vehicle * 1e3:.1f} ms; a command loads its set once or twice, and the "
+          f"simulate process above takes {rows[0][2][0]:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
