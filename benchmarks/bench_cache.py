@@ -15,8 +15,9 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   equations (only the disk read it would save is timed) and of parsed parameter
   sets.
 
-Processes are timed as the best of a few runs, wall time and CPU time (user +
-system, which other load on the machine moves less).  Run with
+Processes are timed as the best of five runs (with and without alternating), wall
+time and CPU time (user + system, which other load on the machine moves less); the
+verdict compares CPU times.  Run with
 ``python benchmarks/bench_cache.py`` (``--quick``: one run per row and no
 recompilation row).  The cache is a fresh temporary folder.
 """
@@ -41,20 +42,29 @@ def cli() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "drivetrain.cli.main"]
 
 
-def process_time(cmd, env, before=None, repeat: int = 3) -> tuple[float, float]:
-    """Best wall and CPU time [s] of a command, `before` run ahead of each."""
-    wall = cpu = float("inf")
+def _process(cmd, env, before=None) -> tuple[float, float]:
+    """Wall and CPU time [s] of one run of a command, `before` run ahead of it."""
+    if before is not None:
+        before()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+
+
+def compare(cmd, env, without, repeat: int = 5):
+    """Best wall and CPU time of a command with the cache as it is and with `without` run first.
+
+    The runs alternate, so that a change of the machine's load affects both alike.
+    """
+    runs = {True: [], False: []}
     for _ in range(repeat):
-        if before is not None:
-            before()
-        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        t0 = time.perf_counter()
-        subprocess.run(cmd, env=env, check=True, capture_output=True)
-        w = time.perf_counter() - t0
-        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        c = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
-        wall, cpu = min(wall, w), min(cpu, c)
-    return wall, cpu
+        runs[True].append(_process(cmd, env))
+        runs[False].append(_process(cmd, env, without))
+    best = {k: (min(w for w, _ in v), min(c for _, c in v)) for k, v in runs.items()}
+    return best[True], best[False]
 
 
 def call_time(fn, before=None, repeat: int = 3) -> float:
@@ -81,7 +91,7 @@ def main() -> None:
 
 
 def run(args, root: Path) -> None:
-    repeat = 1 if args.quick else 3
+    repeat = 1 if args.quick else 5
     os.environ["DRIVETRAIN_CACHE_DIR"] = str(root)
     env = dict(os.environ, PYTHONWARNINGS="ignore")
     out = root.parent / f"{root.name}-out"
@@ -116,19 +126,23 @@ def run(args, root: Path) -> None:
 
     rows = []  # (layer, what is timed, with, without)
     rows.append(("equations (disk)", "drivetrain simulate --out f.csv",
-                 process_time(simulate, env, repeat=repeat),
-                 process_time(simulate, env, remove("equations"), repeat)))
+                 *compare(simulate, env, remove("equations"), repeat)))
     rows.append(("sweep plan (disk)", "drivetrain sweep, repeated",
-                 process_time(sweep, env, repeat=repeat),
-                 process_time(sweep, env, remove("plans"), repeat)))
-    base = process_time(other, env, remove("plans"), repeat)
+                 *compare(sweep, env, remove("plans"), repeat)))
     for kind, label in (("equations", "equations (disk)"), ("matrices", "model matrices (disk)"),
                         ("sources", "kernel source (disk)")):
-        rows.append((label, "drivetrain sweep, new values", base,
-                     process_time(other, env, remove("plans", kind), repeat)))
+        # each run without a plan, as for parameter values swept for the first time
+        with_, without = [], []
+        for _ in range(repeat):
+            with_.append(_process(other, env, remove("plans")))
+            without.append(_process(other, env, remove("plans", kind)))
+        rows.append((label, "drivetrain sweep, new values",
+                     (min(w for w, _ in with_), min(c for _, c in with_)),
+                     (min(w for w, _ in without), min(c for _, c in without))))
     if not args.quick:
+        base = rows[-1][2]
         rows.append(("numba machine code (disk)", "drivetrain sweep, new values", base,
-                     process_time(other, env, remove("plans", "numba"), 1)))
+                     _process(other, env, remove("plans", "numba"))))
 
     # -- in one process -------------------------------------------------------------------
     from drivetrain.cache import entry_key, forget, load_entry

@@ -348,17 +348,20 @@ def test_files_never_recorded_are_dropped_quietly(kroot, capsys):
 
 def test_numba_keeps_its_files_in_the_cache_whatever_numba_cache_dir(kroot, tmp_path):
     elsewhere = tmp_path / "numba-elsewhere"
-    previous = numba.config.CACHE_DIR
-    numba.config.CACHE_DIR = str(elsewhere)  # what NUMBA_CACHE_DIR sets
-    try:
-        for p in _files(kroot, ".nb"):
-            p.unlink()
-        module = _new_process_module()
-        assert module.twice_plus_one(3.0) == 7.0
-    finally:
-        numba.config.CACHE_DIR = previous
+    for p in _files(kroot, ".nb"):
+        p.unlink()
+    code = textwrap.dedent(
+        f"""
+        from drivetrain.cache import load_kernel_module
+        module = load_kernel_module({SOURCE!r})
+        print(module.twice_plus_one(3.0))
+        """
+    )
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(elsewhere), DRIVETRAIN_CACHE_DIR=str(kroot))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True, timeout=300)
+    assert out.stdout.strip() == "7.0"
     assert _files(kroot, ".nbi") and not elsewhere.exists()
-    record_kernel_files(module)
 
 
 def test_a_read_only_cache_loads_the_compiled_code_without_compiling(kroot, capsys,

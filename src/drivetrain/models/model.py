@@ -195,6 +195,17 @@ class DrivelineModel:
         return self.equations.inputs
 
     @cached_property
+    def batch(self):
+        """The model's numerics over parameter variants (a :class:`BatchModel`).
+
+        Kept with the model: its parameter layout and matrix functions serve every
+        later compiled run and sweep of it.
+        """
+        from drivetrain.models.batch import BatchModel
+
+        return BatchModel(self)
+
+    @cached_property
     def parameter_values(self) -> dict[sp.Symbol, float]:
         """Parameter symbol -> value [SI]."""
         values = {symbol(k): b.value for k, b in self.assembly.bindings.items()}

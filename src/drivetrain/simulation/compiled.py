@@ -14,7 +14,6 @@ import sympy as sp
 
 from drivetrain.bondgraph import symbol
 from drivetrain.engine import EngineTorqueMap
-from drivetrain.models.batch import BatchModel
 from drivetrain.models.model import ENGINE_TORQUE
 from drivetrain.simulation.maneuvers import Segment
 
@@ -131,15 +130,15 @@ class CompiledDriveline:
     ----------
     model : DrivelineModel
     system : drivetrain.compiled.CompiledSystem
-    batch : BatchModel
-        Parameter matrices and steady states of variants.
+    batch : drivetrain.models.batch.BatchModel
+        Parameter matrices and steady states of variants (the model's own).
     output_names : tuple of str
         Outputs of the system, in order.
     """
 
     def __init__(self, model):
         self.model = model
-        self.batch = BatchModel(model)
+        self.batch = model.batch
         self.system = compiled_system(model)
         self.output_names = self.system.output_names
 

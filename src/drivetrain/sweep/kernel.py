@@ -257,11 +257,7 @@ def check_varied(model, names, batch=None) -> None:
     batch : BatchModel or BatchNumerics, optional
         The model's batch numerics, if already at hand.
     """
-    if batch is None:
-        from drivetrain.models.batch import BatchModel
-
-        batch = BatchModel(model)
-    _probe(model.vehicle, names, batch)
+    _probe(model.vehicle, names, model.batch if batch is None else batch)
 
 
 class SweepKernel:
@@ -488,11 +484,10 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
             )
 
     def build():
-        from drivetrain.models.batch import BatchModel
         from drivetrain.simulation.compiled import compiled_system
 
         system = compiled_system(model, monitors)
-        plan = SweepPlan.of(model, BatchModel(model), system, monitors)
+        plan = SweepPlan.of(model, model.batch, system, monitors)
         _store_plan_of(model, requested, plan)
         return SweepKernel(plan, model.vehicle, system, model)
 

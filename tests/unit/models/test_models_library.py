@@ -61,10 +61,19 @@ def test_parameter_values_follow_the_vehicle_gear_and_overrides():
     assert base.parameter_values[symbol("k_C")] == 500.0
     assert base.parameter_values[symbol("n_g")] == 3.0
     assert build_model("clutch", "textbook", gear=2).parameter_values[symbol("n_g")] == 2.0
-    stiff = build_model("clutch", "textbook", overrides={"clutch.stiffness": 800.0})
+    # a new value does not change the structure: the symbolic equations are the same,
+    # read from the cache rather than derived again
+    from drivetrain.bondgraph import BondGraph
+
+    def derive(self):
+        raise AssertionError("the equations of a known structure must not be derived again")
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(BondGraph, "equations", derive)
+        stiff = build_model("clutch", "textbook", overrides={"clutch.stiffness": 800.0})
     assert stiff.parameter_values[symbol("k_C")] == 800.0
-    # a new value does not change the structure: the symbolic equations are shared
-    assert stiff.equations is base.equations
+    assert stiff.equations.states == base.equations.states
+    assert list(stiff.equations.rhs) == list(base.equations.rhs)
 
 
 def test_full_model_binds_half_of_each_axle_value_per_side(models):
