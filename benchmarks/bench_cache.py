@@ -6,8 +6,8 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   use them: ``drivetrain simulate --out f.csv`` (derived equations), a repeated
   ``drivetrain sweep`` (its sweep plan), and a sweep of parameter values that have
   no plan yet (derived equations, model matrices, the recorded kernel source and
-  numba's machine code).  "Without" deletes that kind of entry before each run and
-  keeps every other;
+  numba's machine code), for the 5-state model and the 7-state ``full`` model.
+  "Without" deletes that kind of entry before each run and keeps every other;
 * the in-memory tables, within one process: the compiled system of a model
   (repeated ``simulate(..., backend="compiled")``), the sweep kernel of a model or
   plan (repeated ``run_sweep``), and the rigid-ratio derivation of Problem 6.7;
@@ -115,33 +115,43 @@ def run(args, root: Path) -> None:
     sweep = cli() + ["sweep", "--quiet", "--out", str(out / "s.parquet"),
                      "--vary", "clutch.stiffness=500"]
     # other values: no plan is stored for them (the plans are removed before each run)
-    other = cli() + ["sweep", "--quiet", "--out", str(out / "o.parquet"),
-                     "--set", "vehicle.mass=1500", "--vary", "clutch.stiffness=500"]
+    def new_values(model):
+        return cli() + ["sweep", "--model", model, "--quiet", "--out", str(out / "o.parquet"),
+                        "--set", "vehicle.mass=1500", "--vary", "clutch.stiffness=500"]
+
+    # new values: no plan is stored for them (the plans are removed before each run)
+    other, other_full = new_values(MODEL), new_values("full")
+    simulate_full = simulate + ["--model", "full"]
 
     t0 = time.perf_counter()
     subprocess.run(sweep, env=env, check=True, capture_output=True)  # compiles the kernel
     t_first = time.perf_counter() - t0
-    subprocess.run(simulate, env=env, check=True, capture_output=True)
-    subprocess.run(other, env=env, check=True, capture_output=True)
+    for cmd in (simulate, other, simulate_full, other_full):
+        subprocess.run(cmd, env=env, check=True, capture_output=True)
 
-    rows = []  # (layer, what is timed, with, without)
-    rows.append(("equations (disk)", "drivetrain simulate --out f.csv",
-                 *compare(simulate, env, remove("equations"), repeat)))
-    rows.append(("sweep plan (disk)", "drivetrain sweep, repeated",
-                 *compare(sweep, env, remove("plans"), repeat)))
-    for kind, label in (("equations", "equations (disk)"), ("matrices", "model matrices (disk)"),
-                        ("sources", "kernel source (disk)")):
-        # each run without a plan, as for parameter values swept for the first time
+    def without_plan(cmd, kind):
+        """Each run without a plan, as for parameter values swept for the first time."""
         with_, without = [], []
         for _ in range(repeat):
-            with_.append(_process(other, env, remove("plans")))
-            without.append(_process(other, env, remove("plans", kind)))
-        rows.append((label, "drivetrain sweep, new values",
-                     (min(w for w, _ in with_), min(c for _, c in with_)),
-                     (min(w for w, _ in without), min(c for _, c in without))))
+            with_.append(_process(cmd, env, remove("plans")))
+            without.append(_process(cmd, env, remove("plans", kind)))
+        return ((min(w for w, _ in with_), min(c for _, c in with_)),
+                (min(w for w, _ in without), min(c for _, c in without)))
+
+    rows = []  # (layer, what is timed, with, without)
+    rows.append(("sweep plan (disk)", "drivetrain sweep, repeated",
+                 *compare(sweep, env, remove("plans"), repeat)))
+    for model, sim, new in ((MODEL, simulate, other), ("full", simulate_full, other_full)):
+        rows.append(("equations (disk)", f"simulate --out f.csv, {model}",
+                     *compare(sim, env, remove("equations"), repeat)))
+        for kind, label in (("equations", "equations (disk)"),
+                            ("matrices", "model matrices (disk)")):
+            rows.append((label, f"sweep, new values, {model}", *without_plan(new, kind)))
+    rows.append(("kernel source (disk)", f"sweep, new values, {MODEL}",
+                 *without_plan(other, "sources")))
     if not args.quick:
         base = rows[-1][2]
-        rows.append(("numba machine code (disk)", "drivetrain sweep, new values", base,
+        rows.append(("numba machine code (disk)", f"sweep, new values, {MODEL}", base,
                      _process(other, env, remove("plans", "numba"))))
 
     # -- in one process -------------------------------------------------------------------
@@ -200,22 +210,22 @@ def run(args, root: Path) -> None:
           "(compiles the kernel)")
     print()
     print("whole processes, best of runs: wall [s] / CPU [s]")
-    print(f"{'layer':28s} {'process':34s} {'with':>13s} {'without':>13s} {'ratio':>8s}")
+    print(f"{'layer':28s} {'process':38s} {'with':>13s} {'without':>13s} {'ratio':>8s}")
     for layer, what, (w1, c1), (w0, c0) in rows:
-        print(f"{layer:28s} {what:34s} {w1:5.2f} / {c1:5.2f} {w0:5.2f} / {c0:5.2f} "
+        print(f"{layer:28s} {what:38s} {w1:5.2f} / {c1:5.2f} {w0:5.2f} / {c0:5.2f} "
               f"{c0 / c1:7.2f}x  {'pays' if c0 > 1.05 * c1 else 'does not pay'}")
     print()
     print("within one process, best of calls [ms]")
     print(f"{'layer':32s} {'call':40s} {'with':>9s} {'without':>9s} {'ratio':>9s}")
     for layer, what, t1, t0 in memory:
-        print(f"{layer:32s} {what:40s} {t1 * 1e3:9.2f} {t0 * 1e3:9.1f} {t0 / t1:8.0f}x")
+        print(f"{layer:32s} {what:40s} {t1 * 1e3:9.2f} {t0 * 1e3:9.1f} {t0 / t1:8.1f}x")
     print()
     print("removed layers:")
     print(f"  equations in memory: build_model takes {t_build * 1e3:.0f} ms with the disk read "
           f"of {t_read * 1e3:.1f} ms that a table would save ({t_read / t_build:.1%})")
     print(f"  parsed parameter sets in memory: load_vehicle('textbook') takes "
           f"{t_vehicle * 1e3:.1f} ms; a command loads its set once or twice, and the "
-          f"simulate process above takes {rows[0][2][0]:.2f} s")
+          f"simulate process above takes {rows[1][2][0]:.2f} s")
 
 
 if __name__ == "__main__":
