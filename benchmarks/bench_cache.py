@@ -8,6 +8,7 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   no plan yet (derived equations, model matrices, the recorded kernel source and
   numba's machine code), for the 5-state model and the 7-state ``full`` model.
   "Without" deletes that kind of entry before each run and keeps every other;
+* the derived equations also as the time of ``build_model`` in a fresh process;
 * the in-memory tables, within one process: the compiled system of a model
   (repeated ``simulate(..., backend="compiled")``), the sweep kernel of a model or
   plan (repeated ``run_sweep``), and the rigid-ratio derivation of Problem 6.7;
@@ -79,10 +80,36 @@ def call_time(fn, before=None, repeat: int = 3) -> float:
     return best
 
 
+def child(model: str) -> None:
+    """A fresh process: the time of building a model (equations derived or read) [s]."""
+    from drivetrain.models import build_model
+
+    t0 = time.perf_counter()
+    build_model(model)
+    print(time.perf_counter() - t0)
+
+
+def build_time(model: str, env, without, repeat: int) -> tuple[float, float]:
+    """Best time of build_model in a fresh process, with the cache and with `without` first."""
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", model]
+    times = {True: [], False: []}
+    for _ in range(repeat):
+        for keep in (True, False):
+            if not keep:
+                without()
+            out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True)
+            times[keep].append(float(out.stdout.split()[-1]))
+    return min(times[True]), min(times[False])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one run per row, no recompiling")
+    parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.child:
+        child(args.child)
+        return
     root = Path(tempfile.mkdtemp(prefix="drivetrain-bench-cache-"))
     try:
         run(args, root)
@@ -154,6 +181,8 @@ def run(args, root: Path) -> None:
         rows.append(("numba machine code (disk)", f"sweep, new values, {MODEL}", base,
                      _process(other, env, remove("plans", "numba"))))
 
+    builds = {m: build_time(m, env, remove("equations"), repeat) for m in (MODEL, "full")}
+
     # -- in one process -------------------------------------------------------------------
     from drivetrain.cache import entry_key, forget, load_entry
     from drivetrain.models import build_model
@@ -209,11 +238,22 @@ def run(args, root: Path) -> None:
           f"{os.getloadavg()[0]:.1f}; first sweep on the empty cache {t_first:.1f} s "
           "(compiles the kernel)")
     print()
-    print("whole processes, best of runs: wall [s] / CPU [s]")
+    print("whole processes, best of runs: wall [s] / CPU [s]; ratio of the CPU times")
     print(f"{'layer':28s} {'process':38s} {'with':>13s} {'without':>13s} {'ratio':>8s}")
+    best: dict[str, tuple[float, str]] = {}
     for layer, what, (w1, c1), (w0, c0) in rows:
         print(f"{layer:28s} {what:38s} {w1:5.2f} / {c1:5.2f} {w0:5.2f} / {c0:5.2f} "
-              f"{c0 / c1:7.2f}x  {'pays' if c0 > 1.05 * c1 else 'does not pay'}")
+              f"{c0 / c1:7.2f}x")
+        if layer not in best or c0 / c1 > best[layer][0]:
+            best[layer] = (c0 / c1, what)
+    print("each layer where it saves most (it pays above 1.05x, the noise of these runs):")
+    for layer, (ratio, what) in best.items():
+        print(f"  {layer:28s} {ratio:6.2f}x  {what}: {'pays' if ratio > 1.05 else 'does not pay'}")
+    print()
+    print("building a model in a fresh process, best of runs [ms]:")
+    for m, (t1, t0) in builds.items():
+        print(f"  {'equations (disk)':26s} build_model({m!r}): {t1 * 1e3:6.0f} with, "
+              f"{t0 * 1e3:6.0f} without ({t0 / t1:.2f}x)")
     print()
     print("within one process, best of calls [ms]")
     print(f"{'layer':32s} {'call':40s} {'with':>9s} {'without':>9s} {'ratio':>9s}")
