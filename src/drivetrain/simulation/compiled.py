@@ -73,20 +73,12 @@ def _key(model, monitors) -> tuple:
     """What the compiled system of a model depends on: structure, outputs, engine map."""
     from drivetrain.models.model import structure_key
 
-    em = model.vehicle.engine_map
     return (
         model.name,
         structure_key(model.assembly),
         tuple(sorted(model.assembly.bindings)),
         tuple(sorted(model.assembly.signals.items())),
-        em.wot_speed,
-        em.wot_torque,
-        str(em.fit),
-        em.degree,
-        em.mt_a,
-        em.mt_b,
-        em.mt_c,
-        em.mt_d,
+        model.vehicle.engine_map,  # frozen parameters: hashed by value
         None if monitors is None else tuple(monitors),
     )
 
