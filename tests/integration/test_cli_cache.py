@@ -111,6 +111,7 @@ def healing_root(tmp_path_factory):
         shutil.copytree(session, root / "kernels")
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("DRIVETRAIN_CACHE_DIR", str(root))
+        as_new_process(mp)  # a kernel held in memory would spare the sweep its plan
         yield root
 
 
