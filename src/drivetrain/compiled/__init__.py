@@ -20,8 +20,8 @@ import importlib
 # drivetrain.models) does not import numba.
 _PUBLIC = {
     "STATUS_MESSAGES": "results",
-    "STIFFNESS_LIMIT": "templates",
-    "SUMMARY_FIELDS": "templates",
+    "STIFFNESS_LIMIT": "layout",
+    "SUMMARY_FIELDS": "layout",
     "SUPPORTED_FUNCTIONS": "printer",
     "BatchResult": "results",
     "CompiledSystem": "system",

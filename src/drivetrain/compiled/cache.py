@@ -147,7 +147,13 @@ def load_kernel_module(source: str, directory: Path | None = None) -> ModuleType
     return module
 
 
-_GENERATOR = ("codegen.py", "templates.py", "printer.py", "tableaus.py", "cache.py")
+_GENERATOR = (
+    "codegen.py", "printer.py", "cache.py",
+    # The integrators a generated module runs (codegen.INTEGRATOR_MODULES).
+    "binding.py", "dense.py", "dopri5.py", "integrators.py", "lanes.py", "layout.py",
+    "linalg.py", "output.py", "rosenbrock.py", "special.py", "steps.py", "summary.py",
+    "tableaus.py",
+)
 
 
 def _generator_fingerprint() -> str:

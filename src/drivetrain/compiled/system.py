@@ -23,8 +23,17 @@ from drivetrain.compiled.cache import (
     record_source,
     system_key,
 )
+from drivetrain.compiled.layout import (
+    FLAG_OUTPUTS,
+    FLAG_STATES,
+    FLAG_SUMMARY,
+    LANES,
+    METHODS,
+    NSTATS,
+    NSUMMARY,
+    SUMMARY_FIELDS,
+)
 from drivetrain.compiled.results import STATUS_MESSAGES, BatchResult
-from drivetrain.compiled.templates import METHODS, NSTATS, NSUMMARY, SUMMARY_FIELDS
 from drivetrain.errors import ModelError, ParameterError, SimulationError
 
 if TYPE_CHECKING:
@@ -33,10 +42,6 @@ if TYPE_CHECKING:
     from drivetrain.compiled.codegen import SymbolicSystem
 
 __all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system"]
-
-_FLAG_X = 1
-_FLAG_Y = 2
-_FLAG_SUMMARY = 4
 
 
 def _label(sym: sympy.Symbol) -> str:
@@ -427,7 +432,8 @@ class CompiledSystem:
         stats = np.zeros(NSTATS)
         run = getattr(self._module, f"run_{method}")
         status = run(
-            x0, P, tb, to, rtol, atol, max_steps, X, Y, S, _FLAG_X | _FLAG_Y, float(tb[0]), stats
+            x0, P, tb, to, rtol, atol, max_steps, X, Y, S, FLAG_STATES | FLAG_OUTPUTS,
+            float(tb[0]), stats,
         )
         if status != 0:
             raise self._error(int(status), stats, tb)
@@ -510,15 +516,15 @@ class CompiledSystem:
         nt = to.size
         flags = 0
         if full:
-            flags |= _FLAG_Y
+            flags |= FLAG_OUTPUTS
             if return_states:
-                flags |= _FLAG_X
+                flags |= FLAG_STATES
         else:
-            flags |= _FLAG_SUMMARY
-        X = self._buffer(out_states, "out_states", (nv, nt, self.n_states), flags & _FLAG_X)
-        Y = self._buffer(out, "out", (nv, nt, self.n_outputs), flags & _FLAG_Y)
+            flags |= FLAG_SUMMARY
+        X = self._buffer(out_states, "out_states", (nv, nt, self.n_states), flags & FLAG_STATES)
+        Y = self._buffer(out, "out", (nv, nt, self.n_outputs), flags & FLAG_OUTPUTS)
         nmon = max(len(self.monitor_names), 1)
-        S = np.empty((nv, nmon, NSUMMARY) if flags & _FLAG_SUMMARY else (1, nmon, NSUMMARY))
+        S = np.empty((nv, nmon, NSUMMARY) if flags & FLAG_SUMMARY else (1, nmon, NSUMMARY))
         status = np.zeros(nv, dtype=np.int64)
         stats = np.zeros((nv, NSTATS))
         kernel = getattr(self._module, f"batch_{method}")
@@ -534,12 +540,12 @@ class CompiledSystem:
         try:
             threads = numba.get_num_threads()
             # Chunks much smaller than nv / threads balance variants of unequal cost.
-            # Summary-only Dormand-Prince runs integrate two variants per pass.
-            paired = method == "dopri5" and flags == _FLAG_SUMMARY
-            units = (nv + 1) // 2 if paired else nv
+            # Summary-only Dormand-Prince runs advance LANES variants per pass.
+            lanes = method == "dopri5" and flags == FLAG_SUMMARY
+            units = (nv + LANES - 1) // LANES if lanes else nv
             with numba.parallel_chunksize(max(1, units // (threads * 16))):
-                if paired:
-                    self._module.batch_pairs_dopri5(X0, P, tb, to, rtol, atol, max_steps, S,
+                if lanes:
+                    self._module.batch_lanes_dopri5(X0, P, tb, to, rtol, atol, max_steps, S,
                                                     t_from, status, stats)
                 else:
                     kernel(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags, t_from,
@@ -550,12 +556,12 @@ class CompiledSystem:
         failed = status != 0
         if np.any(failed):
             # Rows of a failed variant past its failure were never written.
-            if flags & _FLAG_Y:
+            if flags & FLAG_OUTPUTS:
                 Y[failed] = np.nan
-            if flags & _FLAG_X:
+            if flags & FLAG_STATES:
                 X[failed] = np.nan
         summary = None
-        if flags & _FLAG_SUMMARY:
+        if flags & FLAG_SUMMARY:
             S[failed] = np.nan
             summary = {
                 f"{m}.{f}": S[:, j, i]
@@ -566,8 +572,8 @@ class CompiledSystem:
             t_out=to,
             status=status,
             summary=summary,
-            Y=Y if flags & _FLAG_Y else None,
-            X=X if flags & _FLAG_X else None,
+            Y=Y if flags & FLAG_OUTPUTS else None,
+            X=X if flags & FLAG_STATES else None,
             output_names=self.output_names,
             state_names=self.state_names,
             n_steps=stats[:, 2].astype(np.int64),

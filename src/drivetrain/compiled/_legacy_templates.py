@@ -1,4 +1,6 @@
-"""Source templates of the integrators written into every generated kernel module.
+"""Legacy generator (integrators in strings), kept only for the equivalence test.
+
+Source templates of the integrators written into every generated kernel module.
 
 The templates refer to names the generated part of the module defines: ``derive``
 (parameter-only subexpressions q of a segment), ``_rhs``, ``_jac``, ``_tgrad``

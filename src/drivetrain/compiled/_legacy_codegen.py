@@ -1,0 +1,454 @@
+"""Legacy generator (integrators in strings), kept only for the equivalence test.
+
+Generate the source of one kernel module from symbolic equations.
+
+The generated module defines, for callers,
+
+- ``rhs(t, x, p, dx)``: the right-hand side dx/dt = f(t, x, p),
+- ``outputs(t, x, p, y)``: the outputs y = g(t, x, p),
+- ``jac(t, x, p, J)``: the exact Jacobian df/dx,
+
+and the integrators of :mod:`drivetrain.compiled.templates` (``run_<method>`` for
+one variant, ``batch_<method>`` in parallel over variants).
+
+Two transformations make the integrators' inner functions cheap:
+
+- Subexpressions that depend on the parameters only (equivalent inertias, 1/I,
+  the throttle factor of an engine law, constant Jacobian entries) are evaluated
+  once per segment by ``derive(p, q)`` into the vector q; the inner functions
+  ``_rhs``, ``_jac``, ``_tgrad`` take q as well; ``_outputs_block`` and
+  ``_monitors_block`` evaluate the outputs at a block of grid points.  A
+  power ``b**e`` with a positive parameter-only base b and a state-dependent
+  exponent becomes ``exp(e * log(b))`` with log(b) in q (relative difference of the
+  order of ``|e log b|`` machine epsilons).
+- An exponential of time and parameters only (the throttle factor of an engine
+  law during a ramp) is memoised in two more slots of q: the right-hand side, the
+  Jacobian, the time derivative and the outputs (at each grid point) compute it
+  only when its argument differs from that of the previous call, so a constant
+  throttle costs one exponential per segment.  The values are those of
+  computing it every time.  Likewise a power ``b**e`` with a positive base b of
+  time and parameters and a state-dependent exponent (the engine map's throttle
+  term raised to a power of the engine speed) becomes ``exp(e * log(b))`` with
+  log(b) memoised: one exponential per call instead of a general power.
+- Every function body is the output of ``sympy.cse``.
+
+The inner functions never allocate and are compiled without numba's reference
+counting (``_nrt=False``): they are called at every stage and output point, where
+the reference-count updates of their array arguments would cost more than the
+arithmetic.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import sympy
+
+from drivetrain.compiled._legacy_templates import coefficient_block, integrator_source
+from drivetrain.compiled.printer import NumbaPrinter
+
+__all__ = ["GENERATOR_VERSION", "SymbolicSystem", "generate_source", "hoist_parameters"]
+
+#: Part of every generated module, so that a change of the generator changes the
+#: hash of the source and therefore the cache entry.
+GENERATOR_VERSION = "8"
+
+_LEAF = '@njit(cache=True, error_model="numpy", _nrt=False)'
+_PUBLIC = '@njit(cache=True, error_model="numpy")'
+
+
+@dataclass(frozen=True)
+class SymbolicSystem:
+    """Equations in the internal symbols, ready for code generation.
+
+    Attributes
+    ----------
+    states, params : tuple of sympy.Symbol
+        Internal real symbols standing for ``x[i]`` and ``p[j]``.
+    time : sympy.Symbol
+        Internal real symbol standing for ``t``.
+    rhs : tuple of sympy.Expr
+        Right-hand sides, one per state.
+    outputs : tuple of sympy.Expr
+        Output expressions in output order.
+    monitors : tuple of int
+        Indices into `outputs` of the monitored outputs.
+    labels : dict
+        Caller's names of the internal symbols, written as comments.
+    output_names : tuple of str
+        Caller's names of the outputs, written as comments.
+    """
+
+    states: tuple[sympy.Symbol, ...]
+    params: tuple[sympy.Symbol, ...]
+    time: sympy.Symbol
+    rhs: tuple[sympy.Expr, ...]
+    outputs: tuple[sympy.Expr, ...]
+    monitors: tuple[int, ...]
+    labels: dict[sympy.Symbol, str]
+    output_names: tuple[str, ...]
+
+
+class _Hoister:
+    """Replace parameter-only subexpressions by symbols q_k (shared registry)."""
+
+    def __init__(self, params: Sequence[sympy.Symbol], time: sympy.Symbol | None = None):
+        self.params = frozenset(params)
+        self.derived: dict[sympy.Expr, sympy.Symbol] = {}
+        self.time = time
+        # (function name, argument) -> symbol; "exp" or "log" of time and parameters.
+        self.memo: dict[tuple[str, sympy.Expr], sympy.Symbol] = {}
+
+    def _param_only(self, e: sympy.Basic) -> bool:
+        return e.free_symbols <= self.params
+
+    def _register(self, e: sympy.Expr) -> sympy.Expr:
+        if e.is_Atom:
+            return e
+        sym = self.derived.get(e)
+        if sym is None:
+            sym = sympy.Symbol(f"_dtq{len(self.derived)}", real=True)
+            self.derived[e] = sym
+        return sym
+
+    def __call__(self, e: sympy.Basic) -> sympy.Basic:
+        if e.is_Atom:
+            return e
+        if isinstance(e, (sympy.logic.boolalg.Boolean, sympy.Rel)):
+            # Conditions stay comparisons; their operands may be hoisted.
+            return e.func(*[self(a) for a in e.args])
+        if self._param_only(e):
+            return self._register(e)
+        if isinstance(e, sympy.Piecewise):
+            return sympy.Piecewise(*[(self(v), self(c)) for v, c in e.args], evaluate=False)
+        if isinstance(e, (sympy.Add, sympy.Mul)):
+            fixed = [a for a in e.args if self._param_only(a)]
+            moving = [self(a) for a in e.args if not self._param_only(a)]
+            if len(fixed) == 1 and fixed[0].is_Atom:
+                head = fixed
+            elif fixed:
+                head = [self._register(e.func(*fixed))]
+            else:
+                head = []
+            return e.func(*(head + moving), evaluate=False)
+        if (
+            self.time is not None
+            and isinstance(e, sympy.exp)
+            and e.free_symbols <= self.params | {self.time}
+        ):
+            # exp of time and parameters only (a throttle law): the same argument
+            # as at the previous call (a constant throttle) gives the same value.
+            return self._memoised("exp", self(e.args[0]))
+        if (
+            isinstance(e, sympy.Pow)
+            and self._param_only(e.base)
+            and not e.base.is_number
+            and e.base.is_positive
+        ):
+            # Parameter factors of the exponent merge with log(b) into one q.
+            return sympy.exp(self(sympy.Mul(e.exp, sympy.log(e.base))), evaluate=False)
+        if (
+            self.time is not None
+            and isinstance(e, sympy.Pow)
+            and not e.exp.is_number
+            and e.base.free_symbols <= self.params | {self.time}
+            and e.base.is_positive
+        ):
+            # b(t, p)**e(x): exp(e * log b) with log b memoised like exp above.
+            log_b = self._memoised("log", self(e.base))
+            return sympy.exp(sympy.Mul(self(e.exp), log_b), evaluate=False)
+        return e.func(*[self(a) for a in e.args], evaluate=False)
+
+    def _memoised(self, func: str, arg: sympy.Expr) -> sympy.Symbol:
+        # Arguments may contain earlier memo symbols: creation order is evaluation order.
+        sym = self.memo.get((func, arg))
+        if sym is None:
+            sym = sympy.Symbol(f"_dtm{len(self.memo)}", real=True)
+            self.memo[(func, arg)] = sym
+        return sym
+
+
+def hoist_parameters(
+    groups: Sequence[Sequence[sympy.Expr]], params: Sequence[sympy.Symbol]
+) -> tuple[list[list[sympy.Expr]], list[tuple[sympy.Symbol, sympy.Expr]]]:
+    """Move parameter-only subexpressions of all `groups` into derived symbols.
+
+    Parameters
+    ----------
+    groups : list of list of sympy.Expr
+        Expression lists (right-hand side, Jacobian, outputs, ...).
+    params : list of sympy.Symbol
+        Parameter symbols.
+
+    Returns
+    -------
+    groups : list of list of sympy.Expr
+        The expressions with derived symbols.
+    derived : list of (sympy.Symbol, sympy.Expr)
+        Derived symbols and their parameter-only expressions, in index order.
+    """
+    new, derived, _ = _hoist(groups, params)
+    return new, derived
+
+
+def _hoist(groups, params, time=None, memo_groups=()):
+    """:func:`hoist_parameters`, and memo symbols of exp/log(time, parameters) in `memo_groups`.
+
+    Returns the groups, the derived symbols and ``[(symbol, function, argument), ...]``
+    of the memoised exponentials and logarithms, in evaluation order.
+    """
+    plain = _Hoister(params)
+    memo = _Hoister(params, time)
+    memo.derived = plain.derived  # one registry of derived symbols for both
+    new = [
+        [(memo if i in memo_groups else plain)(sympy.sympify(e)) for e in g]
+        for i, g in enumerate(groups)
+    ]
+    derived = [(sym, expr) for expr, sym in plain.derived.items()]
+    return new, derived, [(sym, func, arg) for (func, arg), sym in memo.memo.items()]
+
+
+def _body(
+    exprs: Sequence[sympy.Expr],
+    targets: Sequence[str],
+    names: dict[sympy.Symbol, str],
+    loads: dict[sympy.Symbol, str],
+    inner_loads: dict[sympy.Symbol, str] | None = None,
+    loop: str | None = None,
+    zero_dirac: bool = False,
+    memo: Sequence[tuple[sympy.Symbol, str, sympy.Expr, int]] = (),
+) -> list[str]:
+    """Lines of a function body assigning `exprs` to `targets` after CSE.
+
+    `loads` are written first (only those of used symbols); with `loop`, the
+    `inner_loads` and the assignments form the body of that loop.
+    """
+    exprs = [sympy.sympify(e) for e in exprs]
+    if not exprs:
+        return ["    pass"]
+    replacements, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("c_"))
+    names = dict(names)
+    for sym, _ in replacements:
+        names[sym] = str(sym)
+    printer = NumbaPrinter(names, zero_dirac=zero_dirac)
+    used: set[sympy.Symbol] = set()
+    for _, e in replacements:
+        used |= e.free_symbols
+    for e in reduced:
+        used |= e.free_symbols
+    # A memo argument may use an earlier memo symbol: close `used` over them.
+    for sym, _, arg, _ in reversed(memo):
+        if sym in used:
+            used |= arg.free_symbols
+    memo = [m for m in memo if m[0] in used]
+    lines = [line for sym, line in loads.items() if sym in used]
+    memo_lines = []
+    for sym, func, arg, slot in memo:
+        # q[slot] holds the last argument (NaN after derive), q[slot + 1] its value.
+        a = f"{names[sym]}_arg"
+        memo_lines += [
+            f"    {a} = {printer(arg)}",
+            f"    if {a} != q[{slot}]:",
+            f"        q[{slot}] = {a}",
+            f"        q[{slot + 1}] = math.{func}({a})",
+            f"    {names[sym]} = q[{slot + 1}]",
+        ]
+    inner = [line for sym, line in (inner_loads or {}).items() if sym in used]
+    if loop is None:
+        lines += memo_lines
+    else:
+        # In a loop over grid points the argument moves with each point's time.
+        inner += memo_lines
+    inner += [f"    {sym} = {printer(e)}" for sym, e in replacements]
+    inner += [f"    {tg} = {printer(e)}" for tg, e in zip(targets, reduced, strict=True)]
+    if loop is not None:
+        lines.append(f"    {loop}")
+        inner = ["    " + line for line in inner]
+    return lines + inner
+
+
+def _is_affine(expr: sympy.Expr, states, time: sympy.Symbol) -> bool:
+    """True if `expr` is affine in the states with coefficients free of states and time."""
+    expr = sympy.sympify(expr)
+    if time in expr.free_symbols:
+        return False
+    moving = set(states)
+    return all(not (sympy.diff(expr, s).free_symbols & moving) for s in states)
+
+
+_MAG = sympy.Symbol("_dtmag", positive=True)
+
+
+def _monitor_coefficients(system: SymbolicSystem):
+    """Expressions of ``_monitor_coeffs`` and its coefficient symbols, or None.
+
+    For affine monitors y_j = g_j(x), a step's continuous extension
+    x + th*(c1 + th*(c2 + th*(c3 + th*c4))) gives the polynomial
+    y_j = A0 + th*(A1 + th*(A2 + th*(A3 + th*A4))) with A0 = g_j(x) and
+    Ak = dg_j/dx . ck; A5 = |g_j(0)| + mag * sum_i |dg_j/dx_i|, with mag >=
+    max_i (|x_i| + sum_k |ck_i|) from the caller, bounds the magnitude of the terms,
+    from which the rounding of either evaluation follows (the sums of |dg_j/dx_i| are
+    parameters only: evaluated once per segment).
+    """
+    monitors = [system.outputs[i] for i in system.monitors]
+    if not monitors or not all(_is_affine(g, system.states, system.time) for g in monitors):
+        return None
+    nx = len(system.states)
+    coeff = [[sympy.Symbol(f"_dtc{k}_{i}", real=True) for i in range(nx)] for k in range(4)]
+    zero = {s: 0 for s in system.states}
+    exprs = []
+    for g in monitors:
+        g = sympy.sympify(g)
+        grad = [sympy.diff(g, s) for s in system.states]
+        exprs.append(g)
+        for ck in coeff:
+            exprs.append(sympy.Add(*[d * c for d, c in zip(grad, ck, strict=True) if d != 0]))
+        exprs.append(sympy.Abs(g.subs(zero))
+                     + _MAG * sympy.Add(*[sympy.Abs(d) for d in grad if d != 0]))
+    return exprs, coeff
+
+
+def _function(decorator: str, signature: str, doc: str, lines: list[str]) -> str:
+    return "\n".join([decorator, f"def {signature}:", f'    """{doc}"""'] + lines) + "\n"
+
+
+def generate_source(system: SymbolicSystem) -> str:
+    """Python source of the kernel module of `system`.
+
+    Parameters
+    ----------
+    system : SymbolicSystem
+        Equations in internal symbols.
+
+    Returns
+    -------
+    str
+        Module source; its hash names the cache entry.
+    """
+    nx = len(system.states)
+    nout = len(system.outputs)
+    f = sympy.Matrix(system.rhs)
+    jac = f.jacobian(sympy.Matrix(system.states))
+    tgrad = list(f.diff(system.time))
+    jac_entries = [(i, j) for i in range(nx) for j in range(nx)]
+    affine = _monitor_coefficients(system)
+    nmon = len(system.monitors)
+    # The functions called at every stage or grid point memoise exponentials and
+    # logarithms of time and parameters (two slots of q each, after the derived
+    # parameters).
+    groups, derived, memo_args = _hoist(
+        [
+            list(system.rhs),
+            [jac[i, j] for i, j in jac_entries],
+            tgrad,
+            list(system.outputs),
+            affine[0] if affine else [],
+        ],
+        system.params,
+        system.time,
+        memo_groups=(0, 1, 2, 3),
+    )
+    g_rhs, g_jac, g_tgrad, g_out, g_coeff = groups
+    memo = [(sym, func, arg, len(derived) + 2 * k)
+            for k, (sym, func, arg) in enumerate(memo_args)]
+
+    names = {s: f"x_{i}" for i, s in enumerate(system.states)}
+    names.update({s: f"p_{j}" for j, s in enumerate(system.params)})
+    names.update({s: f"q_{k}" for k, (s, _) in enumerate(derived)})
+    names[system.time] = "t"
+    names.update({sym: f"m_{k}" for k, (sym, _, _, _) in enumerate(memo)})
+    x_loads = {s: f"    x_{i} = x[{i}]  # {system.labels[s]}"
+               for i, s in enumerate(system.states)}
+    pq_loads = {s: f"    p_{j} = p[{j}]  # {system.labels[s]}"
+                for j, s in enumerate(system.params)}
+    pq_loads.update({s: f"    q_{k} = q[{k}]" for k, (s, _) in enumerate(derived)})
+    # Output functions evaluate a block of m grid points (tt[k0 + r], XT[:, r]):
+    # parameters are loaded once and the loop over points can be vectorised.
+    block_loads = {system.time: "    t = tk[r]"}
+    block_loads.update({s: f"    x_{i} = XT[{i}, r]  # {system.labels[s]}"
+                        for i, s in enumerate(system.states)})
+
+    def body(exprs, targets, zero_dirac=False):
+        return _body(exprs, targets, names, {**x_loads, **pq_loads}, zero_dirac=zero_dirac,
+                     memo=memo)
+
+    if affine:
+        c_loads = {}
+        names[_MAG] = "mag"
+        for k, ck in enumerate(affine[1]):
+            for i, sym in enumerate(ck):
+                names[sym] = f"c{k + 1}_{i}"
+                c_loads[sym] = f"    c{k + 1}_{i} = c{k + 1}[{i}]"
+        coeff_body = _body(g_coeff, [f"A[{j}, {m}]" for j in range(nmon) for m in range(6)],
+                           names, {**x_loads, **c_loads, **pq_loads})
+    else:
+        coeff_body = ["    pass"]
+
+    def block_body(exprs, targets, out):
+        # Views of the block (tk, and Yk for Y) avoid index wrap-around arithmetic.
+        lines = _body(exprs, targets, names, pq_loads, block_loads, "for r in range(m):",
+                      memo=memo)
+        head = ["    tk = tt[k0:k0 + m]"] if any("tk[r]" in line for line in lines) else []
+        if out == "Y":
+            head.append("    Yk = Y[k0:k0 + m]")
+        return head + lines
+
+    parts = [
+        f"# Generated by drivetrain.compiled (generator version {GENERATOR_VERSION}).",
+        "# States: " + ", ".join(f"x[{i}]={system.labels[s]}"
+                                 for i, s in enumerate(system.states)),
+        "# Parameters: " + ", ".join(f"p[{j}]={system.labels[s]}"
+                                     for j, s in enumerate(system.params)),
+        "# Outputs: " + ", ".join(f"y[{i}]={n}" for i, n in enumerate(system.output_names)),
+        "import math",
+        "",
+        "import numpy as np",
+        "from numba import njit, prange",
+        "",
+        f"NX = {nx}",
+        f"NP = {len(system.params)}",
+        f"NQ = {len(derived) + 2 * len(memo)}",
+        f"NOUT = {nout}",
+        f"NMON = {nmon}",
+        f"MON_AFFINE = {bool(affine)}",
+        f"HAS_TIME = {any(e != 0 for e in tgrad)}",
+        coefficient_block(),
+        _function(_LEAF, "derive(p, q)",
+                  "Parameter-only subexpressions, once per segment.",
+                  body([e for _, e in derived], [f"q[{k}]" for k in range(len(derived))])
+                  + [f"    q[{slot}] = math.nan" for _, _, _, slot in memo]),
+        _function(_LEAF, "_rhs(t, x, p, q, dx)", "Right-hand side dx/dt = f(t, x, p).",
+                  body(g_rhs, [f"dx[{i}]" for i in range(nx)])),
+        _function(_LEAF, "_jac(t, x, p, q, J)", "Exact Jacobian J[i, j] = d f_i / d x_j.",
+                  body(g_jac, [f"J[{i}, {j}]" for i, j in jac_entries], zero_dirac=True)),
+        _function(_LEAF, "_tgrad(t, x, p, q, ft)", "Partial derivative d f / d t.",
+                  body(g_tgrad, [f"ft[{i}]" for i in range(nx)], zero_dirac=True)),
+        _function(_LEAF, "_outputs_block(tt, k0, XT, m, p, q, Y)",
+                  "Outputs Y[k0 + r] = g(tt[k0 + r], XT[:, r], p) for r < m.",
+                  block_body(g_out, [f"Yk[r, {i}]" for i in range(nout)], "Y")),
+        _function(_LEAF, "_monitors_block(tt, k0, XT, m, p, q, YM)",
+                  "Monitored outputs YM[j, r] at the grid points k0 + r, r < m.",
+                  block_body([g_out[i] for i in system.monitors],
+                             [f"YM[{j}, r]" for j in range(len(system.monitors))], "YM")),
+    ]
+    parts.append(_function(
+        _LEAF, "_monitor_coeffs(x, c1, c2, c3, c4, mag, p, q, A)",
+        "Power-basis coefficients A[j, :5] of the affine monitors over a step, and A[j, 5].",
+        coeff_body))
+    for public, call, out, doc in (
+        ("rhs", "_rhs(t, x, p, q, dx)", "dx",
+         "Right-hand side dx/dt = f(t, x, p), written into dx."),
+        ("outputs", "_outputs_block(np.full(1, t), 0, x.reshape((NX, 1)), 1, p, q, "
+         "y.reshape((1, y.shape[0])))", "y",
+         "Outputs y = g(t, x, p), written into y."),
+        ("jac", "_jac(t, x, p, q, J)", "J",
+         "Exact Jacobian J[i, j] = d f_i / d x_j, written into J."),
+    ):
+        parts.append(_function(_PUBLIC, f"{public}(t, x, p, {out})", doc, [
+            "    q = np.empty(max(NQ, 1))",
+            "    derive(p, q)",
+            f"    {call}",
+        ]))
+    parts.append(integrator_source())
+    return "\n".join(parts)

@@ -1,0 +1,281 @@
+"""Drivers of the integrators: one variant, batches in parallel, the stiffness test.
+
+A generated kernel module binds these to its system (``SYSTEM``) under the names
+that :class:`drivetrain.compiled.system.CompiledSystem` calls: ``run_<method>``
+(:func:`run`), ``batch_<method>`` (:func:`batch`), ``batch_lanes_dopri5``
+(:func:`batch_lanes`), ``segment_is_stiff`` and ``rhs``, ``outputs``, ``jac``.
+
+A manoeuvre is a sequence of segments with their own parameter vectors; each
+segment starts with a fresh step-size estimate.  Conventions:
+
+- ``flags`` and ``stats``: :mod:`drivetrain.compiled.layout`;
+- return value: a status code (``STATUS_MESSAGES`` in
+  :mod:`drivetrain.compiled.results`).
+
+The method is a :class:`Method` value (``DOPRI5``, ``ROSENBROCK``, ``AUTO``): its
+numba type is its name, so a driver is compiled with the one method it is given.
+"""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+from numba import njit, prange
+from numba.extending import overload
+
+from drivetrain.compiled import dopri5, rosenbrock
+from drivetrain.compiled.binding import (
+    Static,
+    derive,
+    jac,
+    monitors_affine,
+    n_derived,
+    n_monitors,
+    n_states,
+    outputs_block,
+    rhs,
+)
+from drivetrain.compiled.dense import CHUNK
+from drivetrain.compiled.lanes import integrate_lanes
+from drivetrain.compiled.layout import (
+    FLAG_OUTPUTS,
+    FLAG_STATES,
+    FLAG_SUMMARY,
+    LANES,
+    NSTATS,
+    STIFFNESS_LIMIT,
+)
+from drivetrain.compiled.linalg import spectral_radius
+from drivetrain.compiled.output import emit_start
+from drivetrain.compiled.steps import initial_step
+from drivetrain.compiled.summary import min_spacing
+
+__all__ = [
+    "AUTO",
+    "DOPRI5",
+    "ROSENBROCK",
+    "Method",
+    "batch",
+    "batch_lanes",
+    "evaluate_jac",
+    "evaluate_outputs",
+    "evaluate_rhs",
+    "run",
+    "segment_is_stiff",
+]
+
+class Method(Static):
+    """An integration method, by name (``"dopri5"``, ``"rosenbrock"``, ``"auto"``)."""
+
+
+DOPRI5 = Method("dopri5")
+ROSENBROCK = Method("rosenbrock")
+AUTO = Method("auto")
+
+
+@njit(error_model="numpy", _nrt=False)
+def _stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats):
+    # The rule of method "auto" at (t, x): (stiff, rho, expected step).  Counts the
+    # evaluations of f and of the Jacobian in stats.
+    rhs(system, t, x, p, q, W[0])
+    _, hacc = initial_step(system, t, x, p, q, W[0], hmax, rtol, atol, 5.0, W[1], W[2], stats)
+    jac(system, t, x, p, q, J)
+    stats[0] += 1.0
+    stats[1] += 1.0
+    rho = spectral_radius(system, J, B, C)
+    h = min(hmax, hacc)
+    return rho * h > STIFFNESS_LIMIT, rho, h
+
+
+# One segment by each method.  Compiled through `integrate_segment`, which picks
+# one of them by the type of its method argument.
+
+
+def _dopri5_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
+                    W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
+                          W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+
+
+def _rosenbrock_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
+                        max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
+                        dtmin, stats):
+    stats[4] += 1.0
+    return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
+                              max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
+                              t_from, dtmin, stats)
+
+
+def _auto_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
+                  W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    stiff, _, _ = _stiffness(system, a, x, p, q, hmax, rtol, atol, W, J, M, B, stats)
+    if stiff:
+        stats[4] += 1.0
+        return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
+                                  max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
+                                  t_from, dtmin, stats)
+    return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
+                          W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+
+
+_SEGMENTS = {DOPRI5.key: _dopri5_segment, ROSENBROCK.key: _rosenbrock_segment,
+             AUTO.key: _auto_segment}
+
+
+def integrate_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
+                      max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
+                      dtmin, stats):
+    """One segment [a, b] by `method`; ``(status, k)`` as :func:`dopri5.segment`."""
+    return _SEGMENTS[method.key](method, system, a, b, x, p, q, tout, k, last, rtol, atol,
+                                 hmax, max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW,
+                                 AC, flags, t_from, dtmin, stats)
+
+
+def _integrate_segment(method, *args):
+    return _SEGMENTS[method.key_]
+
+
+# numba wants the typing function's signature to be the implementations'.
+_integrate_segment.__signature__ = inspect.signature(integrate_segment)
+overload(integrate_segment, jit_options={"error_model": "numpy"})(_integrate_segment)
+
+
+@njit(error_model="numpy")
+def run(system, method, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, stats):
+    """Integrate one variant over all segments.
+
+    Parameters
+    ----------
+    system : SystemHandle
+    method : Method
+    x0 : array, shape (nx,)
+        Initial state at tb[0].
+    P : array, shape (nseg, np)
+        Parameters of each segment.
+    tb : array, shape (nseg + 1,)
+        Segment boundaries [s].
+    tout : array, shape (nt,)
+        Output grid [s] within [tb[0], tb[-1]]; a time equal to a boundary belongs
+        to the segment that starts there (the last time to the last segment).
+    rtol, atol : float
+        Tolerances.
+    max_steps : int
+        Step limit of the run (accepted and rejected).
+    X, Y, S : array
+        States (nt, nx), outputs (nt, nout) and summary (nmon, NSUMMARY), written
+        as `flags` selects.
+    flags : int
+        What is written (:mod:`drivetrain.compiled.layout`).
+    t_from : float
+        Start of the first-cycle search [s].
+    stats : array, shape (NSTATS,)
+        Counters of the run (written).
+
+    Returns
+    -------
+    int
+        Status: 0, or the failure code; stats[5] and stats[6] hold the time and
+        segment of a failure.
+    """
+    nx = n_states(system)
+    nmon = max(n_monitors(system), 1)
+    nseg = P.shape[0]
+    W = np.empty((17, nx))
+    J = np.empty((nx, nx))
+    M = np.empty((nx, nx))
+    B = np.empty((nx, nx))
+    piv = np.empty(nx, np.int64)
+    SW = np.zeros((nmon, 5))
+    AC = np.empty((nmon, 6))
+    dtmin = min_spacing(tout) if monitors_affine(system) and flags == FLAG_SUMMARY else 0.0
+    XT = np.empty((nx, CHUNK))
+    TH = np.empty(CHUNK)
+    YM = np.empty((nmon, CHUNK))
+    q = np.empty(max(n_derived(system), 1))
+    x = np.empty(nx)
+    for i in range(nx):
+        x[i] = x0[i]
+    for i in range(NSTATS):
+        stats[i] = 0.0
+    k = 0
+    for s in range(nseg):
+        a = tb[s]
+        b = tb[s + 1]
+        p = P[s]
+        derive(system, p, q)
+        k = emit_start(system, tout, k, a, x, p, q, XT, YM, X, Y, S, SW, flags, t_from)
+        status, k = integrate_segment(method, system, a, b, x, p, q, tout, k, s == nseg - 1,
+                                      rtol, atol, b - a, max_steps, W, J, M, B, piv, XT, TH,
+                                      YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+        if status != 0:
+            stats[6] = s
+            return status
+    return 0
+
+
+@njit(error_model="numpy", parallel=True)
+def batch(system, method, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
+          status, stats):
+    """:func:`run` for every variant v of X0 (nv, nx) and P (nv, nseg, np), in parallel.
+
+    X, Y and S have a leading axis of nv where `flags` selects them, else of 1 (a
+    placeholder); status (nv,) and stats (nv, NSTATS) receive each run's.
+    """
+    for v in prange(X0.shape[0]):
+        # Index 0 of an array that is not filled (a placeholder of length 1).
+        ix = v * (flags & FLAG_STATES)
+        iy = v * ((flags & FLAG_OUTPUTS) >> 1)
+        i_s = v * ((flags & FLAG_SUMMARY) >> 2)
+        status[v] = run(system, method, X0[v], P[v], tb, tout, rtol, atol, max_steps, X[ix],
+                        Y[iy], S[i_s], flags, t_from, stats[v])
+
+
+@njit(error_model="numpy", parallel=True)
+def batch_lanes(system, X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status, stats):
+    """Summary figures of DOPRI5 runs, LANES variants at a time (:mod:`.lanes`), in parallel."""
+    nv = X0.shape[0]
+    dtmin = min_spacing(tout)
+    for g in prange((nv + LANES - 1) // LANES):
+        first = g * LANES
+        integrate_lanes(system, first, min(LANES, nv - first), X0, P, tb, tout, rtol, atol,
+                        max_steps, S, t_from, status, stats, dtmin)
+
+
+@njit(error_model="numpy")
+def segment_is_stiff(system, t, x, p, hmax, rtol, atol):
+    """Stiffness test of method "auto" for a segment starting at (t, x): (stiff, rho, h)."""
+    nx = n_states(system)
+    W = np.empty((3, nx))
+    J = np.empty((nx, nx))
+    B = np.empty((nx, nx))
+    C = np.empty((nx, nx))
+    stats = np.zeros(NSTATS)
+    q = np.empty(max(n_derived(system), 1))
+    derive(system, p, q)
+    return _stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats)
+
+
+@njit(error_model="numpy")
+def evaluate_rhs(system, t, x, p, dx):
+    """Right-hand side dx/dt = f(t, x, p), written into dx."""
+    q = np.empty(max(n_derived(system), 1))
+    derive(system, p, q)
+    rhs(system, t, x, p, q, dx)
+
+
+@njit(error_model="numpy")
+def evaluate_outputs(system, t, x, p, y):
+    """Outputs y = g(t, x, p), written into y."""
+    q = np.empty(max(n_derived(system), 1))
+    derive(system, p, q)
+    outputs_block(system, np.full(1, t), 0, x.reshape((n_states(system), 1)), 1, p, q,
+                  y.reshape((1, y.shape[0])))
+
+
+@njit(error_model="numpy")
+def evaluate_jac(system, t, x, p, J):
+    """Exact Jacobian J[i, j] = d f_i / d x_j, written into J."""
+    q = np.empty(max(n_derived(system), 1))
+    derive(system, p, q)
+    jac(system, t, x, p, q, J)
