@@ -3,10 +3,10 @@
 The explicit Runge-Kutta pair of Dormand and Prince (coefficients in
 :mod:`drivetrain.compiled.tableaus`) with FSAL, the PI step-size control of
 Hairer's DOPRI5 and Shampine's continuous extension for the output points.  A
-step is written as its parts, :func:`stage`, :func:`error_norm`,
-:func:`dense_coefficients` and :func:`step_factor`, which :func:`segment` (one
-variant) and :mod:`drivetrain.compiled.lanes` (several variants advanced together)
-both use.
+step is written as its parts, the stages :func:`stage_2` ... :func:`stage_7`,
+:func:`error_norm`, :func:`step_factor`, :func:`rejected_step` and
+:func:`dense_coefficients`, which :func:`segment` (one variant) and
+:mod:`drivetrain.compiled.lanes` (several variants advanced together) both use.
 
 Work array ``W`` (13, nx) of one variant: rows 0-6 the stages k1..k7, row 7 the
 trial state of a stage, row 8 the new solution, rows 9-12 the coefficients of the
@@ -35,7 +35,12 @@ __all__ = [
     "error_norm",
     "rejected_step",
     "segment",
-    "stage",
+    "stage_2",
+    "stage_3",
+    "stage_4",
+    "stage_5",
+    "stage_6",
+    "stage_7",
     "step_factor",
 ]
 
@@ -66,52 +71,87 @@ LOG_FACOLD_BETA0 = BETA * LOG_1EM4
 MAX_NONFINITE = 40
 
 
-@njit(error_model="numpy", _nrt=False)
-def stage(system, s, t, h, tn, x, W, p, q):
-    """Stage s + 1 (s = 1, ..., 6) of the step of size h from (t, x) into W[s].
+# The parts of a step are inlined where they are used (inline="always"): as calls,
+# their array arguments would cost a good part of the arithmetic they do.
 
-    Stage 7 (s = 6) evaluates f at the new solution W[8] at time tn (the end of the
-    step, b exactly on the last step of a segment): the first stage of the next
-    step (FSAL).
-    """
-    nx = n_states(system)
+
+@njit(error_model="numpy", inline="always")
+def stage_2(system, t, h, x, W, p, q):
+    """k2 = f(t + c2 h, x + h a21 k1) into W[1]."""
+    k1 = W[0]
+    xs = W[7]
+    for i in range(n_states(system)):
+        xs[i] = x[i] + h * A21 * k1[i]
+    rhs(system, t + C2 * h, xs, p, q, W[1])
+
+
+@njit(error_model="numpy", inline="always")
+def stage_3(system, t, h, x, W, p, q):
+    """k3 into W[2]."""
+    k1 = W[0]
+    k2 = W[1]
+    xs = W[7]
+    for i in range(n_states(system)):
+        xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i])
+    rhs(system, t + C3 * h, xs, p, q, W[2])
+
+
+@njit(error_model="numpy", inline="always")
+def stage_4(system, t, h, x, W, p, q):
+    """k4 into W[3]."""
+    k1 = W[0]
+    k2 = W[1]
+    k3 = W[2]
+    xs = W[7]
+    for i in range(n_states(system)):
+        xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+    rhs(system, t + C4 * h, xs, p, q, W[3])
+
+
+@njit(error_model="numpy", inline="always")
+def stage_5(system, t, h, x, W, p, q):
+    """k5 into W[4]."""
+    k1 = W[0]
+    k2 = W[1]
+    k3 = W[2]
+    k4 = W[3]
+    xs = W[7]
+    for i in range(n_states(system)):
+        xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+    rhs(system, t + C5 * h, xs, p, q, W[4])
+
+
+@njit(error_model="numpy", inline="always")
+def stage_6(system, tn, h, x, W, p, q):
+    """k6 = f(tn, ...) into W[5]; tn is the end of the step (b exactly on the last one)."""
     k1 = W[0]
     k2 = W[1]
     k3 = W[2]
     k4 = W[3]
     k5 = W[4]
-    k6 = W[5]
     xs = W[7]
-    if s == 1:
-        for i in range(nx):
-            xs[i] = x[i] + h * A21 * k1[i]
-        rhs(system, t + C2 * h, xs, p, q, k2)
-    elif s == 2:
-        for i in range(nx):
-            xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i])
-        rhs(system, t + C3 * h, xs, p, q, k3)
-    elif s == 3:
-        for i in range(nx):
-            xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-        rhs(system, t + C4 * h, xs, p, q, k4)
-    elif s == 4:
-        for i in range(nx):
-            xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-        rhs(system, t + C5 * h, xs, p, q, k5)
-    elif s == 5:
-        for i in range(nx):
-            xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
-                                + A65 * k5[i])
-        rhs(system, tn, xs, p, q, k6)
-    else:
-        xn = W[8]
-        for i in range(nx):
-            xn[i] = x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i]
-                                + A76 * k6[i])
-        rhs(system, tn, xn, p, q, W[6])
+    for i in range(n_states(system)):
+        xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                            + A65 * k5[i])
+    rhs(system, tn, xs, p, q, W[5])
 
 
-@njit(error_model="numpy", _nrt=False)
+@njit(error_model="numpy", inline="always")
+def stage_7(system, tn, h, x, W, p, q):
+    """The new solution into W[8] and k7 = f(tn, solution) into W[6] (FSAL)."""
+    k1 = W[0]
+    k3 = W[2]
+    k4 = W[3]
+    k5 = W[4]
+    k6 = W[5]
+    xn = W[8]
+    for i in range(n_states(system)):
+        xn[i] = x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i]
+                            + A76 * k6[i])
+    rhs(system, tn, xn, p, q, W[6])
+
+
+@njit(error_model="numpy", inline="always")
 def error_norm(system, h, x, W, rtol, atol):
     """RMS norm of the local error estimate of the step, weighted by the tolerances."""
     nx = n_states(system)
@@ -131,7 +171,7 @@ def error_norm(system, h, x, W, rtol, atol):
     return math.sqrt(err / nx)
 
 
-@njit(error_model="numpy", _nrt=False)
+@njit(error_model="numpy", inline="always")
 def step_factor(lerr, log_facold_beta):
     """Ratio old/new step of the PI controller, from log(err) and BETA log(facold).
 
@@ -142,13 +182,13 @@ def step_factor(lerr, log_facold_beta):
     return max(FACC2, min(FACC1, fac / SAFE))
 
 
-@njit(error_model="numpy", _nrt=False)
+@njit(error_model="numpy", inline="always")
 def rejected_step(h, lerr):
     """Next trial step after a rejected step of size h with log(err) = lerr."""
     return h / min(FACC1, math.exp(EXPO1 * lerr) / SAFE)
 
 
-@njit(error_model="numpy", _nrt=False)
+@njit(error_model="numpy", inline="always")
 def dense_coefficients(system, h, x, W):
     """Coefficients W[9:13] of the step's polynomial (continuous extension of order 4)."""
     nx = n_states(system)
@@ -175,7 +215,8 @@ def dense_coefficients(system, h, x, W):
         e4[i] = c5
 
 
-@njit(error_model="numpy")
+# Without reference counting: the parts of a step take views of W.
+@njit(error_model="numpy", _nrt=False)
 def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
     """Integrate one variant over the segment [a, b] and write its grid points.
@@ -239,8 +280,12 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
         if final:
             h = b - t
         tn = b if final else t + h
-        for s in range(1, 7):
-            stage(system, s, t, h, tn, x, W, p, q)
+        stage_2(system, t, h, x, W, p, q)
+        stage_3(system, t, h, x, W, p, q)
+        stage_4(system, t, h, x, W, p, q)
+        stage_5(system, t, h, x, W, p, q)
+        stage_6(system, tn, h, x, W, p, q)
+        stage_7(system, tn, h, x, W, p, q)
         stats[0] += 6.0
         err = error_norm(system, h, x, W, rtol, atol)
         if not (err < math.inf):

@@ -32,7 +32,12 @@ from drivetrain.compiled.dopri5 import (
     dense_coefficients,
     error_norm,
     rejected_step,
-    stage,
+    stage_2,
+    stage_3,
+    stage_4,
+    stage_5,
+    stage_6,
+    stage_7,
     step_factor,
 )
 from drivetrain.compiled.layout import FLAG_SUMMARY, LANES, NSTATS
@@ -73,8 +78,6 @@ def integrate_lanes(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S,
     """
     nx = n_states(system)
     nmon = max(n_monitors(system), 1)
-    nseg = P.shape[1]
-    nt = tout.shape[0]
     W = np.empty((LANES, 13, nx))
     XX = np.empty((LANES, nx))
     Q = np.empty((LANES, max(n_derived(system), 1)))
@@ -97,6 +100,24 @@ def integrate_lanes(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S,
     reject = np.zeros(LANES, np.bool_)
     start = np.ones(LANES, np.bool_)
     active = np.zeros(LANES, np.bool_)
+    _advance(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status,
+             stats, dtmin, (W, XX, Q, SW, XT, TH, YM, AC),
+             (seg, k, nonfinite, t, h, tn, hmax, b_below, log_facold_beta, final, reject,
+              start, active))
+
+
+@njit(error_model="numpy", _nrt=False)
+def _advance(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status,
+             stats, dtmin, work, lane):
+    # The passes of integrate_lanes over its work arrays and lane state, compiled
+    # without reference counting: every stage takes views of the lanes' arrays.
+    W, XX, Q, SW, XT, TH, YM, AC = work
+    (seg, k, nonfinite, t, h, tn, hmax, b_below, log_facold_beta, final, reject, start,
+     active) = lane
+    nx = n_states(system)
+    nseg = P.shape[1]
+    nt = tout.shape[0]
+    # Lanes j >= n stay inactive; the loops over all LANES have a constant length.
     for j in range(n):
         v = first + j
         active[j] = True
@@ -106,7 +127,7 @@ def integrate_lanes(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S,
         for i in range(NSTATS):
             stats[v, i] = 0.0
     while True:
-        for j in range(n):
+        for j in range(LANES):
             if active[j] and start[j]:
                 # Start of segment seg[j]: its grid points at the start, the first stage
                 # and the starting step.
@@ -133,7 +154,7 @@ def integrate_lanes(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S,
                     if not (abs(W[j, 0, i]) < math.inf):
                         _fail(j, v, 3, t, seg, active, status, stats)
                         break
-        for j in range(n):
+        for j in range(LANES):
             if active[j]:
                 # Checks at the top of a step attempt.
                 v = first + j
@@ -150,11 +171,25 @@ def integrate_lanes(system, first, n, X0, P, tb, tout, rtol, atol, max_steps, S,
         if not np.any(active):
             return
         # The stages, lane by lane within each stage.
-        for s in range(1, 7):
-            for j in range(n):
-                if active[j]:
-                    stage(system, s, t[j], h[j], tn[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
-        for j in range(n):
+        for j in range(LANES):
+            if active[j]:
+                stage_2(system, t[j], h[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
+        for j in range(LANES):
+            if active[j]:
+                stage_3(system, t[j], h[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
+        for j in range(LANES):
+            if active[j]:
+                stage_4(system, t[j], h[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
+        for j in range(LANES):
+            if active[j]:
+                stage_5(system, t[j], h[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
+        for j in range(LANES):
+            if active[j]:
+                stage_6(system, tn[j], h[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
+        for j in range(LANES):
+            if active[j]:
+                stage_7(system, tn[j], h[j], XX[j], W[j], P[first + j, seg[j]], Q[j])
+        for j in range(LANES):
             if active[j]:
                 # Error estimate, step-size control, figures of an accepted step.
                 v = first + j

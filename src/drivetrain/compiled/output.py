@@ -63,7 +63,8 @@ def emit_start(system, tout, k, a, x, p, q, XT, YM, X, Y, S, SW, flags, t_from):
     return k
 
 
-@njit(error_model="numpy", _nrt=False)
+# Inlined: called at every accepted step, with many array arguments.
+@njit(error_model="numpy", inline="always")
 def emit_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, XT, TH, YM,
               X, Y, S, SW, flags, t_from, dtmin):
     """Write the grid points k, ... at or before tlim of an accepted step.

@@ -55,7 +55,8 @@ MAX_SINGULAR = 5
 MAX_NONFINITE = 40
 
 
-@njit(error_model="numpy")
+# Without reference counting: the parts of a step take views of W.
+@njit(error_model="numpy", _nrt=False)
 def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
     """Integrate one variant over the segment [a, b] and write its grid points.
