@@ -15,9 +15,7 @@ lambdified Python right-hand side:
   Jacobians, one call per segment);
 * the compiled single run, Dormand-Prince 5(4) and RODAS4;
 * a batch of 10,000 variants (clutch and driveshaft stiffness and damping varied)
-  with full 1 ms output, and with the summary figures only, the latter also with
-  one variant per integrator instead of the lanes that advance two together
-  (``drivetrain.compiled.lanes``): the lanes' gain;
+  with full 1 ms output, and with the summary figures only;
 * compile time in this process, and the start of a second process that finds the
   kernels in the on-disk cache.
 
@@ -203,13 +201,6 @@ def main() -> None:
     from scipy.integrate import solve_ivp
 
     from drivetrain.compiled import compile_system
-    from drivetrain.compiled.layout import (
-        FLAG_SUMMARY,
-        LANES,
-        NSTATS,
-        NSUMMARY,
-        SUMMARY_FIELDS,
-    )
 
     cache_dir = tempfile.mkdtemp(prefix="drivetrain-bench-kernels-")
     eqs = driveline_equations()
@@ -295,27 +286,6 @@ def main() -> None:
     buffer = None  # free the 1.6 GB before the summary runs
     res_sum = batch(t_from=T_TIP_IN)
     t_summary = best_times(lambda: batch(t_from=T_TIP_IN), 3)
-
-    # What the lanes gain: the same figures with one variant per integrator, the
-    # module's general batch kernel, in the same chunks of the same threads.
-    nmon = len(system.monitor_names)
-    S_one = np.empty((nv, nmon, NSUMMARY))
-    status_one = np.zeros(nv, np.int64)
-    stats_one = np.zeros((nv, NSTATS))
-    unused = np.empty((1, 1, 1))
-
-    def batch_one_lane():
-        with numba.parallel_chunksize(max(1, nv // (threads * 16))):
-            system._module.batch_dopri5(X0b, Pb, t_breaks, t_out, rtol, atol, 200_000,
-                                        unused, unused, S_one, FLAG_SUMMARY, T_TIP_IN,
-                                        status_one, stats_one)
-
-    numba.set_num_threads(threads)
-    batch_one_lane()
-    t_one_lane = best_times(batch_one_lane, 3)
-    same_figures = bool(np.array_equal(
-        S_one[:, 0, :], np.column_stack([res_sum.summary[f"{system.monitor_names[0]}.{f}"]
-                                         for f in SUMMARY_FIELDS]), equal_nan=True))
     load_after = os.getloadavg()[0]
 
     # -- second process (cache hit) ------------------------------------------------------
@@ -354,22 +324,15 @@ def main() -> None:
         ("full 1 ms output, new arrays", t_full, TARGET_BATCH_FULL),
         ("full 1 ms output, reused array", t_reuse, TARGET_BATCH_FULL),
         ("summary only", t_summary, TARGET_BATCH_SUMMARY),
-        ("summary only, no lanes", t_one_lane, None),
     ):
         rate = nv / wall
         # Throughput that `threads` otherwise idle cores would give: the CPU time
         # is what the threads actually ran, whatever else shared the machine.
         cpu_rate = nv * threads / cpu
-        if target is None:
-            verdict = "info"
-        else:
-            verdict = f">= {target:.0f}/s " + ("met" if rate >= target else (
-                "met on CPU time" if cpu_rate >= target else "NOT met"))
+        verdict = "met" if rate >= target else (
+            "met on CPU time" if cpu_rate >= target else "NOT met")
         print(f"  {label:34s} {wall:7.3f}s {rate:11.0f} {rate * t_lsoda:8.0f}x "
-              f"{cpu_rate:12.0f}/s  {verdict}")
-    print(f"  lanes ({LANES} variants per integrator) vs one: "
-          f"{t_one_lane[0] / t_summary[0]:.2f}x wall, {t_one_lane[1] / t_summary[1]:.2f}x CPU "
-          f"time; same figures: {same_figures}")
+              f"{cpu_rate:12.0f}/s  >= {target:.0f}/s {verdict}")
     print(f"  failed variants: {int(np.sum(res_sum.status != 0))}; median first-cycle "
           "peak-to-peak of the driveshaft torque: "
           f"{np.nanmedian(res_sum.summary['driveshaft_torque.p2p_first_cycle']):.1f} N m")

@@ -1,9 +1,15 @@
 """Compiled simulation kernels generated from symbolic equations.
 
 :func:`compile_system` turns plain sympy equations (states, parameters, right-hand
-sides, outputs) into a numba module with the right-hand side, outputs, exact
-Jacobian and integrators (Dormand-Prince 5(4), RODAS4) specialised to them, cached
-on disk so that later processes start without compiling.
+sides, outputs) into a generated numba module with the right-hand side, outputs,
+exact Jacobian and derived parameters of that system (:mod:`.codegen`), cached on
+disk.  The integrators are ordinary modules of this package, written once for every
+system: Dormand-Prince 5(4) (:mod:`.dopri5`), RODAS4 (:mod:`.rosenbrock`), the
+drivers with the stiffness switch of method ``"auto"`` (:mod:`.integrators`), the
+output of a step (:mod:`.output`, :mod:`.dense`) and its summary figures
+(:mod:`.summary`).  The generated module binds them to its system
+(:mod:`.binding`), so numba compiles them specialised to it and caches the machine
+code next to the module: later processes start without compiling.
 
 Examples
 --------

@@ -150,7 +150,7 @@ def load_kernel_module(source: str, directory: Path | None = None) -> ModuleType
 _GENERATOR = (
     "codegen.py", "printer.py", "cache.py",
     # The integrators a generated module runs (codegen.INTEGRATOR_MODULES).
-    "binding.py", "dense.py", "dopri5.py", "integrators.py", "lanes.py", "layout.py",
+    "binding.py", "dense.py", "dopri5.py", "integrators.py", "layout.py",
     "linalg.py", "output.py", "rosenbrock.py", "special.py", "steps.py", "summary.py",
     "tableaus.py",
 )

@@ -13,8 +13,8 @@ The generated module holds only what is specific to the system:
   (:class:`drivetrain.compiled.binding.SystemHandle`);
 - the kernels callers use, each one line that binds an integrator of
   :mod:`drivetrain.compiled.integrators` to ``SYSTEM``: ``run_<method>``,
-  ``batch_<method>``, ``batch_lanes_dopri5``, ``segment_is_stiff``, and ``rhs``,
-  ``outputs``, ``jac`` (``(t, x, p, out)``).  numba compiles each with the
+  ``batch_<method>``, ``segment_is_stiff``, and ``rhs``, ``outputs``, ``jac``
+  (``(t, x, p, out)``).  numba compiles each with the
   integrator specialised to this system and caches it next to the module.
 
 The integrators themselves are ordinary modules of this package; a hash of their
@@ -77,7 +77,6 @@ INTEGRATOR_MODULES = (
     "dense.py",
     "dopri5.py",
     "integrators.py",
-    "lanes.py",
     "layout.py",
     "linalg.py",
     "output.py",
@@ -482,7 +481,6 @@ def generate_source(system: SymbolicSystem) -> str:
 # The kernels of a generated module: (name, arguments, integrator call).
 _RUN_ARGS = "x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, stats"
 _BATCH_ARGS = "X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, status, stats"
-_LANES_ARGS = "X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status, stats"
 
 
 def _bindings() -> list[str]:
@@ -494,7 +492,6 @@ def _bindings() -> list[str]:
         kernels.append((f"batch_{method}", _BATCH_ARGS,
                         f"batch(SYSTEM, {marker}, {_BATCH_ARGS})"))
     kernels += [
-        ("batch_lanes_dopri5", _LANES_ARGS, f"batch_lanes(SYSTEM, {_LANES_ARGS})"),
         ("segment_is_stiff", "t, x, p, hmax, rtol, atol",
          "segment_is_stiff(SYSTEM, t, x, p, hmax, rtol, atol)"),
         ("rhs", "t, x, p, dx", "evaluate_rhs(SYSTEM, t, x, p, dx)"),

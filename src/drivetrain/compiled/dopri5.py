@@ -2,11 +2,8 @@
 
 The explicit Runge-Kutta pair of Dormand and Prince (coefficients in
 :mod:`drivetrain.compiled.tableaus`) with FSAL, the PI step-size control of
-Hairer's DOPRI5 and Shampine's continuous extension for the output points.  A
-step is written as its parts, the stages :func:`stage_2` ... :func:`stage_7`,
-:func:`error_norm`, :func:`step_factor`, :func:`rejected_step` and
-:func:`dense_coefficients`, which :func:`segment` (one variant) and
-:mod:`drivetrain.compiled.lanes` (several variants advanced together) both use.
+Hairer's DOPRI5 [1]_ and Shampine's continuous extension [2]_ for the output
+points.
 
 Work array ``W`` (13, nx) of one variant: rows 0-6 the stages k1..k7, row 7 the
 trial state of a stage, row 8 the new solution, rows 9-12 the coefficients of the
@@ -17,6 +14,8 @@ References
 .. [1] E. Hairer, S. P. Norsett and G. Wanner, *Solving Ordinary Differential
    Equations I*, 2nd ed., Springer (1993), Sec. II.4 (step-size control,
    starting step) and II.6 (dense output).
+.. [2] L. F. Shampine, "Some practical Runge-Kutta formulas", Math. Comp. 46 (1986)
+   135-150.
 """
 
 from __future__ import annotations
@@ -35,12 +34,7 @@ __all__ = [
     "error_norm",
     "rejected_step",
     "segment",
-    "stage_2",
-    "stage_3",
-    "stage_4",
-    "stage_5",
-    "stage_6",
-    "stage_7",
+    "stages",
     "step_factor",
 ]
 
@@ -76,79 +70,42 @@ MAX_NONFINITE = 40
 
 
 @njit(error_model="numpy", inline="always")
-def stage_2(system, t, h, x, W, p, q):
-    """k2 = f(t + c2 h, x + h a21 k1) into W[1]."""
-    k1 = W[0]
-    xs = W[7]
-    for i in range(n_states(system)):
-        xs[i] = x[i] + h * A21 * k1[i]
-    rhs(system, t + C2 * h, xs, p, q, W[1])
+def stages(system, t, h, tn, x, W, p, q):
+    """Stages k2..k7 of the step of size h from (t, x) into W[1:7], the solution into W[8].
 
-
-@njit(error_model="numpy", inline="always")
-def stage_3(system, t, h, x, W, p, q):
-    """k3 into W[2]."""
+    tn is the end of the step (b exactly on the last step of a segment); k7 is f
+    at the new solution, the first stage of the next step (FSAL).
+    """
+    nx = n_states(system)
     k1 = W[0]
     k2 = W[1]
-    xs = W[7]
-    for i in range(n_states(system)):
-        xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i])
-    rhs(system, t + C3 * h, xs, p, q, W[2])
-
-
-@njit(error_model="numpy", inline="always")
-def stage_4(system, t, h, x, W, p, q):
-    """k4 into W[3]."""
-    k1 = W[0]
-    k2 = W[1]
-    k3 = W[2]
-    xs = W[7]
-    for i in range(n_states(system)):
-        xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-    rhs(system, t + C4 * h, xs, p, q, W[3])
-
-
-@njit(error_model="numpy", inline="always")
-def stage_5(system, t, h, x, W, p, q):
-    """k5 into W[4]."""
-    k1 = W[0]
-    k2 = W[1]
-    k3 = W[2]
-    k4 = W[3]
-    xs = W[7]
-    for i in range(n_states(system)):
-        xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-    rhs(system, t + C5 * h, xs, p, q, W[4])
-
-
-@njit(error_model="numpy", inline="always")
-def stage_6(system, tn, h, x, W, p, q):
-    """k6 = f(tn, ...) into W[5]; tn is the end of the step (b exactly on the last one)."""
-    k1 = W[0]
-    k2 = W[1]
-    k3 = W[2]
-    k4 = W[3]
-    k5 = W[4]
-    xs = W[7]
-    for i in range(n_states(system)):
-        xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
-                            + A65 * k5[i])
-    rhs(system, tn, xs, p, q, W[5])
-
-
-@njit(error_model="numpy", inline="always")
-def stage_7(system, tn, h, x, W, p, q):
-    """The new solution into W[8] and k7 = f(tn, solution) into W[6] (FSAL)."""
-    k1 = W[0]
     k3 = W[2]
     k4 = W[3]
     k5 = W[4]
     k6 = W[5]
+    k7 = W[6]
+    xs = W[7]
     xn = W[8]
-    for i in range(n_states(system)):
+    for i in range(nx):
+        xs[i] = x[i] + h * A21 * k1[i]
+    rhs(system, t + C2 * h, xs, p, q, k2)
+    for i in range(nx):
+        xs[i] = x[i] + h * (A31 * k1[i] + A32 * k2[i])
+    rhs(system, t + C3 * h, xs, p, q, k3)
+    for i in range(nx):
+        xs[i] = x[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+    rhs(system, t + C4 * h, xs, p, q, k4)
+    for i in range(nx):
+        xs[i] = x[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+    rhs(system, t + C5 * h, xs, p, q, k5)
+    for i in range(nx):
+        xs[i] = x[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                            + A65 * k5[i])
+    rhs(system, tn, xs, p, q, k6)
+    for i in range(nx):
         xn[i] = x[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i]
                             + A76 * k6[i])
-    rhs(system, tn, xn, p, q, W[6])
+    rhs(system, tn, xn, p, q, k7)
 
 
 @njit(error_model="numpy", inline="always")
@@ -280,12 +237,7 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
         if final:
             h = b - t
         tn = b if final else t + h
-        stage_2(system, t, h, x, W, p, q)
-        stage_3(system, t, h, x, W, p, q)
-        stage_4(system, t, h, x, W, p, q)
-        stage_5(system, t, h, x, W, p, q)
-        stage_6(system, tn, h, x, W, p, q)
-        stage_7(system, tn, h, x, W, p, q)
+        stages(system, t, h, tn, x, W, p, q)
         stats[0] += 6.0
         err = error_norm(system, h, x, W, rtol, atol)
         if not (err < math.inf):

@@ -2,8 +2,8 @@
 
 A generated kernel module binds these to its system (``SYSTEM``) under the names
 that :class:`drivetrain.compiled.system.CompiledSystem` calls: ``run_<method>``
-(:func:`run`), ``batch_<method>`` (:func:`batch`), ``batch_lanes_dopri5``
-(:func:`batch_lanes`), ``segment_is_stiff`` and ``rhs``, ``outputs``, ``jac``.
+(:func:`run`), ``batch_<method>`` (:func:`batch`), ``segment_is_stiff`` and
+``rhs``, ``outputs``, ``jac``.
 
 A manoeuvre is a sequence of segments with their own parameter vectors; each
 segment starts with a fresh step-size estimate.  Conventions:
@@ -37,12 +37,10 @@ from drivetrain.compiled.binding import (
     rhs,
 )
 from drivetrain.compiled.dense import CHUNK
-from drivetrain.compiled.lanes import integrate_lanes
 from drivetrain.compiled.layout import (
     FLAG_OUTPUTS,
     FLAG_STATES,
     FLAG_SUMMARY,
-    LANES,
     NSTATS,
     STIFFNESS_LIMIT,
 )
@@ -57,7 +55,6 @@ __all__ = [
     "ROSENBROCK",
     "Method",
     "batch",
-    "batch_lanes",
     "evaluate_jac",
     "evaluate_outputs",
     "evaluate_rhs",
@@ -229,17 +226,6 @@ def batch(system, method, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags
         i_s = v * ((flags & FLAG_SUMMARY) >> 2)
         status[v] = run(system, method, X0[v], P[v], tb, tout, rtol, atol, max_steps, X[ix],
                         Y[iy], S[i_s], flags, t_from, stats[v])
-
-
-@njit(error_model="numpy", parallel=True)
-def batch_lanes(system, X0, P, tb, tout, rtol, atol, max_steps, S, t_from, status, stats):
-    """Summary figures of DOPRI5 runs, LANES variants at a time (:mod:`.lanes`), in parallel."""
-    nv = X0.shape[0]
-    dtmin = min_spacing(tout)
-    for g in prange((nv + LANES - 1) // LANES):
-        first = g * LANES
-        integrate_lanes(system, first, min(LANES, nv - first), X0, P, tb, tout, rtol, atol,
-                        max_steps, S, t_from, status, stats, dtmin)
 
 
 @njit(error_model="numpy")

@@ -17,7 +17,6 @@ __all__ = [
     "FLAG_OUTPUTS",
     "FLAG_STATES",
     "FLAG_SUMMARY",
-    "LANES",
     "METHODS",
     "NSTATS",
     "NSUMMARY",
@@ -53,7 +52,3 @@ METHODS = ("dopri5", "rosenbrock", "auto")
 #: Boundary of the stability region of Dormand-Prince 5(4) on the negative real
 #: axis (|h lambda| ~ 3.3); ``method="auto"`` compares rho(J) * h with it.
 STIFFNESS_LIMIT = 3.3
-
-#: Variants a summary-only Dormand-Prince batch advances together
-#: (:mod:`drivetrain.compiled.lanes`).
-LANES = 2

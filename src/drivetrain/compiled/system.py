@@ -27,7 +27,6 @@ from drivetrain.compiled.layout import (
     FLAG_OUTPUTS,
     FLAG_STATES,
     FLAG_SUMMARY,
-    LANES,
     METHODS,
     NSTATS,
     NSUMMARY,
@@ -540,16 +539,9 @@ class CompiledSystem:
         try:
             threads = numba.get_num_threads()
             # Chunks much smaller than nv / threads balance variants of unequal cost.
-            # Summary-only Dormand-Prince runs advance LANES variants per pass.
-            lanes = method == "dopri5" and flags == FLAG_SUMMARY
-            units = (nv + LANES - 1) // LANES if lanes else nv
-            with numba.parallel_chunksize(max(1, units // (threads * 16))):
-                if lanes:
-                    self._module.batch_lanes_dopri5(X0, P, tb, to, rtol, atol, max_steps, S,
-                                                    t_from, status, stats)
-                else:
-                    kernel(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags, t_from,
-                           status, stats)
+            with numba.parallel_chunksize(max(1, nv // (threads * 16))):
+                kernel(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags, t_from, status,
+                       stats)
         finally:
             numba.set_num_threads(previous_threads)
 

@@ -115,31 +115,24 @@ def test_batches_are_identical(pair, method, flags):
             assert_array_equal(got, ref)
 
 
-def test_lanes_equal_pairs(pair):
+def test_summary_batches_equal_pairs(pair):
     name, new, old = pair
-    nv = 9  # odd: a last group with one variant
+    nv = 9  # odd: the templates run a last variant next to a copy of itself
     X0, P = _inputs(name, nv, seed=8)
     P[4, :, 0] = np.nan  # a variant that fails at once, next to one that does not
     nmon = max(new.NMON, 1)
-    out = []
-    for mod, kernel in ((new, "batch_lanes_dopri5"), (old, "batch_pairs_dopri5")):
-        S = np.empty((nv, nmon, NSUMMARY))
-        status = np.zeros(nv, np.int64)
-        stats = np.zeros((nv, NSTATS))
-        getattr(mod, kernel)(X0, P, TB, TOUT, 1e-7, 1e-10, 100000, S, 0.5, status, stats)
-        out.append((status, S, stats))
-    assert out[1][0][4] != 0 and np.all(np.delete(out[1][0], 4) == 0)
-    for got, ref in zip(out[0], out[1], strict=True):
-        assert_array_equal(got, ref)
-    # Lanes give what one variant at a time gives.
-    S = np.empty((nv, nmon, NSUMMARY))
-    status = np.zeros(nv, np.int64)
-    stats = np.zeros((nv, NSTATS))
+    S = np.empty((2, nv, nmon, NSUMMARY))
+    status = np.zeros((2, nv), np.int64)
+    stats = np.zeros((2, nv, NSTATS))
     new.batch_dopri5(X0, P, TB, TOUT, 1e-7, 1e-10, 100000, np.empty((1, 1, 1)),
-                     np.empty((1, 1, 1)), S, 4, 0.5, status, stats)
-    ok = status == 0
-    assert_array_equal(S[ok], out[0][1][ok])
-    assert_array_equal(stats[ok], out[0][2][ok])
+                     np.empty((1, 1, 1)), S[0], 4, 0.5, status[0], stats[0])
+    old.batch_pairs_dopri5(X0, P, TB, TOUT, 1e-7, 1e-10, 100000, S[1], 0.5, status[1],
+                           stats[1])
+    assert status[1][4] != 0 and np.all(np.delete(status[1], 4) == 0)
+    assert_array_equal(status[0], status[1])
+    ok = status[1] == 0
+    assert_array_equal(S[0][ok], S[1][ok])
+    assert_array_equal(stats[0][ok], stats[1][ok])
 
 
 def test_stiffness_and_public_functions_are_identical(pair):
