@@ -241,11 +241,9 @@ def test_summary_of_a_flat_then_monotone_signal_equals_numpy(shuttle):
 
 
 def test_paired_variants_equal_single_variant_runs(shuttle):
-    # Summary-only DOPRI5 batches advance variants in pairs (an odd last one next to
-    # a copy of itself); each lane must take the steps of its variant integrated
-    # alone (the full-output batch runs one variant per integrator) and give the
-    # figures of that run's grid values, also next to a partner that fails early (a
-    # very stiff spring runs out of steps).
+    # A summary-only DOPRI5 batch must take the steps of each variant integrated for
+    # its full output and give the figures of that run's grid values, also next to
+    # a variant that fails early (a very stiff spring runs out of steps).
     X0, P = variants(7, seed=13)
     P[4, :, 0] = 1e9
     paired = shuttle.simulate_batch(X0, P, T_BREAKS, T_OUT, max_steps=20_000, t_from=T_FROM)
