@@ -62,6 +62,7 @@ __all__ = [
     "segment_is_stiff",
 ]
 
+
 class Method(Static):
     """An integration method, by name (``"dopri5"``, ``"rosenbrock"``, ``"auto"``)."""
 

@@ -35,7 +35,6 @@ __all__ = [
 ]
 
 
-
 @njit(error_model="numpy", _nrt=False)
 def summarize_one(tt, YM, j, i0, n, S, SW, t_from):
     """Running figures of monitored output j over the points i0, ..., n - 1 of a block.
