@@ -25,8 +25,16 @@ from drivetrain.cache import (
     record_kernel_files,
     store_entry,
 )
+from drivetrain.compiled.layout import (
+    FLAG_OUTPUTS,
+    FLAG_STATES,
+    FLAG_SUMMARY,
+    METHODS,
+    NSTATS,
+    NSUMMARY,
+    SUMMARY_FIELDS,
+)
 from drivetrain.compiled.results import STATUS_MESSAGES, BatchResult
-from drivetrain.compiled.templates import METHODS, NSTATS, NSUMMARY, SUMMARY_FIELDS
 from drivetrain.errors import ModelError, ParameterError, SimulationError
 
 if TYPE_CHECKING:
@@ -35,10 +43,6 @@ if TYPE_CHECKING:
     from drivetrain.compiled.codegen import SymbolicSystem
 
 __all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system"]
-
-_FLAG_X = 1
-_FLAG_Y = 2
-_FLAG_SUMMARY = 4
 
 
 def _label(sym: sympy.Symbol) -> str:
@@ -289,7 +293,10 @@ class CompiledSystem:
 
     def _called(self, name: str) -> None:
         """After a kernel call: record the files numba wrote if it compiled something."""
-        count = len(getattr(self._module, name).overloads)
+        overloads = getattr(getattr(self._module, name), "overloads", None)
+        if overloads is None:  # run as Python (NUMBA_DISABLE_JIT): nothing compiled
+            return
+        count = len(overloads)
         if self._overloads.get(name) != count:
             self._overloads[name] = count
             record_kernel_files(self._module)
@@ -449,8 +456,8 @@ class CompiledSystem:
         name = f"run_{method}"
         try:
             status = self._kernel(name)(
-                x0, P, tb, to, rtol, atol, max_steps, X, Y, S, _FLAG_X | _FLAG_Y, float(tb[0]),
-                stats,
+                x0, P, tb, to, rtol, atol, max_steps, X, Y, S, FLAG_STATES | FLAG_OUTPUTS,
+                float(tb[0]), stats,
             )
         finally:
             self._called(name)
@@ -535,21 +542,19 @@ class CompiledSystem:
         nt = to.size
         flags = 0
         if full:
-            flags |= _FLAG_Y
+            flags |= FLAG_OUTPUTS
             if return_states:
-                flags |= _FLAG_X
+                flags |= FLAG_STATES
         else:
-            flags |= _FLAG_SUMMARY
-        X = self._buffer(out_states, "out_states", (nv, nt, self.n_states), flags & _FLAG_X)
-        Y = self._buffer(out, "out", (nv, nt, self.n_outputs), flags & _FLAG_Y)
+            flags |= FLAG_SUMMARY
+        X = self._buffer(out_states, "out_states", (nv, nt, self.n_states), flags & FLAG_STATES)
+        Y = self._buffer(out, "out", (nv, nt, self.n_outputs), flags & FLAG_OUTPUTS)
         nmon = max(len(self.monitor_names), 1)
-        S = np.empty((nv, nmon, NSUMMARY) if flags & _FLAG_SUMMARY else (1, nmon, NSUMMARY))
+        S = np.empty((nv, nmon, NSUMMARY) if flags & FLAG_SUMMARY else (1, nmon, NSUMMARY))
         status = np.zeros(nv, dtype=np.int64)
         stats = np.zeros((nv, NSTATS))
 
-        # Summary-only Dormand-Prince runs integrate two variants per pass.
-        paired = method == "dopri5" and flags == _FLAG_SUMMARY
-        name = "batch_pairs_dopri5" if paired else f"batch_{method}"
+        name = f"batch_{method}"
         previous_threads = numba.get_num_threads()
         if num_threads is not None:
             if not 1 <= int(num_threads) <= numba.config.NUMBA_NUM_THREADS:
@@ -561,14 +566,9 @@ class CompiledSystem:
         try:
             threads = numba.get_num_threads()
             # Chunks much smaller than nv / threads balance variants of unequal cost.
-            units = (nv + 1) // 2 if paired else nv
-            with numba.parallel_chunksize(max(1, units // (threads * 16))):
-                if paired:
-                    self._kernel(name)(X0, P, tb, to, rtol, atol, max_steps, S, t_from, status,
-                                       stats)
-                else:
-                    self._kernel(name)(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags,
-                                       t_from, status, stats)
+            with numba.parallel_chunksize(max(1, nv // (threads * 16))):
+                self._kernel(name)(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags,
+                                   t_from, status, stats)
         finally:
             numba.set_num_threads(previous_threads)
             self._called(name)
@@ -576,12 +576,12 @@ class CompiledSystem:
         failed = status != 0
         if np.any(failed):
             # Rows of a failed variant past its failure were never written.
-            if flags & _FLAG_Y:
+            if flags & FLAG_OUTPUTS:
                 Y[failed] = np.nan
-            if flags & _FLAG_X:
+            if flags & FLAG_STATES:
                 X[failed] = np.nan
         summary = None
-        if flags & _FLAG_SUMMARY:
+        if flags & FLAG_SUMMARY:
             S[failed] = np.nan
             summary = {
                 f"{m}.{f}": S[:, j, i]
@@ -592,8 +592,8 @@ class CompiledSystem:
             t_out=to,
             status=status,
             summary=summary,
-            Y=Y if flags & _FLAG_Y else None,
-            X=X if flags & _FLAG_X else None,
+            Y=Y if flags & FLAG_OUTPUTS else None,
+            X=X if flags & FLAG_STATES else None,
             output_names=self.output_names,
             state_names=self.state_names,
             n_steps=stats[:, 2].astype(np.int64),
