@@ -20,8 +20,11 @@ from drivetrain.compiled.summary import summarize, summarize_step
 
 __all__ = ["emit_start", "emit_step"]
 
+# The functions called at every accepted step are inlined (inline="always"): as
+# calls, their many array arguments would cost a good part of the work of a block.
 
-@njit(error_model="numpy", _nrt=False)
+
+@njit(error_model="numpy", inline="always")
 def _block_length(tout, k, tlim):
     # Grid points k, k + 1, ... at or before tlim, at most CHUNK of them.
     nt = tout.shape[0]
@@ -31,7 +34,7 @@ def _block_length(tout, k, tlim):
     return m
 
 
-@njit(error_model="numpy", _nrt=False)
+@njit(error_model="numpy", inline="always")
 def _emit_block(system, tout, k, m, XT, p, q, X, Y, YM, S, SW, flags, t_from):
     # The block of m grid points from k, states in the columns of XT.
     # Loops over the points of a block (not over states) let the compiler vectorise.
@@ -63,7 +66,6 @@ def emit_start(system, tout, k, a, x, p, q, XT, YM, X, Y, S, SW, flags, t_from):
     return k
 
 
-# Inlined: called at every accepted step, with many array arguments.
 @njit(error_model="numpy", inline="always")
 def emit_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, XT, TH, YM,
               X, Y, S, SW, flags, t_from, dtmin):
