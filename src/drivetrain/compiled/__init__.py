@@ -1,10 +1,16 @@
 """Compiled simulation kernels generated from symbolic equations.
 
 :func:`compile_system` turns plain sympy equations (states, parameters, right-hand
-sides, outputs) into a numba module with the right-hand side, outputs, exact
-Jacobian and integrators (Dormand-Prince 5(4), RODAS4) specialised to them, cached
-in the cache directory (:mod:`drivetrain.cache`) so that later processes start
-without compiling.
+sides, outputs) into a generated numba module with the right-hand side, outputs,
+exact Jacobian and derived parameters of that system (:mod:`.codegen`), cached in
+the cache directory (:mod:`drivetrain.cache`).  The integrators are ordinary
+modules of this package, written once for every system: Dormand-Prince 5(4)
+(:mod:`.dopri5`), RODAS4 (:mod:`.rosenbrock`), the drivers with the stiffness
+switch of method ``"auto"`` (:mod:`.integrators`), the output of a step
+(:mod:`.output`, :mod:`.dense`) and its summary figures (:mod:`.summary`).  The
+generated module binds them to its system (:mod:`.binding`), so numba compiles
+them specialised to it and caches the machine code: later processes start without
+compiling.
 
 Examples
 --------
@@ -16,17 +22,19 @@ Examples
 
 import importlib
 
-# Submodule of each public name.  They are imported on first use, so that importing
-# the package does not import numba.
+# Submodule of each public name.  They are imported on first use, so that a module
+# that needs only the cache directory (the derived-equations cache of
+# drivetrain.models) does not import numba.
 _PUBLIC = {
     "STATUS_MESSAGES": "results",
-    "STIFFNESS_LIMIT": "templates",
-    "SUMMARY_FIELDS": "templates",
+    "STIFFNESS_LIMIT": "layout",
+    "SUMMARY_FIELDS": "layout",
     "SUPPORTED_FUNCTIONS": "printer",
     "BatchResult": "results",
     "CompiledSystem": "system",
     "StiffnessEstimate": "system",
     "compile_system": "system",
+    "kernel_cache_dir": "cache",
 }
 
 __all__ = [
@@ -38,6 +46,7 @@ __all__ = [
     "CompiledSystem",
     "StiffnessEstimate",
     "compile_system",
+    "kernel_cache_dir",
 ]
 
 
