@@ -654,26 +654,31 @@ def _exec_module(name: str, path: Path) -> ModuleType:
     numba picks the cache folder of a function when it is defined; with
     ``NUMBA_CACHE_DIR`` cleared while the module runs, that is the module's
     ``__pycache__``, so the machine code stays in the cache directory whatever
-    the user's setting.
+    the user's setting.  A plain-Python module (no ``njit`` in it) is imported
+    without importing numba.
     """
     import importlib.util
-
-    import numba
 
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:  # pragma: no cover - path is a .py file
         raise ImportError(f"cannot import the generated kernel module {path}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
-    previous = numba.config.CACHE_DIR
-    numba.config.CACHE_DIR = ""
+    config = None
+    if "numba" in sys.modules or b"from numba import" in path.read_bytes():
+        import numba
+
+        config = numba.config
+        previous = config.CACHE_DIR
+        config.CACHE_DIR = ""
     try:
         spec.loader.exec_module(module)
     except BaseException:
         del sys.modules[name]
         raise
     finally:
-        numba.config.CACHE_DIR = previous
+        if config is not None:
+            config.CACHE_DIR = previous
     return module
 
 

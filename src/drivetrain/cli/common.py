@@ -16,6 +16,7 @@ from drivetrain.io import atomic_output, check_writable_folder
 __all__ = [
     "add_model_options",
     "model_from_args",
+    "numeric_model_from_args",
     "parse_sets",
     "number",
     "check_output",
@@ -110,6 +111,20 @@ def model_from_args(args, name: str | None = None):
         vehicle = None if args.vehicle == "textbook" else args.vehicle
         return load_custom_model(name, vehicle)
     return build_model(name, args.vehicle, args.gear, parse_sets(args.set) or None)
+
+
+def numeric_model_from_args(args):
+    """The numeric system of the model the options describe (no sympy when it is cached).
+
+    A named model's system comes from the plan an earlier command stored
+    (:func:`drivetrain.models.system.numeric_model`); a ``--model`` TOML file is
+    built every time.
+    """
+    if str(args.model).endswith(".toml"):
+        return model_from_args(args).numeric
+    from drivetrain.models.system import numeric_model
+
+    return numeric_model(args.model, args.vehicle, args.gear, parse_sets(args.set) or None)
 
 
 def figure_formats() -> dict[str, str]:
@@ -217,6 +232,6 @@ def save_figure(fig, path: str | os.PathLike[str]) -> None:
         with atomic_output(path) as fh:
             fig.savefig(fh, format=fmt, dpi=110)
     finally:
-        import matplotlib.pyplot as plt
+        from drivetrain.figures import close_figure
 
-        plt.close(fig)
+        close_figure(fig)

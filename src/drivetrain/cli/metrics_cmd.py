@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 
-from drivetrain.cli.common import add_model_options, model_from_args, number, parse_sets
+from drivetrain.cli.common import add_model_options, number, numeric_model_from_args, parse_sets
 from drivetrain.errors import ParameterError
 
 __all__ = [
@@ -145,7 +145,7 @@ def simulate_from_args(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    model = model_from_args(args)
+    model = numeric_model_from_args(args)
     progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}", args.t_end)
     try:
         result = simulate(

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import json
 
-from drivetrain.cli.common import add_model_options, model_from_args
-from drivetrain.linear import mode_shapes, modes
+from drivetrain.cli.common import add_model_options, numeric_model_from_args
 
 __all__ = ["add_parser", "run"]
 
@@ -27,7 +26,9 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    model = model_from_args(args)
+    from drivetrain.linear import mode_shapes, modes
+
+    model = numeric_model_from_args(args)
     ss = model.state_space()
     result = modes(ss)
     # compare mode shapes by stored energy, not by the states' mixed units

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from drivetrain.cli.common import add_model_options, model_from_args, number
+from drivetrain.cli.common import add_model_options, number, numeric_model_from_args
 
 __all__ = ["add_parser", "run"]
 
@@ -23,7 +23,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    model = model_from_args(args)
+    model = numeric_model_from_args(args)
     ss = model.steady_state(args.v0)
     if args.json:
         print(json.dumps(ss.to_json_dict(), indent=2))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 from drivetrain.cli.common import (
     FIGURE,
@@ -156,6 +157,10 @@ def _target(args):
     return model_from_args(args)
 
 
+def _notice(line: str) -> None:
+    print(f"drivetrain sweep: {line}", file=sys.stderr, flush=True)
+
+
 def run(args) -> int:
     from drivetrain.sweep import make_design, parse_vary, run_sweep
     from drivetrain.sweep.kernel import output_columns
@@ -201,6 +206,7 @@ def run(args) -> int:
         chunk_size=args.chunk_size,
         num_threads=args.threads,
         progress=False if args.quiet else None,
+        notify=None if args.quiet else _notice,
     )
     # the table first: a figure that fails to draw or write costs only that figure
     with output_error("--out", args.out):

@@ -42,7 +42,7 @@ if TYPE_CHECKING:
 
     from drivetrain.compiled.codegen import SymbolicSystem
 
-__all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system"]
+__all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system", "symbolic_system"]
 
 
 def _label(sym: sympy.Symbol) -> str:
@@ -54,11 +54,11 @@ def _label(sym: sympy.Symbol) -> str:
 # plan) needs neither, and importing sympy costs about a third of a second.
 
 
-def generate_source(symbolic: SymbolicSystem) -> str:
+def generate_source(symbolic: SymbolicSystem, *, compiled: bool = True) -> str:
     """:func:`drivetrain.compiled.codegen.generate_source`, imported on first use."""
     from drivetrain.compiled.codegen import generate_source as generate
 
-    return generate(symbolic)
+    return generate(symbolic, compiled=compiled)
 
 
 def _check_symbols(seq, what: str) -> tuple[sympy.Symbol, ...]:
@@ -196,6 +196,35 @@ def compile_system(
     (:mod:`drivetrain.cache`), so a later process loads them instead of generating
     and compiling again.
     """
+    symbolic, names = symbolic_system(states, params, rhs, outputs, time, monitors)
+    if importlib.util.find_spec("numba") is None:
+        raise SimulationError(
+            "compiled kernels need numba; install it with pip install 'drivetrain[fast]'"
+        )
+    source = _cached_source(symbolic, compiled=True)
+    module = load_kernel_module(source)
+    states, params, out_names, monitor_names = names
+    return CompiledSystem(
+        module=module,
+        state_names=states,
+        param_names=params,
+        output_names=out_names,
+        monitor_names=monitor_names,
+        source=source,
+    )
+
+
+def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
+    """The checked equations in internal symbols, ready for the code generator.
+
+    The arguments are those of :func:`compile_system`.
+
+    Returns
+    -------
+    symbolic : drivetrain.compiled.codegen.SymbolicSystem
+    names : tuple of tuple of str
+        State, parameter, output and monitor names.
+    """
     import sympy
 
     from drivetrain.compiled.codegen import SymbolicSystem
@@ -225,35 +254,37 @@ def compile_system(
         labels=labels,
         output_names=tuple(n.encode("unicode_escape").decode("ascii") for n in out_names),
     )
-    if importlib.util.find_spec("numba") is None:
-        raise SimulationError(
-            "compiled kernels need numba; install it with pip install 'drivetrain[fast]'"
-        )
+    names = (
+        tuple(str(s) for s in states),
+        tuple(str(s) for s in params),
+        out_names,
+        tuple(out_names[i] for i in mon),
+    )
+    return symbolic, names
+
+
+def _cached_source(symbolic: SymbolicSystem, *, compiled: bool) -> str:
+    """The generated module of `symbolic`, from the cache when generated before."""
+    import sympy
+
     key = entry_key(
         "sources",
         sympy.srepr(symbolic.rhs),
         sympy.srepr(symbolic.outputs),
         repr(symbolic.monitors),
-        repr(sorted((str(k), v) for k, v in labels.items())),
+        repr(sorted((str(k), v) for k, v in symbolic.labels.items())),
         repr(symbolic.output_names),
-        repr((len(xs), len(ps))),
+        repr((len(symbolic.states), len(symbolic.params))),
+        "kernels" if compiled else "plain",
     )
     entry = load_entry("sources", key)
     source = entry.get("source") if isinstance(entry, dict) else None
     if not isinstance(source, str):
         if entry is not None:
             discard_entry("sources", key, "not a generated module")
-        source = generate_source(symbolic)
+        source = generate_source(symbolic, compiled=compiled)
         store_entry("sources", key, {"source": source})
-    module = load_kernel_module(source)
-    return CompiledSystem(
-        module=module,
-        state_names=tuple(str(s) for s in states),
-        param_names=tuple(str(s) for s in params),
-        output_names=out_names,
-        monitor_names=tuple(out_names[i] for i in mon),
-        source=source,
-    )
+    return source
 
 
 class CompiledSystem:
@@ -290,6 +321,20 @@ class CompiledSystem:
     def _kernel(self, name: str):
         """The kernel `name` of the module."""
         return getattr(self._module, name)
+
+    def needs_compiling(self, name: str) -> bool:
+        """True if calling kernel `name` (``batch_dopri5``, ...) will compile it first.
+
+        It will unless this process has compiled or loaded it, or numba's cache
+        holds an index of it beside the module (numba then loads the machine code,
+        or compiles again if that does not fit this machine).
+        """
+        kernel = self._kernel(name)
+        if getattr(kernel, "overloads", None) is None or kernel.overloads:
+            return False  # run as Python, or already compiled in this process
+        pycache = self.module_path.parent / "__pycache__"
+        stem = self.module_path.stem
+        return not any(pycache.glob(f"{stem}.{name}-*.nbi"))
 
     def _called(self, name: str) -> None:
         """After a kernel call: record the files numba wrote if it compiled something."""

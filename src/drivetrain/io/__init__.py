@@ -8,12 +8,15 @@ from drivetrain.io.atomic import (
     write_bytes,
     write_text,
 )
+from drivetrain.io.table import csv_text, write_csv
 
 __all__ = [
     "atomic_output",
+    "csv_text",
     "check_writable_folder",
     "remove_temporaries",
     "temporaries",
     "write_bytes",
+    "write_csv",
     "write_text",
 ]

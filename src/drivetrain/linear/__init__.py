@@ -6,18 +6,32 @@ frequency responses (Bode), transfer functions and Campbell diagrams for
 This package works on numeric matrices only; it does not depend on how they were made.
 """
 
-from drivetrain.linear.campbell import DEFAULT_ORDERS, CampbellResult, Crossing, campbell
-from drivetrain.linear.frequency import (
-    MODAL_CONDITION_LIMIT,
-    FrequencyResult,
-    ResponseMethod,
-    default_frequency_grid,
-    frequency_response,
-)
-from drivetrain.linear.modal import ModalResult, damp_order, damping_ratio, modes, modes_batch
-from drivetrain.linear.modeshapes import ModeShapeResult, mode_shapes, normalise_mode_shapes
-from drivetrain.linear.statespace import StateSpace
-from drivetrain.linear.transfer import transfer_function
+import importlib
+
+# Each public name's module, imported on first use: the modes of a model need
+# neither scipy.signal (transfer functions) nor scipy.optimize (Campbell diagrams),
+# which cost a warm command most of a second to import.
+_SOURCES = {
+    "DEFAULT_ORDERS": "campbell",
+    "CampbellResult": "campbell",
+    "Crossing": "campbell",
+    "campbell": "campbell",
+    "MODAL_CONDITION_LIMIT": "frequency",
+    "FrequencyResult": "frequency",
+    "ResponseMethod": "frequency",
+    "default_frequency_grid": "frequency",
+    "frequency_response": "frequency",
+    "ModalResult": "modal",
+    "damp_order": "modal",
+    "damping_ratio": "modal",
+    "modes": "modal",
+    "modes_batch": "modal",
+    "ModeShapeResult": "modeshapes",
+    "mode_shapes": "modeshapes",
+    "normalise_mode_shapes": "modeshapes",
+    "StateSpace": "statespace",
+    "transfer_function": "transfer",
+}
 
 __all__ = [
     "DEFAULT_ORDERS",
@@ -40,3 +54,16 @@ __all__ = [
     "normalise_mode_shapes",
     "transfer_function",
 ]
+
+
+def __getattr__(name: str):
+    source = _SOURCES.get(name)
+    if source is None:
+        raise AttributeError(f"module 'drivetrain.linear' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"drivetrain.linear.{source}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -25,7 +25,7 @@ _SOURCES = {
     "assemble_model": "library",
     "ENGINE_TORQUE": "model",
     "DrivelineModel": "model",
-    "SteadyState": "model",
+    "SteadyState": "steady",
     "build_model": "model",
 }
 

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph import StateEquations, graph_dot, symbol
-from drivetrain.errors import ModelError, SimulationError
+from drivetrain.errors import ModelError
 from drivetrain.models.assembly import Assembly
 from drivetrain.models.library import MODEL_SPECS, assemble_model, model_spec
+from drivetrain.models.steady import SteadyState
 from drivetrain.parameters import VehicleParameters, load_vehicle
 from drivetrain.signals import (
     ACCELERATION,
@@ -69,92 +69,6 @@ def _derive_cached(asm: Assembly) -> StateEquations:
     eq = asm.graph.equations()
     store_entry("equations", key, eq)
     return eq
-
-
-@dataclass(frozen=True)
-class SteadyState:
-    """Steady motion at a constant vehicle speed (Examples 6.5.1a-6.5.3a).
-
-    Attributes
-    ----------
-    states : dict[str, float]
-        Every state variable in SI units (momenta [N m s] or [N s], twists [rad];
-        :attr:`state_units`).
-    engine_torque : float
-        Engine torque that holds the speed [N m].
-    outputs : dict[str, float]
-        Every named output at the steady state (SI units).
-    signals : dict[str, Signal]
-        What each output is: its unit and display convention.
-    state_units : dict[str, str]
-        SI unit of each state.
-    """
-
-    model: str
-    vehicle_speed: float
-    engine_torque: float
-    states: dict[str, float]
-    outputs: dict[str, float]
-    signals: dict[str, Signal]
-    state_units: dict[str, str]
-
-    @property
-    def engine_speed(self) -> float:
-        """Engine speed [rad/s]."""
-        return self.outputs["engine_speed"]
-
-    @property
-    def state_vector(self) -> np.ndarray:
-        """States in model order."""
-        return np.array(list(self.states.values()))
-
-    # what the text and the JSON document show besides the states
-    _SHOWN = ("engine_torque", "engine_speed", "vehicle_speed", "clutch_twist", "driveshaft_twist")
-
-    def _shown(self) -> list[tuple[Signal, float]]:
-        values = dict(self.outputs, engine_torque=self.engine_torque)
-        return [
-            (self.signals[n], float(self.signals[n].to_display(values[n])))
-            for n in self._SHOWN
-            if n in self.signals
-        ]
-
-    def to_json_dict(self) -> dict:
-        """The ``drivetrain steady --json`` document.
-
-        The states in SI units; the engine torque, engine and vehicle speed and the
-        twists under their column names (``clutch_twist_deg``), every output in
-        ``outputs`` the same way, and the unit of each entry in ``units``.
-        """
-        doc: dict = {"model": self.model, "states": dict(self.states)}
-        units: dict = {"states": dict(self.state_units)}
-        for sig, value in self._shown():
-            doc[sig.column] = value
-            units[sig.column] = sig.display_unit
-        doc["outputs"] = {
-            self.signals[n].column: float(self.signals[n].to_display(v))
-            for n, v in self.outputs.items()
-        }
-        units["outputs"] = {
-            self.signals[n].column: self.signals[n].display_unit for n in self.outputs
-        }
-        doc["units"] = units
-        return doc
-
-    def summary(self) -> str:
-        """The states [SI], then engine torque, speeds and twists in display units, as text."""
-        rows = [(f"{k} [{self.state_units[k]}]", v) for k, v in self.states.items()]
-        rows += [(sig.heading, v) for sig, v in self._shown()]
-        return "\n".join(f"{label:40s} {value:14.6g}" for label, value in rows)
-
-    def to_dataframe(self):
-        """One row per state and output (SI values), with units."""
-        import pandas as pd
-
-        rows = [("state", k, v, self.state_units[k]) for k, v in self.states.items()]
-        rows += [("output", k, v, self.signals[k].unit) for k, v in self.outputs.items()]
-        rows.append(("input", "engine_torque", self.engine_torque, "N m"))
-        return pd.DataFrame(rows, columns=["kind", "name", "value", "unit"])
 
 
 class DrivelineModel:
@@ -229,6 +143,41 @@ class DrivelineModel:
         return BatchModel(self)
 
     @cached_property
+    def numeric(self):
+        """The model's numeric system (:class:`drivetrain.models.system.NumericModel`).
+
+        Generated once per model structure from the state equations and the one
+        symbolic engine-torque law of the manoeuvre segments, with the parameters
+        as a runtime vector; the steady states and time responses run on it.
+        """
+        from drivetrain.compiled.plain import plain_system
+        from drivetrain.engine import EngineTorqueMap
+        from drivetrain.models.system import ModelPlan, NumericModel
+        from drivetrain.simulation.compiled import TIME, maneuver_system
+
+        params, rhs, outputs = maneuver_system(self, EngineTorqueMap.from_vehicle(self.vehicle))
+        system = plain_system(self.states, params, rhs, outputs, time=TIME)
+        values = self.parameter_values
+        base = tuple(float(values[s]) for s in params if s in values)
+        plan = ModelPlan(
+            model=self.name,
+            gear=self.gear,
+            state_names=tuple(self.state_names),
+            state_units=dict(self.state_units),
+            state_components={
+                s.name: info.element.split(".")[0]
+                for s, info in zip(self.states, self.equations.state_info, strict=True)
+            },
+            outputs=system.output_names,
+            signals={n: self.signals[n] for n in system.output_names},
+            params=system.param_names,
+            base=base,
+            energy_weights=tuple(float(w) for w in self.energy_weights()),
+            source=system.source,
+        )
+        return NumericModel(plan, self.vehicle, system)
+
+    @cached_property
     def parameter_values(self) -> dict[sp.Symbol, float]:
         """Parameter symbol -> value [SI]."""
         values = {symbol(k): b.value for k, b in self.assembly.bindings.items()}
@@ -285,106 +234,43 @@ class DrivelineModel:
         vals = {k: sp.Float(v) for k, v in self.parameter_values.items()}
         return [sp.sympify(e).xreplace(vals) for e in exprs]
 
-    @cached_property
-    def _rhs_fn(self):
-        exprs = self.numeric_expressions(self.equations.rhs)
-        return sp.lambdify([self.states, ENGINE_TORQUE], exprs, modules="numpy", cse=True)
-
     def rhs(self, x, engine_torque: float) -> np.ndarray:
-        """dx/dt at state ``x`` and engine torque [N m]."""
-        return np.asarray(self._rhs_fn(list(x), engine_torque), dtype=float)
-
-    @cached_property
-    def _out_fn(self):
-        names = list(self.outputs)
-        exprs = self.numeric_expressions([self.outputs[n] for n in names])
-        fn = sp.lambdify([self.states, ENGINE_TORQUE], exprs, modules="numpy", cse=True)
-        return names, fn
+        """dx/dt at state ``x`` and engine torque [N m] (the model's numeric system)."""
+        num = self.numeric
+        p = num._steady_parameters(float(engine_torque))
+        x = [float(v) for v in x]
+        return np.asarray(num.system.rhs(0.0, x, p, num.system.derived(p)), dtype=float)
 
     def evaluate_outputs(self, x, engine_torque) -> dict[str, np.ndarray]:
         """Every output for states ``x`` (n, or n x N) and engine torque (scalar or N)."""
-        names, fn = self._out_fn
+        num = self.numeric
         x = np.asarray(x, dtype=float)
         te = np.asarray(engine_torque, dtype=float)
-        vals = fn(list(x), te)
         shape = np.broadcast(x[0], te).shape
+        X = np.broadcast_to(x.reshape(len(x), -1), (len(x), max(1, int(np.prod(shape)))))
+        T = np.broadcast_to(te.reshape(-1), (X.shape[1],))
+        Y = np.empty((X.shape[1], len(num.output_names)))
+        # the torque enters as the steady segment's parameter: one call per value
+        for value in np.unique(T):
+            cols = np.nonzero(T == value)[0]
+            p = num._steady_parameters(float(value))
+            Y[cols] = num.system.outputs(np.zeros(len(cols)), X[:, cols], p,
+                                         num.system.derived(p))
         return {
-            n: np.broadcast_to(np.asarray(v, dtype=float), shape).copy()
-            for n, v in zip(names, vals, strict=True)
+            n: Y[:, k].reshape(shape).copy()
+            for k, n in enumerate(num.output_names)
+            if n in self.outputs
         }
-
-    @cached_property
-    def _jac_fns(self):
-        eq = self.equations
-        A, B, _, _ = eq.linearise(inputs=[ENGINE_TORQUE], outputs=[])
-        An, Bn = (sp.Matrix(self.numeric_expressions(list(M))).reshape(*M.shape) for M in (A, B))
-        v = self.outputs["vehicle_speed"]
-        cv = sp.Matrix(self.numeric_expressions([sp.diff(v, s) for s in self.states])).T
-        args = [self.states, ENGINE_TORQUE]
-        return (
-            sp.lambdify(args, An, "numpy"),
-            sp.lambdify(args, Bn, "numpy"),
-            sp.lambdify(args, cv, "numpy"),
-        )
-
-    @cached_property
-    def _speed_fn(self):
-        v = self.numeric_expressions([self.outputs["vehicle_speed"]])[0]
-        return sp.lambdify([self.states], v, "numpy")
 
     # -- analyses ------------------------------------------------------------------------
     def steady_state(self, vehicle_speed: float) -> SteadyState:
         """States and engine torque for steady motion at ``vehicle_speed`` [m/s].
 
-        Solves f(x, T_e) = 0 together with v(x) = v0 by Newton's method on the exact
-        Jacobian (one step for a linear model), not by model-specific formulas.
+        Solves f(x, T_e) = 0 together with v(x) = v0 by Newton's method
+        (:meth:`drivetrain.models.system.NumericModel.steady_state`), not by
+        model-specific formulas.
         """
-        v0 = float(vehicle_speed)
-        if not np.isfinite(v0):
-            raise ModelError(f"vehicle speed must be finite, got {vehicle_speed!r}")
-        # A model's parameters are fixed: each speed is solved once (simulations of
-        # the same model, as in a comparison or the study app, start from it again).
-        hit = self._steady_states.get(v0)
-        if hit is None:
-            hit = self._solve_steady_state(v0)
-            if len(self._steady_states) >= 16:
-                self._steady_states.pop(next(iter(self._steady_states)))
-            self._steady_states[v0] = hit
-        return replace(hit, states=dict(hit.states), outputs=dict(hit.outputs),
-                       signals=dict(hit.signals), state_units=dict(hit.state_units))
-
-    @cached_property
-    def _steady_states(self) -> dict[float, SteadyState]:
-        return {}
-
-    def _solve_steady_state(self, v0: float) -> SteadyState:
-        n = len(self.states)
-        fA, fB, fc = self._jac_fns
-        _, out_fn = self._out_fn
-        z = np.zeros(n + 1)
-        vf = self._speed_fn
-        for _ in range(50):
-            x, u = z[:n], z[n]
-            r = np.append(self.rhs(x, u), float(vf(list(x))) - v0)
-            J = np.zeros((n + 1, n + 1))
-            J[:n, :n] = np.asarray(fA(list(x), u), dtype=float)
-            J[:n, n] = np.asarray(fB(list(x), u), dtype=float).ravel()
-            J[n, :n] = np.asarray(fc(list(x), u), dtype=float).ravel()
-            try:
-                step = np.linalg.solve(J, -r)
-            except np.linalg.LinAlgError as exc:
-                raise SimulationError(
-                    f"model {self.name!r}: no unique steady state at {v0} m/s"
-                ) from exc
-            z = z + step
-            if np.max(np.abs(step)) <= 1e-12 * (1.0 + np.max(np.abs(z))):
-                break
-        else:  # pragma: no cover - only non-linear loads iterate
-            raise SimulationError(f"model {self.name!r}: steady state at {v0} m/s did not converge")
-        x, u = z[:n], float(z[n])
-        outs = {k: float(v) for k, v in self.evaluate_outputs(x, u).items()}
-        states = dict(zip(self.state_names, map(float, x), strict=True))
-        return SteadyState(self.name, v0, u, states, outs, dict(self.signals), self.state_units)
+        return self.numeric.steady_state(vehicle_speed)
 
     def symbolic_state_space(self, outputs=("vehicle_speed", "vehicle_acceleration")):
         """Symbolic A, B, C, D with T_e as input (Example 6.5.4)."""
@@ -435,40 +321,13 @@ class DrivelineModel:
         model is linearised at the steady state at ``vehicle_speed`` [m/s]
         (default 5 m/s). With ``energy_coordinates`` the states are scaled so that
         the stored energy is the sum of their squares (see :meth:`energy_weights`),
-        which is the fair basis for comparing mode shapes.
+        which is the fair basis for comparing mode shapes.  The matrices come from
+        the model's numeric system
+        (:meth:`drivetrain.models.system.NumericModel.state_space`);
+        :meth:`symbolic_state_space` gives them symbolically.
         """
-        from drivetrain.linear import StateSpace
-
-        A, B, C, D = self.symbolic_state_space(outputs)
-        point: dict = {}
-        mats = [A, B, C, D]
-        free = set().union(*(M.free_symbols for M in mats)) - set(self.parameter_values)
-        if free:
-            ss0 = self.steady_state(5.0 if vehicle_speed is None else vehicle_speed)
-            point = dict(zip(self.states, ss0.state_vector, strict=True))
-            point[ENGINE_TORQUE] = ss0.engine_torque
-        vals = {k: sp.Float(v) for k, v in self.parameter_values.items()}
-        vals.update({k: sp.Float(v) for k, v in point.items()})
-        num = [np.array(M.xreplace(vals).evalf(), dtype=float).reshape(M.shape) for M in mats]
-        if energy_coordinates:
-            scale = np.sqrt(self.energy_weights())
-            num[0] = (scale[:, None] * num[0]) / scale[None, :]
-            num[1] = scale[:, None] * num[1]
-            num[2] = num[2] / scale[None, :]
-        comp = {
-            s.name: info.element.split(".")[0]
-            for s, info in zip(self.states, self.equations.state_info, strict=True)
-        }
-        return StateSpace(
-            *num,
-            state_names=tuple(self.state_names),
-            input_names=("engine_torque",),
-            output_names=tuple(outputs),
-            # energy coordinates are scaled states, of unit sqrt(J)
-            state_units=None if energy_coordinates else tuple(self.state_units.values()),
-            input_units=("N m",),
-            output_units=tuple(self.signals[o].unit for o in outputs),
-            state_components=comp,
+        return self.numeric.state_space(
+            outputs, vehicle_speed=vehicle_speed, energy_coordinates=energy_coordinates
         )
 
     # -- drawings ----------------------------------------------------------------------

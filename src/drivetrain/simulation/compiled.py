@@ -16,6 +16,7 @@ from drivetrain.bondgraph import symbol
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.models.model import ENGINE_TORQUE
 from drivetrain.simulation.maneuvers import Segment
+from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_matrix
 
 __all__ = [
     "CompiledDriveline",
@@ -26,15 +27,7 @@ __all__ = [
 ]
 
 TIME = symbol("t")
-# per-segment parameters appended to the model's parameter vector
-SEGMENT_PARAMETERS = (
-    "seg_mode",
-    "seg_throttle",
-    "seg_throttle_rate",
-    "seg_t0",
-    "seg_steady_torque",
-    "seg_braking",
-)
+
 
 def maneuver_system(model, engine_map: EngineTorqueMap):
     """Parameters, right-hand sides and outputs of a model driven by the segment torque law.
@@ -138,22 +131,7 @@ class CompiledDriveline:
         self, base: np.ndarray, segments: list[Segment], steady_torque: np.ndarray, braking: float
     ) -> np.ndarray:
         """Parameter vectors (nv x nseg x np) for variants ``base`` (nv x n_model_params)."""
-        base = np.atleast_2d(base)
-        nv, nseg = len(base), len(segments)
-        P = np.empty((nv, nseg, self.system.n_params))
-        P[:, :, : base.shape[1]] = base[:, None, :]
-        for k, s in enumerate(segments):
-            P[:, k, base.shape[1] :] = np.column_stack(
-                [
-                    np.full(nv, float(int(s.mode))),
-                    np.full(nv, s.throttle_start),
-                    np.full(nv, s.throttle_rate),
-                    np.full(nv, s.t_start),
-                    np.broadcast_to(steady_torque, (nv,)),
-                    np.full(nv, braking),
-                ]
-            )
-        return P
+        return segment_matrix(base, segments, steady_torque, braking)
 
 
 def compiled_driveline(model) -> CompiledDriveline:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from drivetrain.errors import ModelError
-from drivetrain.io import write_text
+from drivetrain.io import write_csv
 from drivetrain.signals import Signal
 
 __all__ = ["TimeResult"]
@@ -129,8 +129,9 @@ class TimeResult:
     def to_csv(self, path: str | Path) -> None:
         """Write time_s, engine_speed_rpm, vehicle_speed_m_s, vehicle_acceleration_m_s2,
         engine_torque_nm and the twists the model has, atomically."""
-        df = self.to_dataframe(all_outputs=False)
-        write_text(path, df.to_csv(index=False, float_format="%.9g"))
+        columns = {"time_s": self.time}
+        columns.update(self.display(n) for n in self.csv_outputs)
+        write_csv(path, columns)
 
     @cached_property
     def metrics(self):
@@ -146,7 +147,7 @@ class TimeResult:
 
         Returns the matplotlib Figure.
         """
-        import matplotlib.pyplot as plt
+        from drivetrain.figures import new_figure
 
         names = names or [
             n
@@ -160,12 +161,8 @@ class TimeResult:
             if n in self.outputs
         ]
         if fig is None:
-            fig, axes = plt.subplots(
-                len(names), 1, figsize=(7, 2.1 * len(names)), sharex=True, squeeze=False
-            )
-            axes = axes[:, 0]
-        else:
-            axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+            fig = new_figure(figsize=(7, 2.1 * len(names)))
+        axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
         for ax, n in zip(axes, names, strict=True):
             _, values = self.display(n)
             ax.plot(self.time, values, lw=1.2)

@@ -82,7 +82,7 @@ def stiffness_index(model, x, engine_torque: float, t_span: float) -> float:
 
     Parameters
     ----------
-    model : DrivelineModel
+    model : DrivelineModel or NumericModel
     x : array_like
         State.
     engine_torque : float
@@ -101,9 +101,15 @@ def stiffness_index(model, x, engine_torque: float, t_span: float) -> float:
     rho h < 3 for stability alone, so rho * t_span / 3 steps at least; an implicit
     A-stable method's step is set by accuracy only.
     """
-    f_a, _, _ = model._jac_fns
-    a = np.asarray(f_a(list(x), engine_torque), dtype=float)
+    num = _numeric(model)
+    p = num._steady_parameters(engine_torque)
+    a = num.system.jac(0.0, [float(v) for v in x], p, num.system.derived(p))
     return float(np.max(np.abs(np.linalg.eigvals(a)))) * float(t_span)
+
+
+def _numeric(model):
+    """The numeric system of a model (a NumericModel is its own)."""
+    return getattr(model, "numeric", model)
 
 
 class _StepWatch:
@@ -136,32 +142,6 @@ class _StepWatch:
 
 class _StepLimit(Exception):
     """Internal: the step budget is spent."""
-
-
-def _jacobian(model, law, omega_expr):
-    """df/dx at (t, x) of a segment: A + B dT_e/domega domega/dx (exact A, B).
-
-    The slope of the engine's torque law with speed is a central difference; it only
-    steers the Newton iteration of an implicit method, not its result.
-    """
-    import sympy as sp
-
-    f_a, f_b, _ = model._jac_fns
-    grad = sp.lambdify([model.states], [sp.diff(omega_expr, s) for s in model.states], "numpy")
-
-    def jac(t, y, seg, omega_fn):
-        w = float(omega_fn(y))
-        try:
-            te = float(law(seg, t, w))
-            h = 1e-6 * max(1.0, abs(w))
-            slope = (float(law(seg, t, w + h)) - float(law(seg, t, w - h))) / (2 * h)
-        except ParameterError:  # a trial state outside the engine map
-            return np.asarray(f_a(list(y), 0.0), dtype=float)
-        a = np.asarray(f_a(list(y), te), dtype=float)
-        b = np.asarray(f_b(list(y), te), dtype=float).reshape(-1)
-        return a + slope * np.outer(b, np.asarray(grad(y), dtype=float))
-
-    return jac
 
 
 def simulate(
@@ -253,56 +233,63 @@ def simulate(
             "(the engine map is defined for forward driving)"
         )
     n_samples = grid_samples(t_end, dt)
-    n_signals = 1 + len(model.states) + len(model.outputs) + 1  # time, states, outputs, T_e
+    num = _numeric(model)
+    n_signals = 1 + num.n_states + len(num.output_names)  # time, states, outputs
     check_memory(
         8.0 * n_samples * n_signals,
         f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",
     )
-    steady = model.steady_state(v0)
+    steady = num.steady_state(v0)
     x = steady.state_vector if initial_state is None else np.asarray(initial_state, float)
-    if x.shape != (len(model.states),):
+    if x.shape != (num.n_states,):
         raise ParameterError(
-            f"initial_state has shape {x.shape}; the model has {len(model.states)} states "
-            f"({', '.join(model.state_names)})"
+            f"initial_state has shape {x.shape}; the model has {num.n_states} states "
+            f"({', '.join(num.state_names)})"
         )
     if backend == "compiled":
+        if num is model:
+            raise ParameterError(
+                "the compiled backend runs a DrivelineModel (drivetrain.models.build_model), "
+                "not a NumericModel"
+            )
         return _simulate_compiled(
             model, maneuver, segments, steady, x, t_end, dt, rtol, atol, method, v0, max_steps
         )
-    # imported here: the compiled path and sweeps never need scipy's integrators (nor
-    # sympy, which a sweep started from its stored plan does not import at all)
-    import sympy as sp
+    # imported here: the compiled path and sweeps never need scipy's integrators
     from scipy.integrate import solve_ivp
 
+    num = _numeric(model)
+    system = num.system
     index = None
     if method == "auto":
-        index = stiffness_index(model, x, steady.engine_torque, t_end)
+        index = stiffness_index(num, x, steady.engine_torque, t_end)
         method = "Radau" if index > STIFF_INDEX else "LSODA"
-    law = _TorqueLaw(model, steady.engine_torque)
-    omega_expr = model.numeric_expressions([model.outputs["engine_speed"]])[0]
-    omega_fn = sp.lambdify([model.states], omega_expr, "numpy")
-    rhs_fn = model._rhs_fn
-    jac = _jacobian(model, law, omega_expr) if method in ("Radau", "BDF") else None
+    implicit = method in ("Radau", "BDF")
 
     n_out = n_samples - 1
     time = np.arange(n_out + 1) * dt
     X = np.empty((len(x), n_out + 1))
-    Te = np.empty(n_out + 1)
+    Y = np.empty((n_out + 1, len(system.output_names)))
     watch = _StepWatch(int(max_steps), progress)
     n_steps = 0
     for k, seg in enumerate(segments):
         last = k == len(segments) - 1
+        p = num.segment_parameters(seg, steady.engine_torque)
+        q = system.derived(p)
 
-        def f(t, y, seg=seg):
+        def f(t, y, p=p, q=q):
             try:
-                return rhs_fn(y, law(seg, t, omega_fn(y)))
-            except ParameterError:
-                # A trial stage outside the engine map (negative speed, e.g. an explicit
-                # method overshooting on a stiff model): NaN makes the step control reject
-                # the step instead of ending the run with a misleading parameter error.
-                return np.full(len(y), np.nan)
+                return system.rhs(t, y.tolist(), p, q)
+            except (ValueError, TypeError, ZeroDivisionError, OverflowError):
+                # A trial stage outside the engine map's domain (a negative speed: a
+                # complex power or a math domain error in plain Python; e.g.
+                # an explicit method overshooting on a stiff model): NaN makes the step
+                # control reject the step instead of ending the run.
+                return [math.nan] * len(y)
 
-        options = {} if jac is None else {"jac": lambda t, y, seg=seg: jac(t, y, seg, omega_fn)}
+        options = {}
+        if implicit:
+            options["jac"] = lambda t, y, p=p, q=q: system.jac(t, y.tolist(), p, q)
         watch.at_start = True
         try:
             sol = solve_ivp(
@@ -311,7 +298,7 @@ def simulate(
             )
         except _StepLimit:
             state = ", ".join(
-                f"{n} = {v:.6g}" for n, v in zip(model.state_names, watch.y, strict=True)
+                f"{n} = {v:.6g}" for n, v in zip(num.state_names, watch.y, strict=True)
             )
             raise SimulationError(
                 f"{method} stopped after max_steps = {max_steps} steps at t = {watch.t:.6g} s "
@@ -328,18 +315,17 @@ def simulate(
         if len(idx):
             Xs = sol.sol(time[idx])
             X[:, idx] = Xs
-            Te[idx] = law(seg, time[idx], np.asarray(omega_fn(Xs), dtype=float))
+            Y[idx] = system.outputs(time[idx], Xs, p, q)
         x = sol.y[:, -1]
-    outputs = model.evaluate_outputs(X, Te)
-    outputs["engine_torque"] = Te
-    signals = {n: model.signals[n] for n in outputs}
+    outputs = {n: Y[:, i].copy() for i, n in enumerate(system.output_names)}
+    signals = {n: num.signals[n] for n in outputs}
     return TimeResult(
         time=time,
         states=X,
-        state_names=list(model.state_names),
+        state_names=list(num.state_names),
         outputs=outputs,
         signals=signals,
-        model=model.name,
+        model=num.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
         info={

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -130,6 +130,7 @@ def run_sweep(
     chunk_size: int | None = None,
     num_threads: int | None = None,
     progress: bool | None = None,
+    notify: Callable[[str], None] | None = None,
 ) -> SweepResult:
     """Modes and manoeuvre response of every variant of a design.
 
@@ -172,6 +173,10 @@ def run_sweep(
     progress : bool, optional
         Progress bar on stderr for runs longer than a second; default only on a
         terminal.  False never shows it.
+    notify : callable, optional
+        Called with one line of text before anything that takes long once only:
+        numba compiling the batch kernel of a model structure for the first time
+        (in-process runs; a cluster's workers compile their own).
 
     Returns
     -------
@@ -245,6 +250,11 @@ def run_sweep(
             if kernel is None:
                 kernel = sweep_kernel(target)
             kernel.check(names)
+            if notify is not None and kernel.system.needs_compiling(f"batch_{method}"):
+                notify(
+                    f"compiling the {method} batch kernel once for this model structure "
+                    "(10-40 s; later sweeps of it load the machine code from the cache)"
+                )
             results = []
             for values, local_keep in parts:
                 results.append(kernel.evaluate(names, values, settings, local_keep, threads))

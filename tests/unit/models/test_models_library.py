@@ -167,7 +167,7 @@ def test_steady_state_is_solved_once_per_speed_and_returned_as_a_copy(models):
     first.states[next(iter(first.states))] = 1e9  # a caller's edit must not stick
     first.outputs["vehicle_speed"] = -1.0
     again = model.steady_state(7.0)
-    fresh = model._solve_steady_state(7.0)
+    fresh = model.numeric._solve_steady_state(7.0)
     assert again.states == fresh.states and again.outputs == fresh.outputs
     assert_allclose(again.outputs["vehicle_speed"], 7.0, rtol=1e-12)
     other = model.steady_state(9.0)

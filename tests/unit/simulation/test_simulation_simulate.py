@@ -90,7 +90,9 @@ def test_default_manoeuvre_is_full_throttle_tip_in_at_one_second():
     assert isinstance(result.maneuver, TipIn)
     after = result.time >= 1.0
     w = result["engine_speed"][after]
-    assert_allclose(result["engine_torque"][after], mt_torque(w, 100.0), rtol=1e-10)
+    # the generated law evaluates the map's power of the speed as exp(e log b): a
+    # difference of |e log b| roundings (about 1e-10 relative here)
+    assert_allclose(result["engine_torque"][after], mt_torque(w, 100.0), rtol=1e-9)
 
 
 def test_engine_torque_output_follows_the_segments():

@@ -1,0 +1,390 @@
+"""A model's numeric system: plain data and generated functions, without sympy.
+
+A :class:`~drivetrain.models.model.DrivelineModel` derives its equations
+symbolically; everything a time response or a steady state then needs is numbers
+and the generated functions of one system: the right-hand side with the one
+symbolic engine-torque law of the manoeuvre segments inside, its exact Jacobian
+and the outputs, with the parameters as a runtime vector
+(:func:`drivetrain.simulation.compiled.maneuver_system`,
+:mod:`drivetrain.compiled.plain`).  :class:`ModelPlan` is that system as plain
+JSON data (names, units, parameter values, the module source), and
+:class:`NumericModel` runs it.
+
+:func:`numeric_model` is how a command gets a model's numeric system: from the
+plan stored in the cache directory by an earlier process with the same model,
+parameter set and gear (no sympy, no bond graph: a warm command starts in well
+under a second), or else by building the model and storing its plan.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from drivetrain.errors import ModelError, SimulationError
+from drivetrain.models.steady import SteadyState
+from drivetrain.signals import QUANTITIES, Signal
+from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
+
+__all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model"]
+
+# the torque law's mode of a steady segment (T_e = seg_steady_torque)
+_STEADY_MODE = 0.0
+
+
+def signal_data(sig: Signal) -> dict:
+    """A Signal as JSON data (:func:`signal_from_data` reads it back)."""
+    return {"name": sig.name, "quantity": sig.quantity.name, "meaning": sig.meaning,
+            "element": sig.element, "variable": sig.variable}
+
+
+def signal_from_data(data: dict) -> Signal:
+    """The Signal of :func:`signal_data` (KeyError for an unknown quantity)."""
+    quantity = {q.name: q for q in QUANTITIES}[str(data["quantity"])]
+    element = data["element"]
+    return Signal(str(data["name"]), quantity, str(data["meaning"]),
+                  None if element is None else str(element), str(data["variable"]))
+
+
+@dataclass(frozen=True)
+class ModelPlan:
+    """A model's numeric system as plain data (no sympy objects).
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    gear : int
+        Selected gear.
+    state_names : tuple of str
+        States in order.
+    state_units : dict of str to str
+        SI unit of each state.
+    state_components : dict of str to str
+        Component each state belongs to.
+    outputs : tuple of str
+        Outputs of the system, in order: the model's outputs, ``engine_torque``
+        among them (the torque law's value).
+    signals : dict of str to Signal
+        What each output is.
+    params : tuple of str
+        The system's parameter names: the model's parameters, then
+        :data:`~drivetrain.simulation.segments.SEGMENT_PARAMETERS`.
+    base : tuple of float
+        Value [SI] of each of the model's parameters for its parameter set.
+    energy_weights : tuple of float
+        Per-state weights w with stored energy sum(w x**2) for the linear storage
+        (:meth:`drivetrain.models.model.DrivelineModel.energy_weights`).
+    source : str
+        Source of the generated plain-Python module
+        (:class:`drivetrain.compiled.plain.PlainSystem`).
+    """
+
+    model: str
+    gear: int
+    state_names: tuple[str, ...]
+    state_units: dict[str, str]
+    state_components: dict[str, str]
+    outputs: tuple[str, ...]
+    signals: dict[str, Signal]
+    params: tuple[str, ...]
+    base: tuple[float, ...]
+    energy_weights: tuple[float, ...]
+    source: str
+
+    def data(self) -> dict:
+        """The plan as JSON data (:meth:`from_data` reads it back)."""
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
+        data["signals"] = {n: signal_data(s) for n, s in self.signals.items()}
+        return data
+
+    @classmethod
+    def from_data(cls, data) -> ModelPlan:
+        """The plan of :meth:`data`.
+
+        Raises
+        ------
+        ValueError
+            If `data` is not a plan's (a damaged cache entry).
+        """
+        names = [f.name for f in fields(cls)]
+        if not isinstance(data, dict) or sorted(data) != sorted(names):
+            raise ValueError("not a model plan")
+        try:
+            plan = cls(
+                model=str(data["model"]),
+                gear=int(data["gear"]),
+                state_names=tuple(map(str, data["state_names"])),
+                state_units={str(k): str(v) for k, v in data["state_units"].items()},
+                state_components={str(k): str(v) for k, v in data["state_components"].items()},
+                outputs=tuple(map(str, data["outputs"])),
+                signals={str(k): signal_from_data(v) for k, v in data["signals"].items()},
+                params=tuple(map(str, data["params"])),
+                base=tuple(float(v) for v in data["base"]),
+                energy_weights=tuple(float(v) for v in data["energy_weights"]),
+                source=data["source"],
+            )
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not a model plan: {exc}") from exc
+        if not isinstance(plan.source, str):
+            raise ValueError("not a model plan: no module source")
+        if len(plan.energy_weights) != len(plan.state_names):
+            raise ValueError("not a model plan: a weight for each state is missing")
+        if len(plan.base) + len(SEGMENT_PARAMETERS) != len(plan.params):
+            raise ValueError("not a model plan: a value for each parameter is missing")
+        if set(plan.outputs) - set(plan.signals) or set(plan.state_units) != set(plan.state_names):
+            raise ValueError("not a model plan: an output without a signal or a state without unit")
+        return plan
+
+
+class NumericModel:
+    """A model's numeric system with its parameter values: steady states and the functions
+    a time response integrates.
+
+    Parameters
+    ----------
+    plan : ModelPlan
+    vehicle : VehicleParameters
+        The parameter set the plan's values come from (its engine and name).
+    system : PlainSystem, optional
+        The plan's generated functions (imported from the plan's source if not given).
+    """
+
+    def __init__(self, plan: ModelPlan, vehicle, system=None):
+        from drivetrain.compiled.plain import PlainSystem
+
+        self.plan = plan
+        self.vehicle = vehicle
+        self.system = system or PlainSystem.from_source(
+            plan.source, plan.state_names, plan.params, plan.outputs
+        )
+        self._steady: dict[float, SteadyState] = {}
+
+    # -- what the model is -----------------------------------------------------------
+    @property
+    def name(self) -> str:
+        """Model name."""
+        return self.plan.model
+
+    @property
+    def gear(self) -> int:
+        """Selected gear."""
+        return self.plan.gear
+
+    @property
+    def state_names(self) -> list[str]:
+        """State names in order."""
+        return list(self.plan.state_names)
+
+    @property
+    def state_units(self) -> dict[str, str]:
+        """SI unit of each state."""
+        return dict(self.plan.state_units)
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """Outputs of the system, ``engine_torque`` among them."""
+        return self.plan.outputs
+
+    @property
+    def signals(self) -> dict[str, Signal]:
+        """What each output is (unit, display convention)."""
+        return dict(self.plan.signals)
+
+    @property
+    def n_states(self) -> int:
+        """Number of states."""
+        return len(self.plan.state_names)
+
+    # -- parameters ------------------------------------------------------------------
+    def segment_parameters(self, segment, steady_torque: float) -> list[float]:
+        """The system's parameter vector in a manoeuvre segment."""
+        braking = self.vehicle.engine.braking_coefficient
+        return list(self.plan.base) + segment_values(segment, steady_torque, braking)
+
+    def _steady_parameters(self, torque: float) -> list[float]:
+        braking = self.vehicle.engine.braking_coefficient
+        return list(self.plan.base) + [_STEADY_MODE, 0.0, 0.0, 0.0, float(torque), braking]
+
+    # -- steady motion ---------------------------------------------------------------
+    def steady_state(self, vehicle_speed: float) -> SteadyState:
+        """States and engine torque for steady motion at `vehicle_speed` [m/s].
+
+        Solves f(x, T_e) = 0 together with v(x) = v0 by Newton's method (one step
+        for a linear model), not by model-specific formulas.  The Jacobian is the
+        generated exact df/dx with df/dT_e and dv/dx by central differences, which
+        are exact for the affine dependence every model here has on them (a
+        Newton step only needs them approximately).
+        """
+        v0 = float(vehicle_speed)
+        if not math.isfinite(v0):
+            raise ModelError(f"vehicle speed must be finite, got {vehicle_speed!r}")
+        hit = self._steady.get(v0)
+        if hit is None:
+            hit = self._solve_steady_state(v0)
+            if len(self._steady) >= 16:
+                self._steady.pop(next(iter(self._steady)))
+            self._steady[v0] = hit
+        return SteadyState(hit.model, hit.vehicle_speed, hit.engine_torque, dict(hit.states),
+                           dict(hit.outputs), dict(hit.signals), dict(hit.state_units))
+
+    def _speed(self, x, p, q) -> float:
+        k = self.plan.outputs.index("vehicle_speed")
+        return float(self.system.outputs(np.zeros(1), np.asarray(x, float), p, q)[0, k])
+
+    def _solve_steady_state(self, v0: float) -> SteadyState:
+        sysm = self.system
+        n = self.n_states
+        z = np.zeros(n + 1)
+
+        def residual(z):
+            p = self._steady_parameters(z[n])
+            q = sysm.derived(p)
+            x = z[:n].tolist()
+            return np.append(sysm.rhs(0.0, x, p, q), self._speed(x, p, q) - v0), p, q
+
+        for _ in range(50):
+            r, p, q = residual(z)
+            x = z[:n].tolist()
+            J = np.zeros((n + 1, n + 1))
+            J[:n, :n] = sysm.jac(0.0, x, p, q)
+            h = 1.0 + abs(z[n])
+            J[:, n] = (residual(np.append(z[:n], z[n] + h))[0]
+                       - residual(np.append(z[:n], z[n] - h))[0]) / (2 * h)
+            for i in range(n):
+                hi = 1.0 + abs(z[i])
+                up, dn = list(x), list(x)
+                up[i] += hi
+                dn[i] -= hi
+                J[n, i] = (self._speed(up, p, q) - self._speed(dn, p, q)) / (2 * hi)
+            try:
+                step = np.linalg.solve(J, -r)
+            except np.linalg.LinAlgError as exc:
+                raise SimulationError(
+                    f"model {self.name!r}: no unique steady state at {v0} m/s"
+                ) from exc
+            z = z + step
+            if np.max(np.abs(step)) <= 1e-12 * (1.0 + np.max(np.abs(z))):
+                break
+        else:  # pragma: no cover - only non-linear loads iterate
+            raise SimulationError(f"model {self.name!r}: steady state at {v0} m/s did not converge")
+        x, u = z[:n], float(z[n])
+        p = self._steady_parameters(u)
+        y = self.system.outputs(np.zeros(1), x, p, self.system.derived(p))[0]
+        outs = {k: float(v) for k, v in zip(self.plan.outputs, y, strict=True)}
+        states = dict(zip(self.plan.state_names, map(float, x), strict=True))
+        return SteadyState(self.name, v0, u, states, outs, self.signals, self.state_units)
+
+    # -- linearisation -----------------------------------------------------------------
+    def state_space(
+        self,
+        outputs=("vehicle_speed", "vehicle_acceleration"),
+        *,
+        vehicle_speed: float | None = None,
+        energy_coordinates: bool = False,
+    ):
+        """The state-space model (``drivetrain.linear.StateSpace``) at steady motion.
+
+        A = df/dx is the generated exact Jacobian at the steady state at
+        `vehicle_speed` [m/s] (default 5 m/s; a linear model's matrices are the same
+        at every speed); B = df/dT_e, C = dy/dx and D = dy/dT_e are central
+        differences, exact for the affine dependence of every model here on the
+        engine torque and of its outputs on the states (to rounding, 1e-13
+        relative).  With `energy_coordinates` the states are scaled so that the
+        stored energy is the sum of their squares (the fair basis for comparing
+        mode shapes).
+        """
+        from drivetrain.linear import StateSpace
+
+        unknown = [o for o in outputs if o not in self.plan.outputs]
+        if unknown:
+            raise ModelError(
+                f"model {self.name!r} has no output {unknown[0]!r}; known: "
+                f"{', '.join(self.plan.outputs)}"
+            )
+        ss0 = self.steady_state(5.0 if vehicle_speed is None else vehicle_speed)
+        x0, te = ss0.state_vector, ss0.engine_torque
+        sysm, n = self.system, self.n_states
+        cols = [self.plan.outputs.index(o) for o in outputs]
+
+        def f_y(x, torque):
+            p = self._steady_parameters(torque)
+            q = sysm.derived(p)
+            y = sysm.outputs(np.zeros(1), np.asarray(x, float), p, q)[0, cols]
+            return np.asarray(sysm.rhs(0.0, list(x), p, q)), y
+
+        p0 = self._steady_parameters(te)
+        A = sysm.jac(0.0, x0.tolist(), p0, sysm.derived(p0))
+        h = 1.0 + abs(te)
+        (fu, yu), (fd, yd) = f_y(x0, te + h), f_y(x0, te - h)
+        B = ((fu - fd) / (2 * h)).reshape(n, 1)
+        D = ((yu - yd) / (2 * h)).reshape(len(cols), 1)
+        C = np.zeros((len(cols), n))
+        for i in range(n):
+            hi = 1.0 + abs(x0[i])
+            up, dn = x0.copy(), x0.copy()
+            up[i] += hi
+            dn[i] -= hi
+            C[:, i] = (f_y(up, te)[1] - f_y(dn, te)[1]) / (2 * hi)
+        if energy_coordinates:
+            scale = np.sqrt(np.asarray(self.plan.energy_weights))
+            A = (scale[:, None] * A) / scale[None, :]
+            B = scale[:, None] * B
+            C = C / scale[None, :]
+        return StateSpace(
+            A, B, C, D,
+            state_names=tuple(self.plan.state_names),
+            input_names=("engine_torque",),
+            output_names=tuple(outputs),
+            # energy coordinates are scaled states, of unit sqrt(J)
+            state_units=None if energy_coordinates else tuple(
+                self.plan.state_units[s] for s in self.plan.state_names),
+            input_units=("N m",),
+            output_units=tuple(self.plan.signals[o].unit for o in outputs),
+            state_components=dict(self.plan.state_components),
+        )
+
+    def __repr__(self) -> str:
+        return (f"NumericModel({self.name!r}, vehicle={self.vehicle.name!r}, gear={self.gear}, "
+                f"states={self.state_names})")
+
+
+#: Model plans kept in the cache; storing one more removes the least recently written.
+MAX_MODEL_PLANS = 64
+
+
+def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int = 1,
+                  overrides: dict | None = None) -> NumericModel:
+    """The numeric system of a named model, from its stored plan when there is one.
+
+    Parameters are those of :func:`drivetrain.models.build_model`.  The plan's key
+    covers the model name, the complete parameter set (``--set`` values included)
+    and the gear (and, as every cache key, the package's source and the library
+    versions); a missing plan is made by building the model (and its equations,
+    themselves cached per structure) and stored.
+    """
+    from drivetrain.cache import discard_entry, entry_key, load_entry, prune_entries, store_entry
+    from drivetrain.models.specs import MODEL_SPECS, model_spec
+    from drivetrain.parameters import load_vehicle
+
+    if name not in MODEL_SPECS:
+        model_spec(name)
+    params = load_vehicle(vehicle) if isinstance(vehicle, str) else vehicle
+    if overrides:
+        params = params.with_overrides(overrides)
+    params.gear_ratio(gear)  # validates the gear before anything is read or built
+    key = entry_key("plans", "model plan", repr(name), repr(params), repr(gear))
+    data = load_entry("plans", key)
+    if data is not None:
+        try:
+            return NumericModel(ModelPlan.from_data(data), params)
+        except (ValueError, SyntaxError, AttributeError, ImportError) as exc:
+            discard_entry("plans", key, str(exc))
+    from drivetrain.models.model import DrivelineModel
+
+    numeric = DrivelineModel(name, params, gear).numeric
+    if store_entry("plans", key, numeric.plan.data()):
+        prune_entries("plans", MAX_MODEL_PLANS)
+    return numeric

@@ -1,0 +1,55 @@
+"""The per-segment parameters of the engine-torque law, as numbers.
+
+A manoeuvre is a list of segments (:class:`drivetrain.simulation.maneuvers.Segment`);
+the one symbolic torque law of a model's numeric system
+(:func:`drivetrain.simulation.compiled.maneuver_system`) reads the segment from six
+parameters appended to the model's own.  This module writes them, for one run or a
+batch of variants alike.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["SEGMENT_PARAMETERS", "segment_values", "segment_matrix"]
+
+#: Per-segment parameters appended to a model's parameter vector: the torque mode
+#: (0 steady, 1 engine map, 2 engine braking), the throttle at the segment's start
+#: [%] and its rate [%/s], the start time [s], the steady torque [N m] and the
+#: engine-braking coefficient [N m s/rad].
+SEGMENT_PARAMETERS = (
+    "seg_mode",
+    "seg_throttle",
+    "seg_throttle_rate",
+    "seg_t0",
+    "seg_steady_torque",
+    "seg_braking",
+)
+
+
+def segment_values(segment, steady_torque: float, braking: float) -> list[float]:
+    """The values of :data:`SEGMENT_PARAMETERS` for one segment."""
+    return [
+        float(int(segment.mode)),
+        float(segment.throttle_start),
+        float(segment.throttle_rate),
+        float(segment.t_start),
+        float(steady_torque),
+        float(braking),
+    ]
+
+
+def segment_matrix(base, segments, steady_torque, braking: float) -> np.ndarray:
+    """Parameter vectors (nv x nseg x np) of variants `base` (nv x n_model_params).
+
+    `steady_torque` is one value [N m] or one per variant.
+    """
+    base = np.atleast_2d(np.asarray(base, dtype=float))
+    nv, nseg = len(base), len(segments)
+    P = np.empty((nv, nseg, base.shape[1] + len(SEGMENT_PARAMETERS)))
+    P[:, :, : base.shape[1]] = base[:, None, :]
+    te0 = np.broadcast_to(np.asarray(steady_torque, dtype=float), (nv,))
+    for k, s in enumerate(segments):
+        P[:, k, base.shape[1]:] = segment_values(s, 0.0, braking)
+        P[:, k, base.shape[1] + SEGMENT_PARAMETERS.index("seg_steady_torque")] = te0
+    return P

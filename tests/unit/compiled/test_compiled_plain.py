@@ -1,0 +1,45 @@
+"""The plain-Python flavour of a generated module: the system's functions without numba."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import sympy as sp
+from numpy.testing import assert_allclose
+
+from drivetrain.compiled.plain import plain_system
+
+
+def _oscillator():
+    x, v, k, c, t = sp.symbols("x v k c t")
+    force = sp.Piecewise((1.0, t < 1), (0.0, True))
+    return plain_system(
+        [x, v], [k, c], [v, -k * x - c * v + force],
+        {"position": x, "power": v * force, "sign": sp.sign(v) * sp.exp(x)}, time=t
+    )
+
+
+def test_rhs_jacobian_and_outputs_are_the_formulas():
+    s = _oscillator()
+    p = [4.0, 0.1]
+    q = s.derived(p)
+    assert s.rhs(0.5, [1.0, 2.0], p, q) == [2.0, -4.0 - 0.2 + 1.0]
+    assert s.rhs(1.5, [1.0, 2.0], p, q) == [2.0, -4.0 - 0.2]
+    assert_allclose(s.jac(0.0, [1.0, 2.0], p, q), [[0.0, 1.0], [-4.0, -0.1]])
+    Y = s.outputs(np.array([0.0, 2.0]), np.array([[1.0, -1.0], [2.0, -3.0]]), p, q)
+    assert_allclose(Y, [[1.0, 2.0, math.e], [-1.0, 0.0, -math.exp(-1.0)]])
+
+
+def test_the_module_imports_neither_numba_nor_sympy():
+    s = _oscillator()
+    assert "numba" not in s.source and "njit" not in s.source
+    probe = (
+        "import sys, importlib.util\n"
+        f"spec = importlib.util.spec_from_file_location('m', {str(s.module_path)!r})\n"
+        "m = importlib.util.module_from_spec(spec); spec.loader.exec_module(m)\n"
+        "print('numba' in sys.modules, 'sympy' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == ["False", "False"]
