@@ -23,8 +23,8 @@ __all__ = ["MetricSettings", "METRIC_NAMES", "compute_metrics"]
 METRIC_NAMES = (
     "t_event",
     "initial_acceleration",
-    "settled_acceleration",
-    "settled_change",
+    "reference_acceleration",
+    "reference_change",
     "response_delay",
     "time_to_first_peak",
     "first_peak_acceleration",
@@ -155,6 +155,39 @@ def _row_slope(rows: np.ndarray, x: np.ndarray, y: np.ndarray, nv: int) -> np.nd
     return slope
 
 
+def _oscillation(e, post, threshold, t, dt):
+    """The decaying sequence of half-cycle extrema of ``e``, from the first peak on.
+
+    Returns row, sample column, time [s], value of e and index k (0 for the first
+    peak) of every extremum kept, in row then time order. The sequence starts at the
+    first extremum in the direction of the change (the rise before it is not an
+    oscillation), drops an extremum on the last sample (cut off by the record end)
+    and ends before the first extremum larger than the one before it: that one
+    belongs to a later excitation, not to the decay of this one.
+    """
+    m = e.shape[1]
+    r, c, s = _extrema(e, post, threshold)
+    keep = c < m - 1
+    r, c, s = r[keep], c[keep], s[keep]
+    t_ext, e_ext = _refine(e, post, r, c, s, t, dt)
+    nv = e.shape[0]
+    rows = np.arange(nv)
+
+    def from_row_start(r, flags):
+        # per-row running count of ``flags`` (the rows r are sorted)
+        cum = np.concatenate(([0], np.cumsum(flags)))
+        return cum[1:] - cum[np.searchsorted(r, rows)[r]]
+
+    started = from_row_start(r, s > 0) > 0
+    r, c, t_ext, e_ext = r[started], c[started], t_ext[started], e_ext[started]
+    grows = np.zeros(r.size, dtype=bool)
+    grows[1:] = (r[1:] == r[:-1]) & (np.abs(e_ext[1:]) > np.abs(e_ext[:-1]))
+    decaying = from_row_start(r, grows) == 0
+    r, c, t_ext, e_ext = r[decaying], c[decaying], t_ext[decaying], e_ext[decaying]
+    k = np.arange(r.size) - np.searchsorted(r, rows)[r]
+    return r, c, t_ext, e_ext, k
+
+
 def compute_metrics(
     t: np.ndarray,
     dt: float,
@@ -163,6 +196,7 @@ def compute_metrics(
     settings: MetricSettings,
     initial_value=None,
     settled_value=None,
+    trend: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Metrics of every row of ``acceleration`` (nv x m) sampled on the uniform grid ``t``.
 
@@ -180,6 +214,9 @@ def compute_metrics(
         Options.
     initial_value, settled_value : None, float or numpy.ndarray
         Pre-event and settled accelerations [m/s^2]; estimated where None.
+    trend : numpy.ndarray, optional
+        Slowly varying acceleration the oscillation is measured about [m/s^2],
+        shape (nv, m); without it, the constant settled value.
 
     Returns
     -------
@@ -210,21 +247,48 @@ def compute_metrics(
     else:
         a0 = given
 
-    # Settled value: mean over the last settled_fraction of the post-event record.
     tail_start = t[-1] - settings.settled_fraction * (t[-1] - t_event)
     given = _row_values(settled_value, nv, "settled_value")
-    if given is None:
-        tail = t[None, :] >= tail_start[:, None]
-        a_set = np.where(tail, a, 0.0).sum(axis=1) / tail.sum(axis=1)
+    if trend is None:
+        # Settled value: mean over the last settled_fraction of the post-event record.
+        if given is None:
+            tail = t[None, :] >= tail_start[:, None]
+            a_ref = np.where(tail, a, 0.0).sum(axis=1) / tail.sum(axis=1)
+        else:
+            a_ref = given
+        ref = np.broadcast_to(a_ref[:, None], a.shape)
+        delta = a_ref - a0
     else:
-        a_set = given
+        if given is not None:
+            raise ParameterError(
+                "settled_value and trend exclude each other: with a trend the oscillation "
+                "is measured about the trend; give one of them"
+            )
+        ref = trend
+        # Provisional scale for the extremum detection: the largest demanded change.
+        demanded = np.where(post, ref - a0[:, None], 0.0)
+        delta = demanded[rows, np.argmax(np.abs(demanded), axis=1)]
 
-    delta = a_set - a0
     scale = np.max(np.abs(a), axis=1)
-    valid = np.abs(delta) > _NO_CHANGE_RTOL * np.maximum(scale, np.abs(a_set))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        x = (a - a0[:, None]) / np.where(valid, delta, np.nan)[:, None]
-    e = x - 1.0
+
+    def normalised(delta):
+        valid = np.abs(delta) > _NO_CHANGE_RTOL * np.maximum(scale, np.abs(a0 + delta))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            inverse = 1.0 / np.where(valid, delta, np.nan)
+        return valid, (a - a0[:, None]) * inverse[:, None], (a - ref) * inverse[:, None]
+
+    valid, x, e = normalised(delta)
+    r, c, t_ext, e_ext, k = _oscillation(e, post, settings.oscillation_threshold, t, dt)
+    if trend is not None:
+        # The demanded change: the trend at the first peak, what a driveline without
+        # compliance would give at that moment.
+        peak = k == 0
+        at_peak = ref[r[peak], c[peak]] - a0[r[peak]]
+        delta = delta.copy()
+        delta[r[peak]] = at_peak
+        valid, x, e = normalised(delta)
+        r, c, t_ext, e_ext, k = _oscillation(e, post, settings.oscillation_threshold, t, dt)
+        a_ref = a0 + delta
     nan = np.full(nv, np.nan)
 
     # Response delay: first post-event crossing of x = delay_threshold.
@@ -240,19 +304,9 @@ def compute_metrics(
     t_cross = np.where(interp, t[ip] + frac * (t[i] - t[ip]), t[i])
     response_delay = np.where(has_cross, np.maximum(t_cross, t_event) - t_event, np.nan)
 
-    # Oscillation extrema about the settled value, from the first overshoot on.
-    r, c, s = _extrema(e, post, settings.oscillation_threshold)
-    keep = c < m - 1  # an extremum on the last sample is cut off by the record end
-    r, c, s = r[keep], c[keep], s[keep]
-    t_ext, e_ext = _refine(e, post, r, c, s, t, dt)
-    positive = (s > 0).astype(np.intp)
-    row_start = np.searchsorted(r, rows)
-    cum = np.concatenate(([0], np.cumsum(positive)))
-    started = (cum[1:] - cum[row_start[r]]) > 0
-    r, s, t_ext, e_ext = r[started], s[started], t_ext[started], e_ext[started]
-    row_start = np.searchsorted(r, rows)
-    k = np.arange(r.size) - row_start[r]
     extremum_count = np.bincount(r, minlength=nv)
+    # acceleration at each extremum: the reference there plus the deviation
+    a_ext = ref[r, c] + delta[r] * e_ext
 
     def pick(order: int, values: np.ndarray) -> np.ndarray:
         out = nan.copy()
@@ -260,10 +314,8 @@ def compute_metrics(
         out[r[sel]] = values[sel]
         return out
 
-    e_peak, t_peak = pick(0, e_ext), pick(0, t_ext)
-    e_trough, t_trough = pick(1, e_ext), pick(1, t_ext)
-    first_peak_acceleration = a_set + delta * e_peak
-    first_trough_acceleration = a_set + delta * e_trough
+    e_peak, t_peak, a_peak = pick(0, e_ext), pick(0, t_ext), pick(0, a_ext)
+    t_trough, a_trough = pick(1, t_ext), pick(1, a_ext)
 
     half_period = _row_slope(r, k.astype(float), t_ext, nv)
     shuffle_frequency = 0.5 / half_period
@@ -272,7 +324,7 @@ def compute_metrics(
     log_decrement = -2.0 * decay
     damping_ratio = log_decrement / np.sqrt(4.0 * math.pi**2 + log_decrement**2)
     oscillation_cycles = np.bincount(
-        r, (s > 0) & (e_ext > settings.settle_band), minlength=nv
+        r, (k % 2 == 0) & (e_ext > settings.settle_band), minlength=nv
     ).astype(np.intp)
 
     # Settling: last exit from the band |e| <= settle_band.
@@ -314,15 +366,15 @@ def compute_metrics(
     return {
         "t_event": t_event.copy(),
         "initial_acceleration": a0,
-        "settled_acceleration": a_set,
-        "settled_change": delta,
+        "reference_acceleration": a_ref,
+        "reference_change": delta,
         "response_delay": response_delay,
         "time_to_first_peak": t_peak - t_event,
-        "first_peak_acceleration": first_peak_acceleration,
+        "first_peak_acceleration": a_peak,
         "overshoot_ratio": 1.0 + e_peak,
         "time_to_first_trough": t_trough - t_event,
-        "first_trough_acceleration": first_trough_acceleration,
-        "first_cycle_peak_to_peak": np.abs(delta) * (e_peak - e_trough),
+        "first_trough_acceleration": a_trough,
+        "first_cycle_peak_to_peak": np.abs(a_peak - a_trough),
         "max_jerk": max_jerk,
         "time_to_max_jerk": time_to_max_jerk,
         "shuffle_frequency": masked(shuffle_frequency),

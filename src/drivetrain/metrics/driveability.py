@@ -18,14 +18,25 @@ from drivetrain.metrics.result import DriveabilityMetrics
 __all__ = ["driveability_metrics", "batch_driveability_metrics"]
 
 
-def _prepare(time, acceleration, ndim: int, name: str, sample_interval):
+def _prepare(time, acceleration, ndim: int, name: str, sample_interval, trend=None):
     t = check_time(time)
     a = check_signals(acceleration, t, name, ndim)
     a = a.reshape(-1, t.size)
+    if trend is not None:
+        trend = check_signals(trend, t, "trend", np.ndim(trend))
+        if trend.ndim not in (1, ndim) or (trend.ndim == 2 and trend.shape != a.shape):
+            raise ParameterError(
+                f"trend has shape {trend.shape}; it must have the shape of {name} "
+                f"{a.shape if ndim == 2 else (t.size,)}" + (
+                    f" or ({t.size},) for all records" if ndim == 2 else "")
+            )
+        trend = np.broadcast_to(trend, a.shape)
     grid, dt, same = uniform_grid(t, sample_interval)
     if not same:
         a = resample(t, a, grid)
-    return t, grid, dt, a
+        if trend is not None:
+            trend = resample(t, trend, grid)
+    return t, grid, dt, a, trend
 
 
 def driveability_metrics(
@@ -41,6 +52,7 @@ def driveability_metrics(
     settled_fraction: float = 0.1,
     oscillation_threshold: float = 0.01,
     sample_interval: float | None = None,
+    trend=None,
 ) -> DriveabilityMetrics:
     """Driveability figures of one tip-in or tip-out acceleration record.
 
@@ -54,15 +66,16 @@ def driveability_metrics(
         Time of the throttle event [s]; it must lie inside the record and leave at
         least four samples after it.
     settle_band : float, optional
-        Half-width of the settling band as a fraction of |settled change| [-].
+        Half-width of the settling band as a fraction of |reference change| [-].
     jerk_cutoff_hz : float, optional
         Cut-off of the zero-phase order-2 Butterworth low-pass applied before
         differentiating for jerk [Hz]; below the Nyquist frequency.
     delay_threshold : float, optional
-        Fraction of the settled change that ends the response delay [-].
+        Fraction of the reference change that ends the response delay [-].
     settled_value : float, optional
-        Settled acceleration a_inf [m/s^2]; by default the mean over the last
-        ``settled_fraction`` of the post-event record.
+        Without a ``trend``: the settled acceleration a_inf [m/s^2]; by default the
+        mean over the last ``settled_fraction`` of the post-event record. Not
+        allowed with a ``trend``.
     initial_value : float, optional
         Pre-event acceleration a0 [m/s^2]; by default the mean of the samples
         before t_event (the first sample if the event opens the record).
@@ -70,11 +83,16 @@ def driveability_metrics(
         Share of the post-event record that is averaged for a_inf and over which
         the response must stay in the band to count as settled [-].
     oscillation_threshold : float, optional
-        Hysteresis of the extremum detection as a fraction of |settled change|:
-        a half cycle counts once the signal passes a_inf by more than this [-].
+        Hysteresis of the extremum detection as a fraction of |reference change|:
+        a half cycle counts once the signal passes the reference by more than this [-].
     sample_interval : float, optional
         Spacing of the uniform grid a non-uniform record is interpolated onto [s];
         by default the mean sample spacing. Uniform records are used as they are.
+    trend : array_like, optional
+        The slowly varying acceleration the oscillation is measured about, at the
+        same times [m/s^2]: the response of a driveline without compliance (the
+        rigid-body model) to the same manoeuvre. Without it the reference is the
+        constant a_inf, which suits only records that settle at a constant level.
 
     Returns
     -------
@@ -89,9 +107,11 @@ def driveability_metrics(
 
     Notes
     -----
-    The record is normalised as x(t) = (a(t) - a0) / (a_inf - a0), which rises
-    from 0 to 1 for a tip-in and for a tip-out alike, so "peak" always means an
-    overshoot in the direction of the change.
+    The record is normalised by the reference change Delta: the trend at the first
+    peak minus a0 (a_inf - a0 without a trend), so x(t) = (a(t) - a0) / Delta rises
+    from 0 to about 1 for a tip-in and for a tip-out alike and "peak" always means an
+    overshoot in the direction of the change. The oscillation is
+    e(t) = (a(t) - trend(t)) / Delta.
     """
     settings = MetricSettings(
         settle_band=settle_band,
@@ -103,9 +123,10 @@ def driveability_metrics(
     for name, value in (("settled_value", settled_value), ("initial_value", initial_value)):
         if value is not None and np.ndim(value) != 0:
             raise ParameterError(f"{name} must be None or a number, got {value!r}")
-    t, grid, dt, a = _prepare(time, acceleration, 1, "acceleration", sample_interval)
+    t, grid, dt, a, trend = _prepare(time, acceleration, 1, "acceleration", sample_interval,
+                                     trend)
     te = check_events(t_event, t, 1)
-    values = compute_metrics(grid, dt, a, te, settings, initial_value, settled_value)
+    values = compute_metrics(grid, dt, a, te, settings, initial_value, settled_value, trend)
     row = {}
     for name in METRIC_NAMES:
         v = values[name][0]
@@ -136,6 +157,7 @@ def batch_driveability_metrics(
     settled_fraction: float = 0.1,
     oscillation_threshold: float = 0.01,
     sample_interval: float | None = None,
+    trend=None,
 ) -> dict[str, np.ndarray]:
     """Driveability figures of many records sharing one time vector, vectorised.
 
@@ -149,6 +171,8 @@ def batch_driveability_metrics(
         Event time [s], one for all rows or one per row (nv,).
     settled_value, initial_value : float or array_like, optional
         As for :func:`driveability_metrics`, one for all rows or one per row.
+    trend : array_like, optional
+        As for :func:`driveability_metrics`: shape (nt,) for all rows or (nv, nt).
     settle_band, jerk_cutoff_hz, delay_threshold, settled_fraction, \
 oscillation_threshold, sample_interval
         As for :func:`driveability_metrics`.
@@ -167,8 +191,8 @@ oscillation_threshold, sample_interval
         settled_fraction=settled_fraction,
         oscillation_threshold=oscillation_threshold,
     )
-    t, grid, dt, a = _prepare(time, acceleration_matrix, 2, "acceleration_matrix",
-                              sample_interval)
+    t, grid, dt, a, trend = _prepare(time, acceleration_matrix, 2, "acceleration_matrix",
+                                     sample_interval, trend)
     te = check_events(t_event, t, a.shape[0])
-    return compute_metrics(grid, dt, a, te, settings, initial_value, settled_value)
+    return compute_metrics(grid, dt, a, te, settings, initial_value, settled_value, trend)
 

@@ -35,18 +35,21 @@ class DriveabilityMetrics:
         Event time [s].
     initial_acceleration : float
         Pre-event acceleration a0 [m/s^2].
-    settled_acceleration : float
-        Settled acceleration a_inf [m/s^2].
-    settled_change : float
-        a_inf - a0 [m/s^2]; negative for a tip-out.
+    reference_acceleration : float
+        The trend at the first peak (the acceleration of a driveline without
+        compliance at that moment), or the settled acceleration a_inf of a record
+        measured without a trend [m/s^2].
+    reference_change : float
+        Reference acceleration - a0 [m/s^2]: the demanded change; negative for a
+        tip-out.
     response_delay : float
-        Time until the change first reaches delay_threshold of the settled change [s].
+        Time until the change first reaches delay_threshold of the reference change [s].
     time_to_first_peak : float
         Time of the first overshoot in the direction of the change [s].
     first_peak_acceleration : float
         Acceleration at the first peak [m/s^2].
     overshoot_ratio : float
-        (first-peak acceleration - a0) / settled change [-]; 1 + fractional overshoot.
+        (first-peak acceleration - a0) / reference change [-]; 1 + fractional overshoot.
     time_to_first_trough : float
         Time of the extremum that follows the first peak [s].
     first_trough_acceleration : float
@@ -76,15 +79,15 @@ class DriveabilityMetrics:
     vdv_unweighted : float
         Vibration dose value of the unweighted change [m/s^1.75].
     settle_band, delay_threshold : float
-        Fractions of the settled change used [-].
+        Fractions of the reference change used [-].
     jerk_cutoff_hz : float
         Cut-off of the jerk low-pass filter [Hz].
     """
 
     t_event: float = field(metadata=_unit("s"))
     initial_acceleration: float = field(metadata=_unit("m_s2"))
-    settled_acceleration: float = field(metadata=_unit("m_s2"))
-    settled_change: float = field(metadata=_unit("m_s2"))
+    reference_acceleration: float = field(metadata=_unit("m_s2"))
+    reference_change: float = field(metadata=_unit("m_s2"))
     response_delay: float = field(metadata=_unit("s"))
     time_to_first_peak: float = field(metadata=_unit("s"))
     first_peak_acceleration: float = field(metadata=_unit("m_s2"))
@@ -158,11 +161,11 @@ class DriveabilityMetrics:
         ax.plot(t, np.asarray(acceleration, dtype=float), color="k", lw=1.2,
                 label="acceleration")
         te = self.t_event
-        a0, a_inf, delta = (self.initial_acceleration, self.settled_acceleration,
-                            self.settled_change)
+        a0, a_inf, delta = (self.initial_acceleration, self.reference_acceleration,
+                            self.reference_change)
         ax.axvline(te, color="0.5", ls=":", lw=1, label="event")
         ax.axhline(a0, color="0.6", ls="--", lw=0.8)
-        ax.axhline(a_inf, color="0.3", ls="--", lw=0.8, label="settled value")
+        ax.axhline(a_inf, color="0.3", ls="--", lw=0.8, label="reference at first peak")
         band = self.settle_band * abs(delta)
         ax.axhspan(a_inf - band, a_inf + band, color="tab:green", alpha=0.15,
                    label=f"±{self.settle_band:.0%} band")

@@ -71,8 +71,10 @@ def record(
     time: np.ndarray,
     maneuver,
     info: dict,
+    driveline=None,
 ) -> NonlinearResult:
-    """Sample the pieces on ``time`` and build the result."""
+    """Sample the pieces on ``time`` and build the result (``driveline``: the model
+    the metrics take their rigid-body trend from, or None)."""
     model = run.model
     sup = model.superset_phase
     sup_c = model.compiled(sup)
@@ -150,6 +152,7 @@ def record(
         maneuver=maneuver,
         event_time=maneuver.event_time,
         info=info,
+        driveline=driveline,
         events=events,
         energy=energy,
         regimes=regimes,

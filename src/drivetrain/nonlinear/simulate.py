@@ -297,4 +297,6 @@ def simulate_nonlinear(
         "steady_torque": te0,
         "switch_loss": driver.switch_loss,
     }
-    return record(run, driver.pieces, driver.events, time, maneuver, info)
+    # a torque law of the caller's own has no rigid-body counterpart to measure against
+    driveline = model if engine_torque is None else None
+    return record(run, driver.pieces, driver.events, time, maneuver, info, driveline)

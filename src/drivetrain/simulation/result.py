@@ -48,6 +48,11 @@ class TimeResult:
         The manoeuvre that was simulated.
     event_time : float
         Time of the throttle event [s].
+    info : dict
+        How the run was made (method, tolerances, initial speed ``v0`` [m/s], ...).
+    driveline : object
+        The model that was simulated, or None; the driveability :attr:`metrics`
+        measure the shuffle about the response of its rigid-body counterpart.
     """
 
     time: np.ndarray
@@ -59,6 +64,7 @@ class TimeResult:
     maneuver: object = None
     event_time: float = 0.0
     info: dict = field(default_factory=dict)
+    driveline: object = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         missing = [n for n in self.outputs if n not in self.signals]
@@ -133,12 +139,31 @@ class TimeResult:
         write_text(path, df.to_csv(index=False, float_format="%.9g"))
 
     @cached_property
+    def rigid_body_acceleration(self) -> np.ndarray | None:
+        """The rigid-body model's acceleration under the same manoeuvre [m/s^2], or None.
+
+        The trend the :attr:`metrics` measure the shuffle about
+        (:func:`drivetrain.simulation.reference.rigid_body_acceleration`).
+        """
+        from drivetrain.simulation.reference import rigid_body_acceleration
+
+        return rigid_body_acceleration(self)
+
+    @cached_property
     def metrics(self):
-        """Driveability metrics of the vehicle acceleration after the event."""
+        """Driveability metrics of the vehicle acceleration after the event.
+
+        The oscillation and the demanded change are measured about
+        :attr:`rigid_body_acceleration`; where the model has no rigid-body
+        counterpart, about the record's settled value (docs/metrics.md).
+        """
         from drivetrain.metrics import driveability_metrics
 
         return driveability_metrics(
-            self.time, self.outputs["vehicle_acceleration"], self.event_time
+            self.time,
+            self.outputs["vehicle_acceleration"],
+            self.event_time,
+            trend=self.rigid_body_acceleration,
         )
 
     def plot(self, names: list[str] | None = None, *, fig=None):

@@ -342,6 +342,7 @@ def simulate(
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
+        driveline=model,
         info={
             "steady_state": steady,
             "steps": n_steps,
@@ -389,6 +390,7 @@ def _simulate_compiled(
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
+        driveline=model,
         info={
             "steady_state": steady,
             "method": method,

@@ -1,0 +1,66 @@
+"""The trend a driveability metric measures the shuffle about: the rigid-body response.
+
+A tip-in does not settle at a constant acceleration: the vehicle keeps speeding up,
+the engine moves along its map and the road load grows, so the acceleration drifts
+for many seconds after the shuffle has died out. The drift is what a driveline
+without compliance would do under the same torque law; the chapter's rigid model
+(Figs 6.19-6.20) is that driveline. Its response to the same manoeuvre, from the
+same speed, is the trend :func:`drivetrain.metrics.driveability_metrics` measures
+the oscillation and the demanded change against (docs/metrics.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["rigid_body_acceleration"]
+
+
+def rigid_body_acceleration(result) -> np.ndarray | None:
+    """Vehicle acceleration of the rigid-body model under the result's manoeuvre [m/s^2].
+
+    Parameters
+    ----------
+    result : TimeResult
+        A response of a chapter model (linear or with non-linear elements), with the
+        model that produced it in ``result.driveline``.
+
+    Returns
+    -------
+    numpy.ndarray or None
+        The rigid model's acceleration on ``result.time``: the same vehicle
+        parameters and gear, the same manoeuvre and engine-torque law, from the same
+        initial speed. None where there is no such counterpart: no model recorded, a
+        driveline assembled from a custom component list (its parameters need not be
+        those of a vehicle set), or a manoeuvre a rigid driveline cannot drive (a
+        launch, with its slipping clutch).
+    """
+    from drivetrain.models import DrivelineModel, build_model
+    from drivetrain.models.custom import CustomModel
+    from drivetrain.parameters import VehicleParameters
+    from drivetrain.simulation.simulate import simulate
+
+    model = result.driveline
+    maneuver = result.maneuver
+    if model is None or maneuver is None or getattr(maneuver, "needs_clutch_slip", False):
+        return None
+    vehicle, gear = getattr(model, "vehicle", None), getattr(model, "gear", None)
+    if (
+        isinstance(model, CustomModel)
+        or not isinstance(vehicle, VehicleParameters)
+        or not isinstance(gear, int)
+    ):
+        return None
+    acceleration = result.outputs["vehicle_acceleration"]
+    if isinstance(model, DrivelineModel) and model.name == "rigid":
+        return acceleration
+    t = result.time
+    rigid = simulate(
+        build_model("rigid", vehicle, gear),
+        maneuver,
+        v0=float(result.info["v0"]),
+        t_end=float(t[-1]),
+        dt=float(t[1] - t[0]),
+        rtol=min(float(result.info.get("rtol", 1e-8)), 1e-8),
+    )
+    return np.interp(t, rigid.time, rigid.outputs["vehicle_acceleration"])
