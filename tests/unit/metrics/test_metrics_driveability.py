@@ -131,7 +131,7 @@ def test_tip_out_reports_overshoot_in_the_direction_of_the_change():
     m = driveability_metrics(t, tip_out, T_EVENT)
     wd, big_m = damped_frequency(), overshoot(ZETA)
     assert_allclose(m.initial_acceleration, before, rtol=1e-12)
-    assert_allclose(m.settled_change, -A_S, rtol=1e-6)
+    assert_allclose(m.reference_change, -A_S, rtol=1e-6)
     assert_allclose(m.time_to_first_peak, math.pi / wd, rtol=1e-5)
     assert_allclose(m.first_peak_acceleration, before - A_S * (1.0 + big_m), rtol=1e-6)
     assert_allclose(m.overshoot_ratio, 1.0 + big_m, rtol=1e-6)
@@ -156,7 +156,7 @@ def test_pre_event_offset_is_removed():
 def test_given_settled_value_is_used():
     t, a = record(duration=3.0)
     m = driveability_metrics(t, a, T_EVENT, settled_value=A_S, initial_value=0.0)
-    assert m.settled_acceleration == A_S
+    assert m.reference_acceleration == A_S
     assert m.initial_acceleration == 0.0
     assert_allclose(m.damping_ratio, ZETA, rtol=1e-5)
 
