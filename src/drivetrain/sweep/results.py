@@ -213,7 +213,9 @@ class SweepResult:
         Parameters
         ----------
         **options
-            Options of :func:`drivetrain.metrics.batch_driveability_metrics`.
+            Options of :func:`drivetrain.metrics.batch_driveability_metrics`; the
+            ``trend`` is by default each variant's rigid-body response
+            (:attr:`drivetrain.simulation.TimeResult.rigid_body_acceleration`).
 
         Returns
         -------
@@ -230,6 +232,9 @@ class SweepResult:
             raise ParameterError("no time histories were kept; run the sweep with keep_histories")
         first = self.histories[kept[0]]
         acc = np.stack([self.histories[i].outputs["vehicle_acceleration"] for i in kept])
+        trends = [self.histories[i].rigid_body_acceleration for i in kept]
+        if "trend" not in options and all(r is not None for r in trends):
+            options["trend"] = np.stack(trends)
         values = batch_driveability_metrics(first.time, acc, first.event_time, **options)
         names = DriveabilityMetrics.column_names()
         df = pd.DataFrame({names.get(k, k): v for k, v in values.items()},

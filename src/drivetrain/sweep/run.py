@@ -272,6 +272,7 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
         names = r["output_names"]
         for i, X, Y in r["histories"]:
             variant = a + i
+            varied = {n: float(design.values[variant, j]) for j, n in enumerate(design.names)}
             histories[variant] = TimeResult(
                 time=t_out.copy(),
                 states=X.T.copy(),
@@ -283,15 +284,15 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
                 event_time=settings.maneuver.event_time,
                 info={
                     "variant": variant,
-                    "parameters": {
-                        n: float(design.values[variant, j]) for j, n in enumerate(design.names)
-                    },
+                    "parameters": varied,
                     "method": settings.method,
                     "rtol": settings.rtol,
                     "atol": settings.atol,
                     "v0": settings.v0,
                     "backend": "compiled",
                 },
+                # the variant's own parameters: its metrics' rigid-body trend
+                driveline=SweepSpec(mdl.name, mdl.vehicle.with_overrides(varied), mdl.gear),
             )
     m = settings.maneuver
     info = {
