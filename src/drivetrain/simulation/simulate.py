@@ -328,6 +328,7 @@ def simulate(
         model=num.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
+        driveline=model,
         info={
             "steady_state": steady,
             "steps": n_steps,
@@ -375,6 +376,7 @@ def _simulate_compiled(
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
+        driveline=model,
         info={
             "steady_state": steady,
             "method": method,
