@@ -35,8 +35,10 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
         those of a vehicle set), or a manoeuvre a rigid driveline cannot drive (a
         launch, with its slipping clutch).
     """
-    from drivetrain.models import DrivelineModel, build_model
-    from drivetrain.models.custom import CustomModel
+    import sys
+
+    from drivetrain.models.specs import MODEL_SPECS
+    from drivetrain.models.system import NumericModel, numeric_model
     from drivetrain.parameters import VehicleParameters
     from drivetrain.simulation.simulate import simulate
 
@@ -45,18 +47,24 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
     if model is None or maneuver is None or getattr(maneuver, "needs_clutch_slip", False):
         return None
     vehicle, gear = getattr(model, "vehicle", None), getattr(model, "gear", None)
+    custom = sys.modules.get("drivetrain.models.custom")  # loaded if there is a custom model
     if (
-        isinstance(model, CustomModel)
+        getattr(model, "name", None) not in MODEL_SPECS
+        or (custom is not None and isinstance(model, custom.CustomModel))
         or not isinstance(vehicle, VehicleParameters)
         or not isinstance(gear, int)
     ):
         return None
     acceleration = result.outputs["vehicle_acceleration"]
-    if isinstance(model, DrivelineModel) and model.name == "rigid":
+    built = sys.modules.get("drivetrain.models.model")  # loaded if there is a built model
+    linear = isinstance(model, NumericModel) or (
+        built is not None and isinstance(model, built.DrivelineModel)
+    )
+    if linear and model.name == "rigid":
         return acceleration
     t = result.time
     rigid = simulate(
-        build_model("rigid", vehicle, gear),
+        numeric_model("rigid", vehicle, gear),
         maneuver,
         v0=float(result.info["v0"]),
         t_end=float(t[-1]),
