@@ -53,6 +53,12 @@ def assemble(
         Each component's name (element prefix) and built fragment.
     links : list of (from_part, from_port, to_part, to_port)
         Power flows from the first port to the second.
+
+    Raises
+    ------
+    ModelError
+        For a name used twice, a symbol bound to two values, a link to no such port,
+        or a compliance (C element) whose component declares no displacement signal.
     """
     graph = BondGraph(name)
     asm = Assembly(graph)
@@ -70,6 +76,7 @@ def assemble(
                     f"({old.value} from {old.dotted}, {bnd.value} from {bnd.dotted})"
                 )
             asm.bindings[bnd.symbol] = bnd
+        _check_compliances(part_name, built)
         for name, sig in built.signals.items():
             key = name if name not in asm.signals else f"{part_name}.{name}"
             asm.signals[key] = replace(sig, name=key, element=f"{part_name}.{sig.element}")
@@ -82,6 +89,18 @@ def assemble(
         graph.bond(ta, tb)
         asm.links.append((a, b))
     return asm
+
+
+def _check_compliances(part_name: str, built: Built) -> None:
+    """Every compliance must be an output: each C needs a declared displacement signal."""
+    declared = {s.element for s in built.signals.values() if s.variable == "q"}
+    for el_name, el in built.fragment.graph.elements.items():
+        if el.kind == "C" and el_name not in declared:
+            raise ModelError(
+                f"component {part_name!r}: compliance {el_name!r} has no signal; declare its "
+                f"displacement with Built.signal(name, {el_name!r}, 'q', ANGLE or "
+                "DISPLACEMENT, meaning), so that its twist is an output"
+            )
 
 
 def assemble_chain(parts: list[tuple[str, Built]], *, name: str = "driveline") -> Assembly:

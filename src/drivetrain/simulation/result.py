@@ -123,12 +123,20 @@ class TimeResult:
 
     @property
     def csv_outputs(self) -> list[str]:
-        """The columns of :meth:`to_csv`: the standard ones this model has."""
-        return [n for n in CSV_COLUMNS if n in self.outputs]
+        """The columns of :meth:`to_csv`: the standard ones this model has, then the
+        displacement of every other compliance (a propeller shaft's twist, a tyre's
+        deflection), in the model's order."""
+        standard = [n for n in CSV_COLUMNS if n in self.outputs]
+        compliances = [
+            n for n in self.outputs
+            if n not in standard and self.signals[n].variable == "q"
+        ]
+        return standard + compliances
 
     def to_csv(self, path: str | Path) -> None:
         """Write time_s, engine_speed_rpm, vehicle_speed_m_s, vehicle_acceleration_m_s2,
-        engine_torque_nm and the twists the model has, atomically."""
+        engine_torque_nm and the twist (or deflection) of every compliance the model
+        has, atomically (:attr:`csv_outputs`)."""
         df = self.to_dataframe(all_outputs=False)
         write_text(path, df.to_csv(index=False, float_format="%.9g"))
 
