@@ -8,7 +8,7 @@ from drivetrain.bondgraph.elements import ELEMENT_TYPES, Element
 from drivetrain.bondgraph.equations import StateEquations, StateInfo, derive
 from drivetrain.bondgraph.expressions import parse_expression, symbol
 from drivetrain.bondgraph.graph import Bond, BondGraph, Fragment
-from drivetrain.bondgraph.render import equations_latex, equations_text, graph_dot
+from drivetrain.bondgraph.render import equations_latex, equations_text, graph_dot, latex_name
 
 __all__ = [
     "ELEMENT_TYPES",
@@ -24,6 +24,7 @@ __all__ = [
     "equations_latex",
     "equations_text",
     "graph_dot",
+    "latex_name",
     "parse_expression",
     "symbol",
 ]

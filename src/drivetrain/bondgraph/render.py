@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-__all__ = ["equations_text", "equations_latex", "graph_dot"]
+__all__ = ["equations_text", "equations_latex", "graph_dot", "latex_name"]
 
 
 def equations_text(eq) -> str:
@@ -19,15 +19,45 @@ def equations_text(eq) -> str:
     return "\n".join(lines)
 
 
+def latex_name(name: str) -> str:
+    """LaTeX for a symbol name that stays valid and readable.
+
+    A name with one subscript (``k_S``, ``R_Cv``, ``omega_1``) is written as sympy
+    writes it (``k_{S}``, ``\\omega_{1}``). A longer subscript, such as the state of
+    an element of a component (``p_final_drive.output_inertia``), becomes one upright
+    subscript with thin spaces for the underscores and a comma for the dot:
+    ``p_{\\mathrm{final\\,drive,\\,output\\,inertia}}``. sympy would split it at each
+    underscore into words separated by bare spaces, which LaTeX drops.
+    """
+    base, sep, sub = name.partition("_")
+    if not sep or not base or not sub or ("_" not in sub and "." not in sub):
+        return sp.latex(sp.Symbol(name))
+    words = ",\\,".join(
+        "\\,".join(w for w in part.split("_") if w) for part in sub.split(".")
+    )
+    return f"{sp.latex(sp.Symbol(base))}_{{\\mathrm{{{words}}}}}"
+
+
+def _latex(expr, names: dict) -> str:
+    return sp.latex(expr, symbol_names=names)
+
+
 def equations_latex(eq) -> str:
-    """An ``align*`` environment with one state equation per row."""
+    """An ``align*`` environment with one state equation per row.
+
+    Symbols are written by :func:`latex_name`, outputs as upright names.
+    """
+    symbols = set(eq.states)
+    for e in list(eq.rhs) + list(eq.outputs.values()):
+        symbols |= e.free_symbols
+    names = {s: latex_name(s.name) for s in symbols}
     rows = [
-        rf"\frac{{d {sp.latex(s)}}}{{dt}} &= {sp.latex(e)}"
+        rf"\frac{{d {names[s]}}}{{dt}} &= {_latex(e, names)}"
         for s, e in zip(eq.states, eq.rhs, strict=True)
     ]
     for name, e in eq.outputs.items():
-        label = name.replace("_", r"\_")
-        rows.append(rf"\mathrm{{{label}}} &= {sp.latex(e)}")
+        label = name.replace("_", r"\_").replace(".", ",")
+        rows.append(rf"\mathrm{{{label}}} &= {_latex(e, names)}")
     return "\\begin{align*}\n" + " \\\\\n".join(rows) + "\n\\end{align*}"
 
 

@@ -2,6 +2,7 @@
 
 import re
 
+import pytest
 import sympy as sp
 
 from drivetrain.bondgraph import (
@@ -10,6 +11,7 @@ from drivetrain.bondgraph import (
     equations_latex,
     equations_text,
     graph_dot,
+    latex_name,
     parse_expression,
 )
 
@@ -131,3 +133,62 @@ def test_dot_quotes_names():
     dot = graph_dot(bg)
     assert dot.splitlines()[0] == 'digraph "a \\"quoted\\" model" {'
     assert '"E\\"1" -> "z" [arrowhead="lnormal"];' in dot
+
+
+# --- LaTeX names ---------------------------------------------------------------------
+def _subscripts(tex: str) -> list[str]:
+    """The contents of every ``_{...}`` group, nested groups included."""
+    found = []
+    for start in [i for i in range(len(tex) - 1) if tex[i : i + 2] == "_{"]:
+        depth, i = 0, start + 1
+        while True:
+            depth += {"{": 1, "}": -1}.get(tex[i], 0)
+            if depth == 0:
+                break
+            i += 1
+        found.append(tex[start + 2 : i])
+    return found
+
+
+def _check_valid_latex(row: str) -> None:
+    """Balanced braces, no bare space in a subscript, and matplotlib's mathtext parses it."""
+    from matplotlib.mathtext import MathTextParser
+
+    depth = 0
+    for ch in row:
+        depth += {"{": 1, "}": -1}.get(ch, 0)
+        assert depth >= 0, row
+    assert depth == 0, row
+    for sub in _subscripts(row):
+        # a bare space in a subscript is dropped by TeX: "final drive" reads "finaldrive"
+        assert " " not in sub.replace("\\, ", "").replace("\\,", ""), sub
+    MathTextParser("path").parse("$" + row.replace("&=", "=") + "$")
+
+
+@pytest.mark.parametrize(
+    ("name", "tex"),
+    [
+        ("p_final_drive.output_inertia", r"p_{\mathrm{final\,drive,\,output\,inertia}}"),
+        ("q_clutch.spring", r"q_{\mathrm{clutch,\,spring}}"),
+        ("k_S_propshaft", r"k_{\mathrm{S\,propshaft}}"),
+        ("R_Cv", "R_{Cv}"),
+        ("omega_1", r"\omega_{1}"),
+        ("J", "J"),
+    ],
+)
+def test_latex_names_are_single_upright_subscripts(name, tex):
+    """Guards against ``p_{final drive.output inertia}``: sympy split a component's
+    element name at each underscore into words with bare spaces, which TeX drops."""
+    assert latex_name(name) == tex
+    _check_valid_latex(tex)
+
+
+def test_latex_of_a_driveline_model_is_valid():
+    from drivetrain.models import build_model
+
+    tex = build_model("clutch-driveshaft").equations.to_latex()
+    rows = tex.splitlines()[1:-1]
+    assert len(rows) == 5
+    assert r"\frac{d p_{\mathrm{final\,drive,\,output\,inertia}}}{dt} &= " in tex
+    for row in rows:
+        _check_valid_latex(row.removesuffix(r" \\"))
