@@ -13,6 +13,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pytest
 import sympy as sp
 
@@ -289,3 +290,89 @@ def test_console_script_bad_file_exits_2_without_traceback(tmp_path):
     proc = run_script("bondgraph", write(tmp_path, text, "causality_conflict.toml"))
     assert proc.stdout == ""
     _check_one_line_error(proc.returncode, proc.stderr, needles)
+
+
+# --- declared outputs and --state-space ------------------------------------------------
+MSD = EXAMPLES / "bondgraphs" / "mass_spring_damper.toml"
+
+
+def _hand_msd(m, k, c):
+    """Mass-spring-damper by hand, states p = m dx/dt and q = x:
+    dp/dt = F - k q - c p/m, dq/dt = p/m; outputs dx/dt, k x and the source's speed."""
+    A = [[-c / m, -k], [1 / m, 0]]
+    B = [[1], [0]]
+    C = [[1 / m, 0], [0, k], [1 / m, 0]]
+    D = [[0], [0], [0]]
+    return {"A": A, "B": B, "C": C, "D": D}
+
+
+def test_state_space_of_a_mass_spring_damper_is_the_hand_derivation(capsys):
+    rc, out, err = run_main(capsys, "bondgraph", MSD, "--state-space", "--json")
+    assert rc == 0, err
+    doc = json.loads(out)
+    assert doc["states"] == ["p_m", "q_k"]
+    assert doc["inputs"] == ["F"]
+    assert doc["outputs"] == ["velocity", "spring_force", "source_speed"]
+    m, k, c = S("m k c")
+    names = {"m": m, "k": k, "c": c}
+    hand = _hand_msd(m, k, c)
+    for key, rows in hand.items():
+        got = doc["symbolic"][key]
+        for g_row, h_row in zip(got, rows, strict=True):
+            for g, h in zip(g_row, h_row, strict=True):
+                assert sp.simplify(sp.sympify(g, locals=names) - h) == 0, (key, g, h)
+    numeric = _hand_msd(2.0, 50.0, 0.4)  # the file's [parameters]
+    for key, rows in numeric.items():
+        np.testing.assert_allclose(np.array(doc["numeric"][key], float), rows, rtol=1e-12)
+
+
+def test_state_space_text_prints_both_sets_of_matrices(capsys):
+    rc, out, err = run_main(capsys, "bondgraph", MSD, "--state-space")
+    assert rc == 0, err
+    lines = out.splitlines()
+    assert lines[:3] == ["states: p_m, q_k", "inputs: F",
+                         "outputs: velocity, spring_force, source_speed"]
+    assert "A = [[-c/m, -k], [1/m, 0]]" in lines
+    assert "# with m = 2, k = 50, c = 0.4" in lines
+    assert "A = [[-0.2, -50], [0.5, 0]]" in lines
+    assert "C = [[0.5, 0], [0, 50], [0.5, 0]]" in lines
+
+
+def test_declared_outputs_appear_in_the_equations(capsys):
+    rc, out, _ = run_main(capsys, "bondgraph", MSD)
+    assert rc == 0
+    assert "velocity = p_m/m" in out.splitlines()
+    assert "spring_force = k*q_k" in out.splitlines()
+
+
+def test_state_space_without_parameters_is_symbolic_only(capsys):
+    rc, out, _ = run_main(capsys, "bondgraph", TORSIONAL, "--state-space")
+    assert rc == 0
+    assert "A = [[-B_T/J, -K_T], [1/J, 0]]" in out and "# with" not in out
+    assert "outputs: (none)" in out and "C = []" in out
+
+
+def test_state_space_does_not_combine_with_dot(capsys):
+    rc, _, err = run_main(capsys, "bondgraph", MSD, "--state-space", "--dot")
+    assert rc == 2 and "does not combine with --dot" in err
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ('[outputs]\ny = { speed = "m" }', "output 'y': expected { effort"),
+        ('[outputs]\ny = { flow = "nowhere" }', "output 'y': unknown element 'nowhere'"),
+        ('[outputs]\ny = { effort = 9 }', "output 'y': bond 9 does not exist"),
+        ('[outputs]\ny = { effort = "v" }', "element 'v' (1) has no single effort"),
+        ("[parameters]\nmass = 2.0", "parameter 'mass': not a symbol"),
+        ('[parameters]\nm = "2"', "parameter 'm': expected a number, got a string"),
+        ("[parameters]\nm = nan", "parameter 'm': expected a finite number"),
+    ],
+)
+def test_bad_outputs_and_parameters_name_the_entry(tmp_path, capsys, table, message):
+    text = MSD.read_text(encoding="utf-8").split("[outputs]")[0] + table + "\n"
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    rc, out, err = run_main(capsys, "bondgraph", path, "--state-space")
+    assert rc == 2 and out == "" and err.count("\n") == 1
+    assert message in err, err

@@ -56,6 +56,12 @@ class BondGraph:
         # storage elements to try first for integral causality, so that a model
         # can choose which inertia carries the state when others are merged into it
         self.state_priority: list[str] = []
+        # declared outputs, name -> (element or bond index, "effort" or "flow"),
+        # registered by every derivation (a TOML file's [outputs])
+        self.outputs: dict[str, tuple[str | int, str]] = {}
+        # numbers for parameter symbols (a TOML file's [parameters]), for numeric
+        # matrices; the equations themselves stay symbolic
+        self.parameter_values: dict[str, float] = {}
 
     # -- construction -----------------------------------------------------------
     def add(
@@ -188,7 +194,8 @@ class BondGraph:
         Parameters
         ----------
         outputs : dict, optional
-            Output name -> (element or bond index, ``"effort"`` or ``"flow"``).
+            Output name -> (element or bond index, ``"effort"`` or ``"flow"``), in
+            addition to the graph's declared :attr:`outputs`.
 
         Returns
         -------
@@ -196,7 +203,7 @@ class BondGraph:
         """
         from drivetrain.bondgraph.equations import derive
 
-        return derive(self, outputs=outputs)
+        return derive(self, outputs=dict(self.outputs) | dict(outputs or {}))
 
 
 class Fragment:
