@@ -32,3 +32,30 @@ def test_app_snapshot_command(tmp_path):
     out = tmp_path / "study.png"
     assert main(["app", "--snapshot", str(out)]) == 0
     assert out.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_app_set_starts_the_study_from_the_given_design(tmp_path, monkeypatch):
+    """Guards against ``app`` lacking the ``--set`` that the other model commands take."""
+    made = []
+    monkeypatch.setattr(StudyApp, "figure", lambda self: made.append(self) or _blank())
+    out = tmp_path / "study.png"
+    assert main(["app", "--set", "clutch.stiffness=800", "--snapshot", str(out)]) == 0
+    app = made[0]
+    assert app.base_values["clutch.stiffness"] == 800.0
+    # independently: the shuffle mode of the model built with that stiffness
+    ref = modes(build_model(overrides={"clutch.stiffness": 800.0}).state_space())
+    np.testing.assert_allclose(
+        app.baseline["shuffle"][0], ref.natural_frequency_hz[ref.is_oscillatory][0], rtol=1e-9
+    )
+
+
+def test_app_set_rejects_an_unknown_parameter(tmp_path, capsys):
+    assert main(["app", "--set", "clutch.stifness=800", "--snapshot", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "clutch.stifness" in err
+
+
+def _blank():
+    from matplotlib.figure import Figure
+
+    return Figure()

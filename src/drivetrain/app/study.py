@@ -56,6 +56,9 @@ class StudyApp:
         Tip-in throttle [%].
     sliders : tuple of Slider
         Parameters to vary.
+    overrides : dict
+        Dotted name -> value of the starting design (as ``--set``); the sliders
+        start from these values and span their factors of them.
     """
 
     model: str = "clutch-driveshaft"
@@ -66,9 +69,10 @@ class StudyApp:
     t_end: float = 4.0
     sliders: tuple[Slider, ...] = DEFAULT_SLIDERS
     values: dict[str, float] = field(default_factory=dict)
+    overrides: dict[str, float | str] = field(default_factory=dict)
 
     def __post_init__(self):
-        base = build_model(self.model, self.vehicle, self.gear)
+        base = build_model(self.model, self.vehicle, self.gear, overrides=self.overrides or None)
         self.base_values = {s.name: float(base.vehicle.get(s.name)) for s in self.sliders}
         self.values = dict(self.base_values) | dict(self.values)
         self._backend = _fast_backend()
@@ -77,7 +81,9 @@ class StudyApp:
 
     def compute(self, values: dict[str, float]) -> dict:
         """Tip-in response and modes for parameter values (dotted name -> value)."""
-        model = build_model(self.model, self.vehicle, self.gear, overrides=values)
+        model = build_model(
+            self.model, self.vehicle, self.gear, overrides=dict(self.overrides) | dict(values)
+        )
         result = simulate(
             model,
             TipIn(throttle=self.throttle),

@@ -16,6 +16,13 @@ def add_parser(sub):
     p.add_argument("--vehicle", default="textbook")
     p.add_argument("--gear", type=int, default=1)
     p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="start from this parameter value, e.g. --set clutch.stiffness=800 (repeatable)",
+    )
+    p.add_argument(
         "--snapshot",
         default=None,
         metavar="FILE.png",
@@ -26,10 +33,12 @@ def add_parser(sub):
 
 def run(args) -> int:
     from drivetrain.app import StudyApp
-    from drivetrain.cli.common import FIGURE, check_output, output_error, save_figure
+    from drivetrain.cli.common import FIGURE, check_output, output_error, parse_sets, save_figure
 
     check_output(args.snapshot, "--snapshot", FIGURE)
-    app = StudyApp(model=args.model, vehicle=args.vehicle, gear=args.gear)
+    app = StudyApp(
+        model=args.model, vehicle=args.vehicle, gear=args.gear, overrides=parse_sets(args.set)
+    )
     fig = app.figure()
     if args.snapshot:
         with output_error("--snapshot", args.snapshot):
