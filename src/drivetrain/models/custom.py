@@ -26,6 +26,8 @@ TOML format::
 
 A parameter symbol that two components would share (two driveshafts both
 binding ``k_S``) is renamed in the later one to ``<symbol>_<instance>``.
+``docs/drivelines.md`` documents every component type with its keys, units, ports
+and signals.
 """
 
 from __future__ import annotations
