@@ -157,19 +157,20 @@ def test_models_with_another_graph_leave_no_plan():
 
 def test_command_line_errors_are_the_same_from_a_plan(cache_dir, capsys, tmp_path):
     out = tmp_path / "s.parquet"
-    args = ["sweep", "--model", "driveshaft", "--t-end", "2", "--out", str(out), "--quiet"]
+    # the model of the other sweep tests: its kernel is compiled once for all of them
+    args = ["sweep", "--model", MODEL, "--t-end", "2", "--out", str(out), "--quiet"]
     assert main([*args, "--vary", "driveshaft.damping=150,250"]) == 0
-    assert kernel_from_plan("driveshaft") is not None
+    assert kernel_from_plan(MODEL) is not None
     os.unlink(out)
     capsys.readouterr()
-    assert main([*args, "--vary", "clutch.stiffness=400,600"]) == 2
+    assert main([*args, "--vary", "wheel.tyre_damping=1,2"]) == 2
     _, err = capsys.readouterr()
     assert err.startswith("drivetrain sweep: error: ") and err.count("\n") == 1
-    assert "cannot be varied in model 'driveshaft'" in err
+    assert f"cannot be varied in model '{MODEL}'" in err
     assert main([*args, "--vary", "driveshaft.damping=1,2", "--vary", "vehicle.mass=1e3,2e3",
                  "--heatmap", str(tmp_path / "h.png"), "--heatmap-output", "peak_jerk"]) == 2
     _, err = capsys.readouterr()
-    assert "'peak_jerk' is not an output of model 'driveshaft'" in err
+    assert f"'peak_jerk' is not an output of model '{MODEL}'" in err
     assert os.listdir(tmp_path) == []
 
 
