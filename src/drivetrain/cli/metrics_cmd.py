@@ -128,7 +128,25 @@ def controller_from_args(args):
 
 
 def simulate_from_args(args, maneuver):
-    """(model, result) for the simulate options, non-linear where the options need it."""
+    """(model, result) for the simulate options, non-linear where the options need it.
+
+    A run in which the engine left its map says so in one line on stderr.
+    """
+    model, result = _simulate(args, maneuver)
+    if result.map_excursions:
+        import sys
+
+        from drivetrain.engine import EngineTorqueMap
+        from drivetrain.simulation.excursions import excursion_line
+
+        speeds = EngineTorqueMap.from_vehicle(model.vehicle).speed_range
+        command = getattr(args, "command", "simulate")
+        print(f"drivetrain {command}: warning: {excursion_line(result.map_excursions, speeds)}",
+              file=sys.stderr)
+    return model, result
+
+
+def _simulate(args, maneuver):
     if uses_nonlinear(args, maneuver):
         from drivetrain.nonlinear import simulate_nonlinear
 

@@ -17,7 +17,18 @@ import numpy as np
 
 from drivetrain.physics._backend import is_symbolic
 
-__all__ = ["engine_braking_torque", "mt_formula_torque", "rad_s_to_rpm"]
+__all__ = [
+    "REV_LIMITER_BAND_RPM",
+    "engine_braking_torque",
+    "mt_formula_torque",
+    "rad_s_to_rpm",
+    "rev_limited_torque",
+]
+
+#: Width of the rev limiter's fuel cut [rpm]: the torque passes from the map's value
+#: at its top speed to engine braking over this band above it (a C1 blend, so that
+#: the integrators' error control sees no jump).
+REV_LIMITER_BAND_RPM = 100.0
 
 Value = Any  # float, numpy array or sympy expression
 
@@ -90,3 +101,54 @@ def engine_braking_torque(engine_speed: Value, braking_coefficient: Value) -> Va
     T_be [N m], negative for forward rotation.
     """
     return -braking_coefficient * engine_speed
+
+
+def _clip(value: Value, low: Value, high: Value) -> Value:
+    if is_symbolic(value, low, high):
+        import sympy
+
+        return sympy.Min(sympy.Max(value, low), high)
+    return np.clip(value, low, high)
+
+
+def rev_limited_torque(
+    map_torque: Any,
+    engine_speed: Value,
+    braking_coefficient: Value,
+    top_speed: Value,
+    band: Value,
+) -> Value:
+    """Engine torque with the rev limiter's fuel cut above the map's top speed.
+
+    Parameters
+    ----------
+    map_torque : callable
+        ``map_torque(speed)``: the torque map at the current throttle [N m] as a
+        function of engine speed [rad/s] (numbers or sympy, as ``engine_speed``).
+    engine_speed
+        omega_e [rad/s], >= 0.
+    braking_coefficient
+        c_b [N m s/rad]: the drag of the engine without fuel (Problem 6.9).
+    top_speed
+        omega_max [rad/s]: the top of the map, where the fuel cut begins.
+    band
+        Delta omega [rad/s] (> 0): the fuel cut is complete at omega_max + Delta omega.
+
+    Returns
+    -------
+    Engine torque [N m].
+
+    Notes
+    -----
+    T = (1 - h) T_map(min(omega, omega_max)) + h (-c_b omega), with
+    h = s^2 (3 - 2 s) and s = clip((omega - omega_max) / Delta omega, 0, 1).
+    Inside the map h = 0 and T is the map's value to the last bit; above it the map
+    is never evaluated beyond its top speed, and above omega_max + Delta omega the
+    engine only drags, as after a tip-out.
+    """
+    s = _clip((engine_speed - top_speed) / band, 0, 1)
+    h = s * s * (3 - 2 * s)
+    speed = _clip(engine_speed, 0, top_speed)
+    return (1 - h) * map_torque(speed) + h * engine_braking_torque(
+        engine_speed, braking_coefficient
+    )

@@ -7,7 +7,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from drivetrain.engine.formulas import engine_braking_torque, mt_formula_torque, rad_s_to_rpm
+from drivetrain.engine.formulas import (
+    REV_LIMITER_BAND_RPM,
+    engine_braking_torque,
+    mt_formula_torque,
+    rad_s_to_rpm,
+    rev_limited_torque,
+)
 from drivetrain.engine.wot import WotCurve
 from drivetrain.errors import ParameterError
 from drivetrain.parameters.components import EngineMapParameters
@@ -42,6 +48,14 @@ class EngineTorqueMap:
     called with ``extrapolate=True``. Negative speeds are never accepted: the
     formula's power (C N)^D is not real there.
 
+    What a simulation applies is :meth:`governed_torque` (numbers) or
+    :meth:`governed_sympy_expr` (code generation), one law: the map inside its
+    speed range; above the top speed the rev limiter's fuel cut, which blends the
+    torque into engine braking -c_b omega over ``limiter_band`` (no fuel: the same
+    drag as a tip-out); below the lowest speed the fitted curve continued, as the
+    engine runs there between idle and the first table speed. A run reports every
+    interval spent outside the range (:attr:`drivetrain.simulation.TimeResult.map_excursions`).
+
     Examples
     --------
     >>> from drivetrain.parameters import load_vehicle
@@ -74,6 +88,17 @@ class EngineTorqueMap:
         """Valid engine speeds [rad/s]: the WOT table range."""
         low, high = self.speed_range_rpm
         return low * np.pi / 30.0, high * np.pi / 30.0
+
+    @property
+    def limiter_band(self) -> float:
+        """Speed band of the rev limiter's fuel cut above the top speed [rad/s]."""
+        return REV_LIMITER_BAND_RPM * np.pi / 30.0
+
+    def excess_speed(self, omega_rad_s: Any) -> Any:
+        """Engine speed beyond the map's range [rad/s]: > 0 above it, < 0 below, else 0."""
+        low, high = self.speed_range
+        omega = np.asarray(omega_rad_s, dtype=float)
+        return np.maximum(omega - high, 0.0) + np.minimum(omega - low, 0.0)
 
     @property
     def throttle_range(self) -> tuple[float, float]:
@@ -156,6 +181,52 @@ class EngineTorqueMap:
         p = self.parameters
         return mt_formula_torque(
             self.wot_curve(rpm), rpm, throttle, a=p.mt_a, b=p.mt_b, c=p.mt_c, d=p.mt_d
+        )
+
+    def governed_torque(
+        self, omega_rad_s: Any, throttle_pct: Any, braking_coefficient: float
+    ) -> Any:
+        """Engine torque [N m] at any speed >= 0: map, rev limiter above it, fit below it.
+
+        Parameters
+        ----------
+        omega_rad_s : float or array_like
+            Engine speed [rad/s], >= 0.
+        throttle_pct : float or array_like
+            Throttle opening [%], 0 to 100.
+        braking_coefficient : float
+            c_b [N m s/rad]: the drag once the limiter has cut the fuel.
+
+        Notes
+        -----
+        :func:`~drivetrain.engine.formulas.rev_limited_torque` of the map at the
+        throttle; the same law as :meth:`governed_sympy_expr`.
+        """
+        throttle = self._throttle(throttle_pct, False)
+        omega = np.asarray(omega_rad_s, dtype=float)
+        self._speed_rpm(omega, True)  # NaN and negative speeds are errors
+        high = self.speed_range[1]
+        result = rev_limited_torque(
+            lambda speed: self.torque(speed, throttle, extrapolate=True),
+            omega, braking_coefficient, high, self.limiter_band,
+        )
+        return float(result) if np.ndim(result) == 0 else result
+
+    def governed_sympy_expr(
+        self, omega_symbol: Any, throttle_symbol: Any, braking_coefficient: Any
+    ) -> Any:
+        """:meth:`governed_torque` as a sympy expression (for code generation).
+
+        Negative speeds are clamped to zero (the formula's power is not real there).
+        """
+        import sympy
+
+        return rev_limited_torque(
+            lambda speed: self.sympy_expr(speed, throttle_symbol),
+            omega_symbol,
+            braking_coefficient,
+            sympy.Float(self.speed_range[1]),
+            sympy.Float(self.limiter_band),
         )
 
     @staticmethod

@@ -38,22 +38,24 @@ def split_segments(segments: list[Segment], cuts) -> list[Segment]:
 
 
 class ScalarMap:
-    """The engine map as a compiled scalar function, checked against the numeric map.
+    """The governed engine torque as a compiled scalar function, checked against the numbers.
 
     The integrator calls the torque law at every right-hand-side evaluation; the
     vectorised map costs tens of microseconds a call, the compiled formula well under
-    one. Speeds below zero are clamped to zero (the formula's power of the speed is
-    not real there) and the throttle to 0-100 %.
+    one. It is :meth:`EngineTorqueMap.governed_torque` (the map, its rev limiter and
+    the fit below the map); speeds below zero are clamped to zero (the formula's
+    power of the speed is not real there) and the throttle to 0-100 %.
     """
 
-    def __init__(self, torque_map: EngineTorqueMap):
+    def __init__(self, torque_map: EngineTorqueMap, braking_coefficient: float):
         self.map = torque_map
+        self.c_b = float(braking_coefficient)
         w, thr = sp.symbols("w thr", real=True)
-        fn = sp.lambdify([w, thr], torque_map.sympy_expr(w, thr), "math")
+        fn = sp.lambdify([w, thr], torque_map.governed_sympy_expr(w, thr, self.c_b), "math")
         omegas = np.linspace(0.0, 1.2 * torque_map.speed_range[1], 25)[1:]
         ok = True
         for thr_v in (0.0, 30.0, 100.0):
-            ref = torque_map.torque(omegas, thr_v, extrapolate=True)
+            ref = torque_map.governed_torque(omegas, thr_v, self.c_b)
             got = np.array([fn(float(o), thr_v) for o in omegas])
             ok &= bool(np.allclose(got, ref, rtol=1e-8, atol=1e-8))
         self._fn = fn if ok else None
@@ -62,8 +64,8 @@ class ScalarMap:
         omega = max(omega, 0.0)
         throttle = min(max(throttle, 0.0), 100.0)
         if self._fn is None:  # pragma: no cover - the shipped maps compile
-            return float(self.map.torque(omega, throttle, extrapolate=True))
-        return self._fn(omega, throttle)
+            return float(self.map.governed_torque(omega, throttle, self.c_b))
+        return float(self._fn(omega, throttle))
 
 
 class Integrand:
@@ -89,8 +91,8 @@ class Integrand:
         self.te0 = float(steady_torque)
         self.law = engine_torque_law(model.phase_model(ClutchPhase.LOCKED), self.te0)
         self.map = EngineTorqueMap.from_vehicle(model.vehicle)
-        self.fast_map = ScalarMap(self.map)
         self.c_b = model.vehicle.engine.braking_coefficient
+        self.fast_map = ScalarMap(self.map, self.c_b)
         self.ratio = model.overall_ratio
         self.friction = model.clutch_friction
         self.launch = isinstance(maneuver, Launch)
@@ -169,7 +171,7 @@ class Integrand:
         dw = we - self.ratio * outputs["wheel_speed"]
         lower = upper = None
         if self.controller.saturate:
-            upper = self.map.torque(np.maximum(we, 0.0), 100.0, extrapolate=True)
+            upper = self.map.governed_torque(np.maximum(we, 0.0), 100.0, self.c_b)
             lower = -self.c_b * we
         torque = np.asarray(self.controller.torque(demand, c, dw, lower, upper), dtype=float)
         return torque * np.ones(t.size), demand

@@ -28,6 +28,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from drivetrain.components.clutch_friction import ClutchPhase
+from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ModelError, ParameterError, SimulationError
 from drivetrain.memory import check_memory, grid_samples
 from drivetrain.nonlinear.integrand import (
@@ -39,7 +40,9 @@ from drivetrain.nonlinear.integrand import (
 from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.recording import Piece, record
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
+from drivetrain.simulation.excursions import map_excursions
 from drivetrain.simulation.maneuvers import Launch, Maneuver, TipIn
+from drivetrain.simulation.simulate import check_steady_start
 
 __all__ = ["simulate_nonlinear", "NONLINEAR_METHODS"]
 
@@ -245,6 +248,7 @@ def simulate_nonlinear(
             "a launch needs a clutch that can slip: build the model with clutch_friction"
         )
     segments = maneuver.segments(t_end)
+    engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
     n_samples = grid_samples(t_end, dt)
     sup = model.compiled(model.superset_phase)
     # time, states, outputs, and about a dozen torques, energies and regime flags
@@ -261,6 +265,8 @@ def simulate_nonlinear(
         segments = split_segments(segments, maneuver.clutch_breakpoints)
     else:
         steady = model.steady_state(v0)
+        if initial_state is None:
+            check_steady_start(model, steady, engine_map, v0)
         phase = model.phases[0]
         x0, te0 = steady.state_vector, steady.engine_torque
     if initial_state is not None:
@@ -297,4 +303,10 @@ def simulate_nonlinear(
         "steady_torque": te0,
         "switch_loss": driver.switch_loss,
     }
-    return record(run, driver.pieces, driver.events, time, maneuver, info)
+    result = record(run, driver.pieces, driver.events, time, maneuver, info)
+    if engine_torque is None:  # a prescribed torque does not use the map
+        result.map_excursions = map_excursions(
+            time, result.outputs["engine_speed"], maneuver.segments(t_end),
+            engine_map.speed_range,
+        )
+    return result

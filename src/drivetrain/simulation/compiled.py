@@ -15,6 +15,7 @@ import sympy as sp
 from drivetrain.bondgraph import symbol
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.models.model import ENGINE_TORQUE
+from drivetrain.simulation.excursions import MAP_EXCESS
 from drivetrain.simulation.maneuvers import Segment
 
 __all__ = [
@@ -23,6 +24,7 @@ __all__ = [
     "compiled_system",
     "maneuver_system",
     "SEGMENT_PARAMETERS",
+    "MAP_EXCESS",
 ]
 
 TIME = symbol("t")
@@ -40,8 +42,9 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
     """Parameters, right-hand sides and outputs of a model driven by the segment torque law.
 
     The engine torque is one ``Piecewise`` of the per-segment parameters: the steady
-    torque T_e0, the engine map (MT formula, Fig 6.25) at a throttle that is constant
-    or ramps linearly, or engine braking -c_b omega_e (Problem 6.9).
+    torque T_e0, the governed engine map (MT formula, Fig 6.25, with the rev
+    limiter: :meth:`EngineTorqueMap.governed_sympy_expr`) at a throttle that is
+    constant or ramps linearly, or engine braking -c_b omega_e (Problem 6.9).
 
     Returns
     -------
@@ -50,7 +53,7 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
         :class:`BatchModel`) followed by :data:`SEGMENT_PARAMETERS`.
     rhs : list of sympy.Expr
     outputs : dict of str to sympy.Expr
-        Every model output, and ``engine_torque``.
+        Every model output, ``engine_torque`` and :data:`MAP_EXCESS`.
     """
     seg = [symbol(n) for n in SEGMENT_PARAMETERS]
     mode, thr0, rate, t0, te0, cb = seg
@@ -58,13 +61,19 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
     throttle = sp.Max(0, sp.Min(100, thr0 + rate * (TIME - t0)))
     law = sp.Piecewise(
         (te0, mode < 0.5),
-        (engine_map.sympy_expr(omega, throttle), mode < 1.5),
+        (engine_map.governed_sympy_expr(omega, throttle, cb), mode < 1.5),
         (-cb * omega, True),
     )
     sub = {ENGINE_TORQUE: law}
     rhs = [e.xreplace(sub) for e in model.equations.rhs]
     outputs = {k: sp.sympify(v).xreplace(sub) for k, v in model.outputs.items()}
     outputs["engine_torque"] = law
+    low, high = (sp.Float(v) for v in engine_map.speed_range)
+    outputs[MAP_EXCESS] = sp.Piecewise(
+        (0, mode < 0.5),
+        (sp.Max(omega - high, 0) + sp.Min(omega - low, 0), mode < 1.5),
+        (0, True),
+    )
     params = sorted(model.parameter_values, key=lambda s: s.name) + seg
     return params, rhs, outputs
 

@@ -4,6 +4,13 @@ Before the event the engine holds the steady torque T_e0 of the initial steady
 state (Examples 6.5.1-6.5.3). After it the torque is either the engine map at a
 throttle (the MT formula of Fig 6.25) or, with the pedal released, engine braking
 T_be = -c_b omega_e (Problem 6.9).
+
+One rule for a closed throttle: a throttle of 0 % is the released pedal, whichever
+manoeuvre asks for it (a tip-out, the end of a pulse, a table row or a tip-in at
+0 %). The fuel is cut (overrun) and the engine drags, -c_b omega_e; the MT formula
+describes the fired engine only and would give nearly zero torque there. A segment
+whose throttle is 0 % throughout is therefore an engine-braking segment; a ramp that
+merely starts or ends at 0 % stays on the map.
 """
 
 from __future__ import annotations
@@ -95,6 +102,8 @@ class Maneuver:
         starts = [p[0] for p in pieces] + [t_end]
         for (t0, mode, thr, rate), t1 in zip(pieces, starts[1:], strict=True):
             t1 = min(t1, t_end)
+            if mode == TorqueMode.MAP and thr == 0 and rate == 0:
+                mode = TorqueMode.BRAKING  # a closed throttle is the released pedal
             if t1 > t0:
                 out.append(Segment(t0, t1, mode, thr, rate))
         return out

@@ -48,6 +48,13 @@ class TimeResult:
         The manoeuvre that was simulated.
     event_time : float
         Time of the throttle event [s].
+    info : dict
+        How the run was made (method, steps, tolerances, initial speed).
+    map_excursions : tuple of MapExcursion
+        Every interval in which the engine map set the torque outside its speed
+        range (:mod:`drivetrain.simulation.excursions`): above it the rev limiter
+        cut the fuel, below it the fitted curve was continued. Empty for a run that
+        stayed inside the map.
     """
 
     time: np.ndarray
@@ -59,6 +66,7 @@ class TimeResult:
     maneuver: object = None
     event_time: float = 0.0
     info: dict = field(default_factory=dict)
+    map_excursions: tuple = ()
 
     def __post_init__(self) -> None:
         missing = [n for n in self.outputs if n not in self.signals]

@@ -22,11 +22,13 @@ import numpy as np
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
 from drivetrain.memory import check_memory, grid_samples
+from drivetrain.simulation.excursions import check_start_in_map, map_excursions
 from drivetrain.simulation.maneuvers import Maneuver, Segment, TipIn, TorqueMode
 from drivetrain.simulation.result import TimeResult
 
 __all__ = [
     "simulate",
+    "check_steady_start",
     "engine_torque_law",
     "stiffness_index",
     "SCIPY_METHODS",
@@ -69,7 +71,7 @@ class _TorqueLaw:
         if seg.mode == TorqueMode.BRAKING:
             return -self.c_b * omega
         thr = np.clip(seg.throttle(t), 0.0, 100.0)
-        return self.map.torque(omega, thr, extrapolate=True)
+        return self.map.governed_torque(np.maximum(omega, 0.0), thr, self.c_b)
 
 
 def engine_torque_law(model, steady_torque: float) -> _TorqueLaw:
@@ -259,6 +261,9 @@ def simulate(
         f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",
     )
     steady = model.steady_state(v0)
+    engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
+    if initial_state is None:
+        check_steady_start(model, steady, engine_map, v0)
     x = steady.state_vector if initial_state is None else np.asarray(initial_state, float)
     if x.shape != (len(model.states),):
         raise ParameterError(
@@ -342,6 +347,9 @@ def simulate(
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
+        map_excursions=map_excursions(
+            time, outputs["engine_speed"], segments, engine_map.speed_range
+        ),
         info={
             "steady_state": steady,
             "steps": n_steps,
@@ -352,6 +360,20 @@ def simulate(
             "v0": v0,
         },
     )
+
+
+def check_steady_start(model, steady, engine_map: EngineTorqueMap, v0: float) -> None:
+    """ParameterError if the steady state at ``v0`` puts the engine outside its map.
+
+    No engine runs steadily above its top speed or below its lowest mapped speed (at
+    standstill the engine would stand still too: a start from rest is a launch).
+    """
+    omega = float(steady.outputs["engine_speed"])
+    low, high = engine_map.speed_range
+    if low <= omega <= high:
+        return
+    per_v = float(model.steady_state(1.0).outputs["engine_speed"])
+    check_start_in_map(omega, engine_map.speed_range, v0=v0, gear=model.gear, speed_per_v=per_v)
 
 
 def _grid(t_end: float, dt: float) -> np.ndarray:
@@ -378,7 +400,7 @@ def _simulate_compiled(
     _, X, Y = cd.system.simulate(
         x0, P, t_breaks, time, rtol=rtol, atol=atol, method=method, max_steps=max_steps
     )
-    outputs = {n: Y[:, i].copy() for i, n in enumerate(cd.output_names)}
+    outputs = {n: Y[:, i].copy() for i, n in enumerate(cd.output_names) if n in model.signals}
     signals = {n: model.signals[n] for n in outputs}
     return TimeResult(
         time=time,
@@ -389,6 +411,10 @@ def _simulate_compiled(
         model=model.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
+        map_excursions=map_excursions(
+            time, outputs["engine_speed"], segments,
+            EngineTorqueMap.from_vehicle(model.vehicle).speed_range,
+        ),
         info={
             "steady_state": steady,
             "method": method,

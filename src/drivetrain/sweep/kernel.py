@@ -30,10 +30,12 @@ from drivetrain.errors import ParameterError
 from drivetrain.memory import grid_samples
 from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import DIMENSIONLESS, FREQUENCY, TIME, Quantity, Signal
+from drivetrain.simulation.excursions import MAP_EXCESS
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, store_plan
 
 __all__ = [
+    "LEFT_ENGINE_MAP",
     "MONITORS",
     "RESPONSE_FIGURES",
     "ResponseFigure",
@@ -101,6 +103,19 @@ RESPONSE_FIGURES = (
     ResponseFigure("peak_driveshaft_twist", "driveshaft_twist", "abs_max",
                    "maximum of the absolute driveshaft twist"),
 )
+
+#: Column of the sweep table: 1 where the engine map set the torque outside its speed
+#: range at some grid time (the rev limiter acted, or the fit was continued below
+#: the map), 0 where it did not, NaN for a failed variant.
+LEFT_ENGINE_MAP = "left_engine_map"
+_LEFT_ENGINE_MAP_SIGNAL = Signal(
+    LEFT_ENGINE_MAP,
+    DIMENSIONLESS,
+    "1 if the engine map set the torque outside its speed range, else 0",
+)
+# engine_map_excess beyond which a variant has left the map [rad/s]: the output is
+# exactly zero inside the map
+_EXCESS_TOLERANCE = 1e-6
 
 # A parameter of the manoeuvre's torque law, not of the model's equations.
 _BRAKING = "engine.braking_coefficient"
@@ -328,9 +343,15 @@ def output_columns(model) -> list[tuple[str, Signal]]:
     """
     if isinstance(model, SweepKernel):
         return model.columns
-    return mode_columns(len(model.states)) + [
-        (f.column, f.signal(model.signals)) for f in RESPONSE_FIGURES if f.output in model.outputs
-    ]
+    return (
+        mode_columns(len(model.states))
+        + [
+            (f.column, f.signal(model.signals))
+            for f in RESPONSE_FIGURES
+            if f.output in model.outputs
+        ]
+        + [(LEFT_ENGINE_MAP, _LEFT_ENGINE_MAP_SIGNAL)]
+    )
 
 
 def mode_columns(n_states: int) -> list[tuple[str, Signal]]:
@@ -432,7 +453,11 @@ class SweepKernel:
     @property
     def columns(self) -> list[tuple[str, Signal]]:
         """(name, Signal) of every per-variant output column, modes first."""
-        return self.modes + [(f.column, f.signal(self.signals)) for f in self.figures]
+        return (
+            self.modes
+            + [(f.column, f.signal(self.signals)) for f in self.figures]
+            + [(LEFT_ENGINE_MAP, _LEFT_ENGINE_MAP_SIGNAL)]
+        )
 
     def check(self, names) -> None:
         """ParameterError now (before any computing) for names this model cannot vary."""
@@ -514,6 +539,10 @@ class SweepKernel:
         )
         for f in self.figures:
             out[f.column] = np.asarray(res.summary[f"{f.output}.{f.figure}"], dtype=float)
+        high = np.asarray(res.summary[f"{MAP_EXCESS}.max"], dtype=float)
+        low = np.asarray(res.summary[f"{MAP_EXCESS}.min"], dtype=float)
+        left = ((high > _EXCESS_TOLERANCE) | (low < -_EXCESS_TOLERANCE)).astype(float)
+        out[LEFT_ENGINE_MAP] = np.where(np.isnan(high) | np.isnan(low), np.nan, left)
         out["status"] = np.asarray(res.status, dtype=np.int64)
         out["n_steps"] = np.asarray(res.n_steps, dtype=np.int64)
         histories = []
@@ -599,8 +628,9 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
     def build():
         from drivetrain.simulation.compiled import compiled_system
 
-        system = compiled_system(model, monitors)
-        plan = SweepPlan.of(model, model.batch, system, monitors)
+        watched = (*monitors, MAP_EXCESS)  # every variant reports its map excursions
+        system = compiled_system(model, watched)
+        plan = SweepPlan.of(model, model.batch, system, watched)
         _store_plan_of(model, requested, plan)
         return SweepKernel(plan, model.vehicle, system, model)
 

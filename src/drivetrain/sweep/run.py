@@ -259,7 +259,9 @@ def run_sweep(
 
 def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_start):
     """The SweepResult of the chunk results; `mdl` is the kernel or the model."""
+    from drivetrain.engine import EngineTorqueMap
     from drivetrain.simulation import TimeResult
+    from drivetrain.simulation.excursions import maneuver_signals, map_excursions
 
     signals = {c: s for c, s in output_columns(mdl) if c in results[0]}
     outputs = {name: np.concatenate([r[name] for r in results]) for name in signals}
@@ -268,6 +270,9 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     # the whole grid only for the time histories (a fine grid is large)
     t_out = settings.grid()[1] if any(r["histories"] for r in results) else None
     histories = {}
+    all_signals = maneuver_signals(mdl.signals)
+    segments = settings.maneuver.segments(settings.t_end)
+    speed_range = EngineTorqueMap.from_vehicle(mdl.vehicle).speed_range
     for (a, _), r in zip(bounds, results, strict=True):
         names = r["output_names"]
         for i, X, Y in r["histories"]:
@@ -277,10 +282,13 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
                 states=X.T.copy(),
                 state_names=list(mdl.state_names),
                 outputs={n: Y[:, k].copy() for k, n in enumerate(names)},
-                signals={n: mdl.signals[n] for n in names},
+                signals={n: all_signals[n] for n in names},
                 model=mdl.name,
                 maneuver=settings.maneuver,
                 event_time=settings.maneuver.event_time,
+                map_excursions=map_excursions(
+                    t_out, Y[:, list(names).index("engine_speed")], segments, speed_range
+                ),
                 info={
                     "variant": variant,
                     "parameters": {
