@@ -14,6 +14,7 @@ from drivetrain.cli.common import (
     output_error,
     save_figure,
 )
+from drivetrain.errors import ParameterError
 from drivetrain.linear import frequency_response, transfer_function
 
 __all__ = ["add_parser", "run"]
@@ -23,12 +24,20 @@ def add_parser(sub):
     p = sub.add_parser(
         "bode",
         help="frequency response engine torque -> vehicle speed, accel.",
-        description="Bode diagram of vehicle speed and acceleration per engine torque.",
+        description="Bode diagram of vehicle speed and acceleration per engine torque. "
+        "Magnitudes are in dB re 1 output unit per input unit: 0 dB is 1 (m/s)/(N m) for "
+        "the speed and 1 (m/s^2)/(N m) for the acceleration (the CSV headers and the plot "
+        "say so too).",
     )
     add_model_options(p)
     p.add_argument("--csv", default=None, metavar="FILE.csv", help="write magnitude and phase CSV")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="write the Bode plot")
-    p.add_argument("--points", type=int, default=400, help="frequency points (default 400)")
+    p.add_argument(
+        "--points",
+        type=int,
+        default=400,
+        help="frequency points from 0.01 to 100 Hz, at least 2 (default 400)",
+    )
     p.add_argument(
         "--tf", action="store_true", help="print the transfer functions as rational functions of s"
     )
@@ -36,11 +45,15 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    if args.points < 2:
+        raise ParameterError(
+            f"--points {args.points}: a frequency grid needs at least 2 points (0.01 to 100 Hz)"
+        )
     check_output(args.csv, "--csv", CSV)
     check_output(args.plot, "--plot", FIGURE)
     model = model_from_args(args)
     ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
-    omega = 2 * np.pi * np.logspace(-2, 2, max(int(args.points), 2))
+    omega = 2 * np.pi * np.logspace(-2, 2, args.points)
     fr = frequency_response(ss, omega)
     if args.csv:
         with output_error("--csv", args.csv):

@@ -85,6 +85,7 @@ def run(args) -> int:
     if args.json:
         doc = diagram.to_json_dict()
         doc["gear"] = model.gear
+        doc["no_crossing_reason"] = diagram.result.no_crossing_reason()
         print(json.dumps(doc, indent=2))
         return 0
     result = diagram.result
@@ -97,7 +98,7 @@ def run(args) -> int:
         if ok.any():
             print(f"  mode {k + 1}: {np.min(col[ok]):8.3f} to {np.max(col[ok]):8.3f} Hz")
     if not result.crossings:
-        print("  no crossings in the speed range")
+        print(f"  {result.no_crossing_reason()}")
     for c in result.crossings:
         print(f"  mode {c.mode + 1} meets order {c.order:g} at {c.speed_rpm:8.1f} rpm "
               f"({c.frequency_hz:.2f} Hz)")

@@ -76,6 +76,12 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         prog="drivetrain",
         description="Vehicle driveline dynamics on a bond-graph core.",
     )
+    from drivetrain import __version__
+
+    parser.add_argument(
+        "--version", action="version", version=f"drivetrain {__version__}",
+        help="print the version and exit",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name, module in COMMANDS.items():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from drivetrain.cli.common import add_model_options, model_from_args
-from drivetrain.linear import mode_shapes, modes
+from drivetrain.linear import mode_names, mode_shapes, modes
 
 __all__ = ["add_parser", "run"]
 
@@ -14,7 +14,10 @@ def add_parser(sub):
     p = sub.add_parser(
         "modes",
         help="natural frequencies and damping ratios",
-        description="Eigenvalues, natural frequencies and damping ratios, as damp.",
+        description="Eigenvalues, natural frequencies and damping ratios, as damp, each "
+        "mode named from where its energy lies: rigid-body (no twist), shuffle (the "
+        "lowest oscillatory mode that moves the vehicle) or the component holding most "
+        "of it (clutch, driveshaft, final_drive).",
     )
     add_model_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -31,10 +34,13 @@ def run(args) -> int:
     ss = model.state_space()
     result = modes(ss)
     # compare mode shapes by stored energy, not by the states' mixed units
-    shapes = mode_shapes(model.state_space(energy_coordinates=True)) if args.shapes else None
+    shapes = mode_shapes(model.state_space(energy_coordinates=True))
+    names = mode_names(shapes)
     if args.json:
         doc = {"model": model.name, **result.to_json_dict()}
-        if shapes is not None:
+        for entry, name in zip(doc["modes"], names, strict=True):
+            entry["name"] = name
+        if args.shapes:
             for entry, states, comps in zip(
                 doc["modes"], shapes.dominant_states, shapes.dominant_components, strict=True
             ):
@@ -43,8 +49,12 @@ def run(args) -> int:
         print(json.dumps(doc, indent=2))
         return 0
     print(f"{model.name}, gear {model.gear}")
-    print(result.table())
-    if shapes is not None:
+    header, rule, *rows = result.table().split("\n")
+    print(f"{header}  Mode")
+    print(rule + "-" * 12)
+    for row, name in zip(rows, names, strict=True):
+        print(f"{row}  {name}")
+    if args.shapes:
         print("\nDominant components of each mode:")
         for k, (lam, comps) in enumerate(
             zip(result.eigenvalues, shapes.dominant_components, strict=True)

@@ -15,7 +15,12 @@ from drivetrain.linear.frequency import (
     frequency_response,
 )
 from drivetrain.linear.modal import ModalResult, damp_order, damping_ratio, modes, modes_batch
-from drivetrain.linear.modeshapes import ModeShapeResult, mode_shapes, normalise_mode_shapes
+from drivetrain.linear.modeshapes import (
+    ModeShapeResult,
+    mode_names,
+    mode_shapes,
+    normalise_mode_shapes,
+)
 from drivetrain.linear.statespace import StateSpace
 from drivetrain.linear.transfer import transfer_function
 
@@ -34,6 +39,7 @@ __all__ = [
     "damping_ratio",
     "default_frequency_grid",
     "frequency_response",
+    "mode_names",
     "mode_shapes",
     "modes",
     "modes_batch",

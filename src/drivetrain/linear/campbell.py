@@ -94,6 +94,37 @@ class CampbellResult:
         """Excitation frequency ``order * speed / 60`` [Hz] on the speed grid."""
         return float(order) * self.speeds_rpm / 60.0
 
+    def no_crossing_reason(self) -> str | None:
+        """Why no mode meets an order line, in one sentence; None if one does.
+
+        The order lines fill the band from the lowest order at the lowest speed to
+        the highest order at the highest speed; a mode entirely below or above that
+        band cannot meet them.
+        """
+        if self.crossings:
+            return None
+        f = self.natural_frequency_hz
+        if not np.any(np.isfinite(f)):
+            return "no oscillatory mode at any speed of the range"
+        low_order, high_order = min(self.orders), max(self.orders)
+        band_low = low_order * self.speeds_rpm[0] / 60.0
+        band_high = high_order * self.speeds_rpm[-1] / 60.0
+        f_low, f_high = float(np.nanmin(f)), float(np.nanmax(f))
+        modes_text = f"every mode lies between {f_low:.3g} and {f_high:.3g} Hz"
+        if f_high < band_low:
+            speed = 60.0 * f_high / low_order
+            return (
+                f"no crossing: {modes_text}, below the lowest order line (order "
+                f"{low_order:g} at {self.speeds_rpm[0]:.0f} rpm is {band_low:.3g} Hz); "
+                f"order {low_order:g} reaches {f_high:.3g} Hz only at {speed:.0f} rpm"
+            )
+        if f_low > band_high:
+            return (
+                f"no crossing: {modes_text}, above the highest order line (order "
+                f"{high_order:g} at {self.speeds_rpm[-1]:.0f} rpm is {band_high:.3g} Hz)"
+            )
+        return f"no crossing: {modes_text}, between the order lines over the whole range"
+
     def to_dataframe(self) -> pd.DataFrame:
         """Long table: ``speed_rpm, mode, natural_frequency_hz, damping_ratio`` (present modes)."""
         import pandas as pd
@@ -119,7 +150,13 @@ class CampbellResult:
         )
 
     def plot(self, ax: Any = None) -> Figure:
-        """Campbell diagram: modes (solid), order lines (dashed), crossings (circles)."""
+        """Campbell diagram: modes (solid), order lines (dashed), crossings (circles).
+
+        Modes and order lines are both in view: the frequency axis spans the lowest
+        mode to the highest order line, on a log scale where they lie more than a
+        decade apart. Without a crossing the plot says why
+        (:meth:`no_crossing_reason`).
+        """
         from matplotlib.figure import Figure
 
         if ax is None:
@@ -130,7 +167,8 @@ class CampbellResult:
         f = self.natural_frequency_hz
         for k in range(self.n_modes):
             ax.plot(self.speeds_rpm, f[:, k], linewidth=2, label=f"mode {k + 1}")
-        top = np.nanmax(f) * 1.2 if np.any(np.isfinite(f)) else None
+        lines = [self.order_frequency_hz(o) for o in self.orders]
+        shown = [v for v in (f, *lines) if np.any(np.isfinite(v) & (v > 0))]
         for order in self.orders:
             ax.plot(
                 self.speeds_rpm,
@@ -154,8 +192,20 @@ class CampbellResult:
                 color="k",
                 label="crossings",
             )
-        if top is not None and np.isfinite(top):
-            ax.set_ylim(0.0, top)
+        if shown:
+            values = np.concatenate([np.ravel(v) for v in shown])
+            values = values[np.isfinite(values) & (values > 0)]
+            low, high = float(values.min()), float(values.max())
+            if high > 10.0 * low:
+                ax.set_yscale("log")
+                ax.set_ylim(low / 1.5, high * 1.5)
+            else:
+                ax.set_ylim(0.0, high * 1.2)
+        reason = self.no_crossing_reason()
+        if reason is not None:
+            ax.text(0.98, 0.3, reason.replace(", below", ",\nbelow").replace("; ", ";\n"),
+                    transform=ax.transAxes, ha="right", va="center", fontsize="small",
+                    bbox={"boxstyle": "round", "fc": "white", "ec": "0.6"})
         ax.set_xlabel("Engine speed [rpm]")
         ax.set_ylabel("Frequency [Hz]")
         ax.set_title("Campbell diagram")

@@ -182,6 +182,26 @@ class FrequencyResult:
         j = resolve_indices(input, self.input_names, "input")[0]
         return self.response[:, i, j]
 
+    def reference_unit(self, output: str | int, input: str | int) -> str | None:  # noqa: A002
+        """The unit 0 dB stands for in a pair's magnitude: ``"(m/s)/(N m)"``.
+
+        ``magnitude_db`` is ``20 log10(|H| / 1 reference unit)``, the output's unit per
+        the input's; None when the state space has no units.
+        """
+        if self.output_units is None or self.input_units is None:
+            return None
+        i = resolve_indices(output, self.output_names, "output")[0]
+        j = resolve_indices(input, self.input_names, "input")[0]
+
+        def wrap(unit: str) -> str:
+            return f"({unit})" if any(c in unit for c in " /*") else unit
+
+        return f"{wrap(self.output_units[i])}/{wrap(self.input_units[j])}"
+
+    def _db_label(self, i: int, j: int) -> str:
+        unit = self.reference_unit(i, j)
+        return "magnitude_db" if unit is None else f"magnitude_db re 1 {unit}"
+
     def _labels(self) -> list[tuple[int, int, str]]:
         return [
             (i, j, f"{y}/{u}")
@@ -197,32 +217,36 @@ class FrequencyResult:
         long : bool, default False
             False: one row per frequency, columns ``frequency_hz``, ``omega_rad_s`` and
             ``"<output>/<input> magnitude_db"``, ``"<output>/<input> phase_deg"`` per
-            pair. True: one row per (frequency, output, input) with columns
-            ``frequency_hz, omega_rad_s, output, input, magnitude_db, phase_deg, real,
-            imag``.
+            pair; with units the magnitude's column names its 0 dB reference
+            (``"vehicle_speed/engine_torque magnitude_db re 1 (m/s)/(N m)"``,
+            :meth:`reference_unit`). True: one row per (frequency, output, input) with
+            columns ``frequency_hz, omega_rad_s, output, input, magnitude_db, phase_deg,
+            real, imag`` and, with units, ``reference_unit``.
         """
         import pandas as pd
 
         if long:
             k, r, m = self.response.shape
-            return pd.DataFrame(
-                {
-                    "frequency_hz": np.repeat(self.frequency_hz, r * m),
-                    "omega_rad_s": np.repeat(self.omega, r * m),
-                    "output": np.tile(np.repeat(np.array(self.output_names, dtype=object), m), k),
-                    "input": np.tile(np.array(self.input_names, dtype=object), k * r),
-                    "magnitude_db": self.magnitude_db.reshape(-1),
-                    "phase_deg": self.phase_deg.reshape(-1),
-                    "real": self.response.real.reshape(-1),
-                    "imag": self.response.imag.reshape(-1),
-                }
-            )
+            table = {
+                "frequency_hz": np.repeat(self.frequency_hz, r * m),
+                "omega_rad_s": np.repeat(self.omega, r * m),
+                "output": np.tile(np.repeat(np.array(self.output_names, dtype=object), m), k),
+                "input": np.tile(np.array(self.input_names, dtype=object), k * r),
+                "magnitude_db": self.magnitude_db.reshape(-1),
+                "phase_deg": self.phase_deg.reshape(-1),
+                "real": self.response.real.reshape(-1),
+                "imag": self.response.imag.reshape(-1),
+            }
+            if self.output_units is not None and self.input_units is not None:
+                units = [self.reference_unit(i, j) for i in range(r) for j in range(m)]
+                table["reference_unit"] = np.tile(np.array(units, dtype=object), k)
+            return pd.DataFrame(table)
         columns: dict[str, np.ndarray] = {
             "frequency_hz": self.frequency_hz,
             "omega_rad_s": self.omega,
         }
         for i, j, label in self._labels():
-            columns[f"{label} magnitude_db"] = self.magnitude_db[:, i, j]
+            columns[f"{label} {self._db_label(i, j)}"] = self.magnitude_db[:, i, j]
             columns[f"{label} phase_deg"] = self.phase_deg[:, i, j]
         return pd.DataFrame(columns)
 
@@ -268,9 +292,14 @@ class FrequencyResult:
         for i in rows:
             for j in cols:
                 label = f"{self.output_names[i]}/{self.input_names[j]}"
-                ax_mag.semilogx(f[positive], self.magnitude_db[positive, i, j], label=label)
+                unit = self.reference_unit(i, j)
+                mag_label = label if unit is None else f"{label} [dB re 1 {unit}]"
+                ax_mag.semilogx(f[positive], self.magnitude_db[positive, i, j], label=mag_label)
                 ax_phase.semilogx(f[positive], self.phase_deg[positive, i, j], label=label)
-        ax_mag.set_ylabel("Magnitude [dB]")
+        ax_mag.set_ylabel(
+            "Magnitude [dB]" if self.output_units is None
+            else "Magnitude [dB re 1 output unit per input unit]"
+        )
         ax_phase.set_ylabel("Phase [deg]")
         ax_phase.set_xlabel("Frequency [Hz]")
         for ax in (ax_mag, ax_phase):

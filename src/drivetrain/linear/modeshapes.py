@@ -15,7 +15,12 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
     from matplotlib.figure import Figure
 
-__all__ = ["ModeShapeResult", "mode_shapes", "normalise_mode_shapes"]
+__all__ = ["ModeShapeResult", "mode_names", "mode_shapes", "normalise_mode_shapes"]
+
+#: Share of a mode's energy in the compliances below which it is a rigid-body mode.
+RIGID_BODY_SHARE = 0.05
+#: Share of the vehicle body's kinetic energy from which an oscillatory mode is the shuffle.
+SHUFFLE_VEHICLE_SHARE = 0.05
 
 
 def normalise_mode_shapes(vectors: np.ndarray) -> np.ndarray:
@@ -185,3 +190,66 @@ def mode_shapes(ss: StateSpace, *, threshold: float = 0.3) -> ModeShapeResult:
         threshold=float(threshold),
         state_components=mapping,
     )
+
+
+def _component_family(name: str) -> str:
+    """``driveshaft_left`` -> ``driveshaft``: the two sides of an axle are one kind."""
+    for side in ("_left", "_right"):
+        if name.endswith(side):
+            return name[: -len(side)]
+    return name
+
+
+def mode_names(result: ModeShapeResult, *, vehicle: str = "vehicle") -> tuple[str, ...]:
+    """Name each mode from where its energy lies: rigid-body, shuffle or a component.
+
+    Parameters
+    ----------
+    result : ModeShapeResult
+        Mode shapes of a state space in energy coordinates
+        (``model.state_space(energy_coordinates=True)``), where ``|v_i|^2`` is the
+        share of state ``i`` in the mode's energy; potential-energy states are named
+        ``q_...``, kinetic ones ``p_...``.
+    vehicle : str
+        Component of the vehicle body's momentum.
+
+    Returns
+    -------
+    tuple of str
+        Per mode (``damp`` order; conjugates share a name):
+
+        * ``"rigid-body"`` for the slowest real mode when less than
+          :data:`RIGID_BODY_SHARE` of its energy is in the compliances (the driveline
+          moves as one body, against the road loads);
+        * ``"shuffle"`` for the lowest oscillatory mode in which the vehicle body holds
+          at least :data:`SHUFFLE_VEHICLE_SHARE` (the driveline twisting against the
+          vehicle's mass, Section 6.5);
+        * otherwise the component holding the largest share (``"clutch"``,
+          ``"driveshaft"`` for both sides of an axle, ``"final_drive"``).
+    """
+    energy = np.abs(result.shapes) ** 2
+    energy = energy / energy.sum(axis=0, keepdims=True)
+    components = result.state_components or {}
+    families = [_component_family(components.get(s, s)) for s in result.state_names]
+    potential = np.array([s.startswith("q_") for s in result.state_names])
+    moving = np.array([f == vehicle for f in families]) & ~potential
+    eigenvalues = result.modal.eigenvalues
+    real = [k for k, lam in enumerate(eigenvalues) if lam.imag == 0.0]
+    slowest = min(real, key=lambda k: abs(eigenvalues[k])) if real else None
+    shuffle = None
+    for k in np.argsort(result.modal.natural_frequency, kind="stable"):
+        if eigenvalues[k].imag != 0.0 and energy[moving, k].sum() >= SHUFFLE_VEHICLE_SHARE:
+            shuffle = abs(eigenvalues[k].imag)
+            break
+    names = []
+    for k, lam in enumerate(eigenvalues):
+        if k == slowest and energy[potential, k].sum() < RIGID_BODY_SHARE:
+            names.append("rigid-body")
+        elif shuffle is not None and lam.imag != 0.0 and abs(lam.imag) == shuffle:
+            names.append("shuffle")
+        else:
+            shares: dict[str, float] = {}
+            for family, e in zip(families, energy[:, k], strict=True):
+                shares[family] = shares.get(family, 0.0) + float(e)
+            names.append(max(shares, key=shares.get))
+    return tuple(names)
