@@ -12,9 +12,17 @@ def add_parser(sub):
         description="Open an interactive window: move the sliders and watch the tip-in and "
         "the shuffle mode change. With --snapshot, save the window as an image instead.",
     )
-    p.add_argument("--model", default="clutch-driveshaft")
-    p.add_argument("--vehicle", default="textbook")
-    p.add_argument("--gear", type=int, default=1)
+    from drivetrain.cli.common import add_model_option
+
+    add_model_option(p)
+    p.add_argument(
+        "--vehicle",
+        default="textbook",
+        metavar="SET_OR_TOML",
+        help="shipped parameter set name or a TOML file the sliders start from (default "
+        "textbook)",
+    )
+    p.add_argument("--gear", type=int, default=1, metavar="N", help="selected gear (default 1)")
     p.add_argument(
         "--snapshot",
         default=None,

@@ -14,6 +14,7 @@ from drivetrain.errors import DrivetrainError, ParameterError
 from drivetrain.io import atomic_output, check_writable_folder
 
 __all__ = [
+    "add_model_option",
     "add_model_options",
     "model_from_args",
     "parse_sets",
@@ -63,9 +64,14 @@ class _ModelOption(argparse.Action):
         pass
 
 
+def add_model_option(p: argparse.ArgumentParser, default_model: str = "clutch-driveshaft"):
+    """--model, its help listing the model names."""
+    p.add_argument("--model", action=_ModelOption, default=default_model, metavar="MODEL")
+
+
 def add_model_options(p: argparse.ArgumentParser, *, default_model: str = "clutch-driveshaft"):
     """--model, --vehicle, --gear, --set."""
-    p.add_argument("--model", action=_ModelOption, default=default_model, metavar="MODEL")
+    add_model_option(p, default_model)
     p.add_argument(
         "--vehicle",
         default="textbook",

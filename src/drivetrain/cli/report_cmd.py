@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+import time
+
 from drivetrain.cli.common import parse_sets
 from drivetrain.report import build_report
 
@@ -37,6 +40,16 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    index = build_report(args.out, vehicle=args.vehicle, overrides=parse_sets(args.set) or None)
+    start = time.monotonic()
+
+    def progress(stage: str) -> None:
+        # the report takes a quarter of a minute or more: say what it is doing
+        print(f"drivetrain report: {stage} ({time.monotonic() - start:.0f} s)",
+              file=sys.stderr, flush=True)
+
+    index = build_report(
+        args.out, vehicle=args.vehicle, overrides=parse_sets(args.set) or None,
+        progress=progress,
+    )
     print(f"wrote {index}")
     return 0

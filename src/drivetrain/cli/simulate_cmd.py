@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 from drivetrain.cli.common import (
     CSV,
@@ -156,13 +157,52 @@ def run(args) -> int:
         if getattr(result, "energy", None) is not None:
             doc["energy_balance"] = {k: json_number(v) for k, v in result.energy.to_dict().items()}
             doc["events"] = [e.to_dict() for e in result.events]
+        if maneuver.name == "launch":
+            doc["lock_up_time_s"] = json_number(result.lock_up_time)
+            doc["clutch_slip_energy_j"] = json_number(result.clutch_slip_energy)
+        doc["map_excursions"] = [e.to_dict() for e in result.map_excursions]
         print(json.dumps(doc, indent=2))
     else:
         print(f"{model.name} {maneuver.name}: {len(result.time)} samples, t_end {args.t_end} s")
         for s in shown:
             print(f"  final {s.heading:28s} {final[s.column]:12.5g}")
+        if maneuver.name == "launch":
+            print(f"  {_launch_line(result)}")
+        for line in _event_lines(result):
+            print(f"  {line}")
         if args.out:
             print(f"  wrote {args.out}")
         if args.plot:
             print(f"  wrote {args.plot}")
     return 0
+
+
+#: Regime changes listed in the text output; --json lists all of them.
+EVENT_LINES = 20
+
+
+def _launch_line(result) -> str:
+    """Lock-up time, speeds there and the slip energy of a launch, in one line."""
+    energy = f"the faces absorbed {result.clutch_slip_energy:.0f} J"
+    t = result.lock_up_time
+    if t != t:
+        return f"clutch still slipping at {result.time[-1]:g} s; {energy}"
+    rpm = result.at("engine_speed", t) * 30.0 / math.pi
+    return (
+        f"clutch lock-up at {t:.3f} s ({rpm:.0f} rpm, {result.at('vehicle_speed', t):.3g} "
+        f"m/s); {energy} while slipping"
+    )
+
+
+def _event_lines(result) -> list[str]:
+    """The lash and damper-stage events of a non-linear run, one per line."""
+    events = [e for e in getattr(result, "events", []) if e.element != "clutch"]
+    if not events:
+        return []
+    lines = [f"{len(events)} regime changes (lash, damper stages):"]
+    lines += [
+        f"  {e.time:9.4f} s  {e.element}: {e.before} -> {e.after}" for e in events[:EVENT_LINES]
+    ]
+    if len(events) > EVENT_LINES:
+        lines.append(f"  ... {len(events) - EVENT_LINES} more (--json lists them all)")
+    return lines

@@ -74,3 +74,19 @@ class NonlinearResult(TimeResult):
         """Time of the first change of ``element`` into ``after`` [s]; NaN if none."""
         ev = self.events_of(element, after)
         return ev[0].time if ev else float("nan")
+
+    @property
+    def lock_up_time(self) -> float:
+        """Time at which the slipping clutch first locks [s]; NaN if it never does."""
+        return self.first_event_time("clutch", "locked")
+
+    @property
+    def clutch_slip_energy(self) -> float:
+        """Energy the slipping clutch faces absorbed over the run [J]; NaN without friction."""
+        if self.energy is None or "clutch_friction" not in self.energy.dissipated:
+            return float("nan")
+        return float(self.energy.dissipated["clutch_friction"][-1])
+
+    def at(self, name: str, t: float) -> float:
+        """An output or state at time ``t`` [s], linearly interpolated on the grid [SI]."""
+        return float(np.interp(t, self.time, self[name]))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +27,7 @@ def build_report(
     overrides: Mapping[str, Any] | None = None,
     *,
     t_end: float = 5.0,
+    progress: Callable[[str], None] | None = None,
 ) -> Path:
     """Write the section 6.5 report (``index.html`` and its PNG figures) to ``out_dir``.
 
@@ -40,6 +41,9 @@ def build_report(
         Dotted parameter name -> value, as ``--set``.
     t_end : float
         End time of the simulations [s].
+    progress : callable, optional
+        Called with a short description before each stage (the command line prints
+        them on stderr).
 
     Returns
     -------
@@ -61,9 +65,12 @@ def build_report(
     """
     path = check_output_folder(out_dir)
     start = time.perf_counter()
-    content = compute_report(vehicle, overrides, t_end=t_end)
+    say = progress or (lambda stage: None)
+    content = compute_report(vehicle, overrides, t_end=t_end, progress=say)
     specs = figure_specs(content)
+    say(f"{len(specs)} figures")
     images = render_figures(specs)
+    say("writing the page")
     page = render_html(content, specs, images, elapsed=time.perf_counter() - start)
     make_output_folder(path)
     index = path / INDEX

@@ -523,6 +523,7 @@ def compute_report(
     *,
     t_end: float = 5.0,
     bode_points: int = 400,
+    progress: Callable[[str], None] | None = None,
 ) -> ReportContent:
     """Run every analysis of the report; draws and writes nothing.
 
@@ -536,11 +537,14 @@ def compute_report(
         End time of every simulation [s] (the chapter's listing uses 5 s).
     bode_points : int
         Frequency points of the Bode plot, 0.01 Hz to 100 Hz.
+    progress : callable, optional
+        Called with a short description before each stage (``"tip-in responses"``).
 
     Returns
     -------
     ReportContent
     """
+    say = progress or (lambda stage: None)
     params = load_vehicle(vehicle) if isinstance(vehicle, str) else vehicle
     if not isinstance(params, VehicleParameters):
         raise ParameterError(
@@ -554,7 +558,9 @@ def compute_report(
     models = _Models(params)
     equivalents = driveline_equivalents(params, gear)
 
+    say("steady states")
     steady = tuple(_steady(models(n, gear), v0, equivalents) for n in REPORT_MODELS)
+    say("tip-in responses (Examples 6.5.1b-6.5.3b)")
     tip_in = _scenario(
         models,
         "tip-in",
@@ -567,6 +573,7 @@ def compute_report(
         REPORT_MODELS,
     )
 
+    say("modes and state-space matrices (Example 6.5.5)")
     modal: dict[str, ModalResult] = {}
     tables: dict[str, tuple[StateSpaceTable, ...]] = {}
     for name in COMPLIANCE_MODELS:
@@ -614,6 +621,7 @@ def compute_report(
         ),
     )
     for key, title, text, maneuver, speed, g in specs:
+        say(title)
         if g > n_gears:
             skipped.append(f"{title}: the set {params.name!r} has no gear {g}")
             continue
