@@ -140,15 +140,17 @@ def rev_limited_torque(
 
     Notes
     -----
-    T = (1 - h) T_map(min(omega, omega_max)) + h (-c_b omega), with
+    T = (1 - h) T_map(min(omega, omega_max + Delta omega)) + h (-c_b omega), with
     h = s^2 (3 - 2 s) and s = clip((omega - omega_max) / Delta omega, 0, 1).
-    Inside the map h = 0 and T is the map's value to the last bit; above it the map
-    is never evaluated beyond its top speed, and above omega_max + Delta omega the
-    engine only drags, as after a tip-out.
+    Inside the map h = 0 and T is the map's value to the last bit; across the band
+    the map's weight falls to zero with zero slope at both ends, so the law and its
+    slope are continuous (the map is read at most Delta omega beyond its table, with a
+    vanishing weight); above omega_max + Delta omega the engine only drags, as after
+    a tip-out.
     """
     s = _clip((engine_speed - top_speed) / band, 0, 1)
     h = s * s * (3 - 2 * s)
-    speed = _clip(engine_speed, 0, top_speed)
+    speed = _clip(engine_speed, 0, top_speed + band)
     return (1 - h) * map_torque(speed) + h * engine_braking_torque(
         engine_speed, braking_coefficient
     )
