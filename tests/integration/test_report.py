@@ -10,6 +10,8 @@ the exponential decay that Eq. (6.9) gives once the engine torque is -c_b omega_
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import struct
 from html.parser import HTMLParser
@@ -98,8 +100,11 @@ class Page(HTMLParser):
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report") / "section-6.5"  # missing; its parent exists
-    rc = main(["report", "--out", str(out)])
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr):
+        rc = main(["report", "--out", str(out)])
     page = Page()
+    page.stderr = stderr.getvalue()
     if (out / "index.html").is_file():
         page.feed((out / "index.html").read_text(encoding="utf-8"))
     return rc, out, page
@@ -133,6 +138,18 @@ def test_command_writes_page_and_every_figure_it_references(report):
     # no figure is written that the page does not show, and no temporary file is left
     assert sorted(p.name for p in out.glob("*.png")) == sorted(sources)
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")]
+
+
+def test_command_prints_each_stage_on_stderr(report):
+    """Guards against a silent quarter of a minute: every stage is announced."""
+    _, _, page = report
+    stages = [line.split(": ", 1)[1].rsplit(" (", 1)[0] for line in page.stderr.splitlines()]
+    assert stages[:3] == ["steady states", "tip-in responses (Examples 6.5.1b-6.5.3b)",
+                          "modes and state-space matrices (Example 6.5.5)"]
+    assert stages[3:6] == ["Problem 6.8", "Problem 6.9", "Problem 6.10"]
+    assert stages[-1] == "writing the page" and stages[-2].endswith(" figures")
+    seconds = [int(line.rsplit("(", 1)[1].split()[0]) for line in page.stderr.splitlines()]
+    assert seconds == sorted(seconds)
 
 
 def test_chapter_figures_are_all_there(report):

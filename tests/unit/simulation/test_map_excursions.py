@@ -32,11 +32,16 @@ def test_excursions_are_the_map_segments_outside_the_range():
                 Segment(3.5, 4.0, TorqueMode.BRAKING)]
     found = map_excursions(t, rpm * RPM, segments, RANGE)
     # 900 rpm before the event (steady torque) and after 3.5 s (braking) is not the map's
-    assert [(e.kind, e.t_start, e.t_end) for e in found] == [("above", 2.0, 2.5), ("below", 3.0, 3.0)]
+    assert [(e.kind, e.t_start, e.t_end) for e in found] == [
+        ("above", 2.0, 2.5),
+        ("below", 3.0, 3.0),
+    ]
     assert found[0].extreme_speed == pytest.approx(5390.0 * RPM)
     assert found[1].extreme_speed == pytest.approx(900.0 * RPM)
     line = excursion_line(found, RANGE)
-    assert line.startswith("the engine left its map (1000-5300 rpm): above 5300 rpm from 2 to 2.5 s")
+    assert line.startswith(
+        "the engine left its map (1000-5300 rpm): above 5300 rpm from 2 to 2.5 s"
+    )
     assert "up to 5390 rpm, rev limiter's fuel cut" in line and "down to 900 rpm" in line
     assert excursion_line((), RANGE) == ""
 
