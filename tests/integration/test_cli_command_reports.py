@@ -252,3 +252,17 @@ def test_report_prints_each_stage_on_stderr(capsys, monkeypatch, tmp_path):
                         r"drivetrain report: Problem 6.8 \(\d+ s\)\n", err)
     assert stages == ["steady states", "Problem 6.8"]
     assert sys.modules["drivetrain.report"].build_report is not fake_build
+
+
+def test_sweep_warns_when_variants_left_the_map(capsys, tmp_path):
+    out = tmp_path / "s.csv"
+    rc, _, err = run(["sweep", "--vary", "clutch.stiffness=400,800", "--v0", "12",
+                      "--t-end", "3", "--out", out], capsys)
+    assert rc == 0
+    assert err.strip() == ("drivetrain sweep: warning: 2 of 2 variants left the engine map's "
+                           "speed range (column left_engine_map; docs/parameters.md)")
+    assert list(pd.read_csv(out)["left_engine_map [-]"]) == [1.0, 1.0]
+    rc, _, err = run(["sweep", "--vary", "clutch.stiffness=400,800", "--t-end", "3",
+                      "--out", out], capsys)
+    assert rc == 0 and "left the engine map" not in err
+    assert list(pd.read_csv(out)["left_engine_map [-]"]) == [0.0, 0.0]

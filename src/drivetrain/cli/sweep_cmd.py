@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 from drivetrain.cli.common import (
     FIGURE,
@@ -217,6 +218,11 @@ def run(args) -> int:
         with output_error("--heatmap", args.heatmap):
             save_figure(result.plot_heatmap(output=args.heatmap_output), args.heatmap)
         figures.append(args.heatmap)
+    left = int((result.column("left_engine_map") == 1.0).sum())
+    if left:
+        print(f"drivetrain sweep: warning: {left} of {result.n_variants} variants left the "
+              "engine map's speed range (column left_engine_map; docs/parameters.md)",
+              file=sys.stderr)
     if not args.quiet:
         info = result.info
         print(
