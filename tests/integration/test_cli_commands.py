@@ -252,7 +252,8 @@ def test_modes_json(name, count, capsys):
     doc = json.loads(out)
     assert doc["model"] == name
     assert len(doc["modes"]) == count
-    keys = {"eigenvalue", "natural_frequency_rad_s", "natural_frequency_hz", "damping_ratio"}
+    keys = {"eigenvalue", "natural_frequency_rad_s", "natural_frequency_hz", "damping_ratio",
+            "name"}
     for mode in doc["modes"]:
         assert set(mode) == keys
         re, im = mode["eigenvalue"]

@@ -178,18 +178,19 @@ def test_wide_and_long_dataframes() -> None:
     assert list(wide.columns) == [
         "frequency_hz",
         "omega_rad_s",
-        "x/F magnitude_db",
+        "x/F magnitude_db re 1 m/N",
         "x/F phase_deg",
-        "v/F magnitude_db",
+        "v/F magnitude_db re 1 (m/s)/N",
         "v/F phase_deg",
     ]
     assert_allclose(wide["frequency_hz"], omega / (2 * np.pi))
-    assert_allclose(wide["v/F magnitude_db"], 20 * np.log10(omega * np.abs(receptance(omega))))
+    assert_allclose(wide["v/F magnitude_db re 1 (m/s)/N"],
+                    20 * np.log10(omega * np.abs(receptance(omega))))
     long = result.to_dataframe(long=True)
     assert len(long) == 3 * 2
     row = long[(long["output"] == "v") & (long["omega_rad_s"] == 10.0)].iloc[0]
     assert_allclose(row["real"] + 1j * row["imag"], 10j * receptance(np.array([10.0]))[0])
-    assert row["input"] == "F"
+    assert row["input"] == "F" and row["reference_unit"] == "(m/s)/N"
 
 
 def test_csv_is_written_atomically_and_reads_back(tmp_path) -> None:
@@ -201,7 +202,8 @@ def test_csv_is_written_atomically_and_reads_back(tmp_path) -> None:
     assert written == target
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bode.csv"]  # no temp file left
     back = pd.read_csv(target)
-    assert_allclose(back["x/F magnitude_db"], 20 * np.log10(np.abs(receptance(omega))), rtol=1e-9)
+    assert_allclose(back["x/F magnitude_db re 1 m/N"], 20 * np.log10(np.abs(receptance(omega))),
+                    rtol=1e-9)
     long_path = result.to_csv(tmp_path / "long.csv", long=True)
     assert len(pd.read_csv(long_path)) == 100
 
