@@ -154,6 +154,7 @@ class DrivelineModel:
         from drivetrain.engine import EngineTorqueMap
         from drivetrain.models.system import ModelPlan, NumericModel
         from drivetrain.simulation.compiled import TIME, maneuver_system
+        from drivetrain.simulation.excursions import maneuver_signals
 
         params, rhs, outputs = maneuver_system(self, EngineTorqueMap.from_vehicle(self.vehicle))
         system = plain_system(self.states, params, rhs, outputs, time=TIME)
@@ -169,7 +170,7 @@ class DrivelineModel:
                 for s, info in zip(self.states, self.equations.state_info, strict=True)
             },
             outputs=system.output_names,
-            signals={n: self.signals[n] for n in system.output_names},
+            signals={n: maneuver_signals(self.signals)[n] for n in system.output_names},
             params=system.param_names,
             base=base,
             energy_weights=tuple(float(w) for w in self.energy_weights()),

@@ -194,6 +194,14 @@ class NumericModel:
         return dict(self.plan.signals)
 
     @property
+    def model_outputs(self) -> tuple[str, ...]:
+        """The outputs of the model itself (``engine_torque`` among them): the system's
+        outputs without the engine map's excess speed, which only flags a run."""
+        from drivetrain.simulation.excursions import MAP_EXCESS
+
+        return tuple(n for n in self.plan.outputs if n != MAP_EXCESS)
+
+    @property
     def n_states(self) -> int:
         """Number of states."""
         return len(self.plan.state_names)
@@ -273,9 +281,11 @@ class NumericModel:
         x, u = z[:n], float(z[n])
         p = self._steady_parameters(u)
         y = self.system.outputs(np.zeros(1), x, p, self.system.derived(p))[0]
-        outs = {k: float(v) for k, v in zip(self.plan.outputs, y, strict=True)}
+        shown = self.model_outputs
+        outs = {k: float(v) for k, v in zip(self.plan.outputs, y, strict=True) if k in shown}
         states = dict(zip(self.plan.state_names, map(float, x), strict=True))
-        return SteadyState(self.name, v0, u, states, outs, self.signals, self.state_units)
+        signals = {k: self.plan.signals[k] for k in shown}
+        return SteadyState(self.name, v0, u, states, outs, signals, self.state_units)
 
     # -- linearisation -----------------------------------------------------------------
     def state_space(

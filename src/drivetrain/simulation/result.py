@@ -49,10 +49,15 @@ class TimeResult:
     event_time : float
         Time of the throttle event [s].
     info : dict
-        How the run was made (method, tolerances, initial speed ``v0`` [m/s], ...).
+        How the run was made (method, steps, tolerances, initial speed ``v0`` [m/s]).
     driveline : object
         The model that was simulated, or None; the driveability :attr:`metrics`
         measure the shuffle about the response of its rigid-body counterpart.
+    map_excursions : tuple of MapExcursion
+        Every interval in which the engine map set the torque outside its speed
+        range (:mod:`drivetrain.simulation.excursions`): above it the rev limiter
+        cut the fuel, below it the fitted curve was continued. Empty for a run that
+        stayed inside the map.
     """
 
     time: np.ndarray
@@ -65,6 +70,7 @@ class TimeResult:
     event_time: float = 0.0
     info: dict = field(default_factory=dict)
     driveline: object = field(default=None, repr=False, compare=False)
+    map_excursions: tuple = ()
 
     def __post_init__(self) -> None:
         missing = [n for n in self.outputs if n not in self.signals]
