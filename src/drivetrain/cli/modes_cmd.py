@@ -29,7 +29,7 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    from drivetrain.linear import mode_shapes, modes
+    from drivetrain.linear import mode_names, mode_shapes, modes
 
     model = numeric_model_from_args(args)
     ss = model.state_space()
