@@ -151,6 +151,9 @@ def test_a_sweep_heals_a_damaged_cache_entry(healing_root, reference, capsys, tm
     reference, kernel = reference
     if kind == "kernels":
         target = kernel
+    elif kind == "sources":  # the kernel module's (the modes check adds a plain one)
+        (target,) = [p for p in (healing_root / kind).iterdir()
+                     if b"from numba import" in cache._unseal(kind, p.read_bytes())]
     else:
         (target,) = (healing_root / kind).iterdir()
     if kind != "plans":  # the plan would spare the sweep this entry: build the model
@@ -178,6 +181,8 @@ def test_simulate_heals_damaged_equations(healing_root, capsys, tmp_path, monkey
     monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(healing_root))
     args = ["simulate", "--t-end", "2", "--out"]
     assert run_main(capsys, *args, tmp_path / "a.csv")[0] == 0
+    for plan in (healing_root / "plans").glob("*.json"):
+        plan.unlink()  # the model's plan would spare simulate its equations
     (target,) = (healing_root / "equations").glob("*.pkl")
     _damage(target, "truncate")
     as_new_process(monkeypatch)
@@ -186,3 +191,23 @@ def test_simulate_heals_damaged_equations(healing_root, capsys, tmp_path, monkey
     assert err == (f"drivetrain: discarded a corrupt cache entry (equations/{target.name}: "
                    "checksum mismatch); rebuilding\n")
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+
+
+def test_simulate_heals_a_damaged_model_plan(healing_root, capsys, tmp_path, monkeypatch):
+    """Guards against a damaged model plan failing every later command of that model."""
+    monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(healing_root))
+    args = ["simulate", "--t-end", "2", "--model", "clutch", "--out"]
+    assert run_main(capsys, *args, tmp_path / "a.csv")[0] == 0
+    plans = [p for p in (healing_root / "plans").glob("*.json")
+             if b'"source"' in cache._unseal("plans", p.read_bytes())]
+    (target,) = plans
+    _damage(target, "truncate")
+    as_new_process(monkeypatch)
+    rc, _, err = run_main(capsys, *args, tmp_path / "b.csv")
+    assert rc == 0
+    assert err == (f"drivetrain: discarded a corrupt cache entry (plans/{target.name}: "
+                   "checksum mismatch); rebuilding\n")
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    as_new_process(monkeypatch)
+    rc, _, err = run_main(capsys, *args, tmp_path / "c.csv")
+    assert rc == 0 and err == ""

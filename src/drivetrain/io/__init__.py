@@ -8,7 +8,7 @@ from drivetrain.io.atomic import (
     write_bytes,
     write_text,
 )
-from drivetrain.io.table import csv_text, write_csv
+from drivetrain.io.table import csv_text
 
 __all__ = [
     "atomic_output",
@@ -17,6 +17,5 @@ __all__ = [
     "remove_temporaries",
     "temporaries",
     "write_bytes",
-    "write_csv",
     "write_text",
 ]

@@ -1,14 +1,10 @@
-"""CSV tables of numbers, written atomically without a data-frame library."""
+"""CSV text of numeric tables, without a data-frame library."""
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
-from drivetrain.io.atomic import write_text
-
-__all__ = ["csv_text", "write_csv"]
+__all__ = ["csv_text"]
 
 
 def csv_text(columns: dict[str, np.ndarray], float_format: str = "%.9g") -> str:
@@ -31,8 +27,3 @@ def csv_text(columns: dict[str, np.ndarray], float_format: str = "%.9g") -> str:
         lines += [row % r for r in zip(*(v.tolist() for v in data), strict=True)]
     return "\n".join(lines) + "\n"
 
-
-def write_csv(path: str | os.PathLike[str], columns: dict[str, np.ndarray],
-              float_format: str = "%.9g") -> None:
-    """Write :func:`csv_text` of `columns` to `path`, atomically."""
-    write_text(path, csv_text(columns, float_format))

@@ -12,10 +12,10 @@ import importlib
 # neither scipy.signal (transfer functions) nor scipy.optimize (Campbell diagrams),
 # which cost a warm command most of a second to import.
 _SOURCES = {
-    "DEFAULT_ORDERS": "campbell",
-    "CampbellResult": "campbell",
-    "Crossing": "campbell",
-    "campbell": "campbell",
+    "DEFAULT_ORDERS": "orders",
+    "CampbellResult": "orders",
+    "Crossing": "orders",
+    "campbell": "orders",
     "MODAL_CONDITION_LIMIT": "frequency",
     "FrequencyResult": "frequency",
     "ResponseMethod": "frequency",

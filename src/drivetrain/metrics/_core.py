@@ -163,7 +163,9 @@ def _oscillation(e, post, threshold, t, dt):
     first extremum in the direction of the change (the rise before it is not an
     oscillation), drops an extremum on the last sample (cut off by the record end)
     and ends before the first extremum larger than the one before it: that one
-    belongs to a later excitation, not to the decay of this one.
+    belongs to a later excitation, not to the decay of this one; ``t_later`` (per
+    row) is the time half-way between that extremum and the one before it, where the
+    later excitation starts; inf where there is none.
     """
     m = e.shape[1]
     r, c, s = _extrema(e, post, threshold)
@@ -183,9 +185,14 @@ def _oscillation(e, post, threshold, t, dt):
     grows = np.zeros(r.size, dtype=bool)
     grows[1:] = (r[1:] == r[:-1]) & (np.abs(e_ext[1:]) > np.abs(e_ext[:-1]))
     decaying = from_row_start(r, grows) == 0
+    # where a later excitation starts: between the first extremum that grows and the
+    # one before it, where the deviation passes zero (inf: none grows)
+    t_later = np.full(nv, np.inf)
+    first_growth = np.nonzero(grows & (from_row_start(r, grows) == 1))[0]
+    t_later[r[first_growth]] = 0.5 * (t_ext[first_growth] + t_ext[first_growth - 1])
     r, c, t_ext, e_ext = r[decaying], c[decaying], t_ext[decaying], e_ext[decaying]
     k = np.arange(r.size) - np.searchsorted(r, rows)[r]
-    return r, c, t_ext, e_ext, k
+    return r, c, t_ext, e_ext, k, t_later
 
 
 def compute_metrics(
@@ -278,7 +285,9 @@ def compute_metrics(
         return valid, (a - a0[:, None]) * inverse[:, None], (a - ref) * inverse[:, None]
 
     valid, x, e = normalised(delta)
-    r, c, t_ext, e_ext, k = _oscillation(e, post, settings.oscillation_threshold, t, dt)
+    r, c, t_ext, e_ext, k, t_later = _oscillation(
+        e, post, settings.oscillation_threshold, t, dt
+    )
     if trend is not None:
         # The demanded change: the trend at the first peak, what a driveline without
         # compliance would give at that moment.
@@ -287,7 +296,9 @@ def compute_metrics(
         delta = delta.copy()
         delta[r[peak]] = at_peak
         valid, x, e = normalised(delta)
-        r, c, t_ext, e_ext, k = _oscillation(e, post, settings.oscillation_threshold, t, dt)
+        r, c, t_ext, e_ext, k, t_later = _oscillation(
+            e, post, settings.oscillation_threshold, t, dt
+        )
         a_ref = a0 + delta
     nan = np.full(nv, np.nan)
 
@@ -327,9 +338,13 @@ def compute_metrics(
         r, (k % 2 == 0) & (e_ext > settings.settle_band), minlength=nv
     ).astype(np.intp)
 
-    # Settling: last exit from the band |e| <= settle_band.
+    # Settling: last exit from the band |e| <= settle_band before a later excitation
+    # (a rev limiter, a lash crossing) starts, which is not this response's settling.
     band = settings.settle_band
-    outside = post & (np.abs(e) > band)
+    if trend is None:  # about a constant settled value a growing extremum is no sign
+        t_later = np.full(nv, np.inf)
+    before_later = t[None, :] < t_later[:, None]
+    outside = post & (np.abs(e) > band) & before_later
     any_out = outside.any(axis=1)
     j = m - 1 - np.argmax(outside[:, ::-1], axis=1)
     j1 = np.minimum(j + 1, m - 1)

@@ -49,7 +49,7 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
     vehicle, gear = getattr(model, "vehicle", None), getattr(model, "gear", None)
     custom = sys.modules.get("drivetrain.models.custom")  # loaded if there is a custom model
     if (
-        getattr(model, "name", None) not in MODEL_SPECS
+        (isinstance(model, NumericModel) and model.name not in MODEL_SPECS)  # a custom chain
         or (custom is not None and isinstance(model, custom.CustomModel))
         or not isinstance(vehicle, VehicleParameters)
         or not isinstance(gear, int)

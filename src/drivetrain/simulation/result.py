@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from drivetrain.errors import ModelError
-from drivetrain.io import write_csv
+from drivetrain.io import csv_text, write_text
 from drivetrain.signals import Signal
 
 __all__ = ["TimeResult"]
@@ -151,7 +151,7 @@ class TimeResult:
         has, atomically (:attr:`csv_outputs`)."""
         columns = {"time_s": self.time}
         columns.update(self.display(n) for n in self.csv_outputs)
-        write_csv(path, columns)
+        write_text(path, csv_text(columns))
 
     @cached_property
     def rigid_body_acceleration(self) -> np.ndarray | None:

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from drivetrain.io import csv_text, write_csv
+from drivetrain.io import csv_text
 
 
 def test_same_text_as_pandas_including_missing_values():
@@ -21,8 +21,7 @@ def test_same_text_as_pandas_including_missing_values():
     assert np.isnan(back["b_deg"][2])
 
 
-def test_names_that_would_need_quoting_are_refused(tmp_path):
+def test_names_that_would_need_quoting_are_refused():
     with pytest.raises(ValueError, match="quoting"):
         csv_text({"a,b": np.zeros(2)})
-    write_csv(tmp_path / "t.csv", {"x": np.ones(2)})
-    assert (tmp_path / "t.csv").read_text() == "x\n1\n1\n"
+    assert csv_text({"x": np.ones(2)}) == "x\n1\n1\n"

@@ -1,4 +1,4 @@
-"""Tests of drivetrain.linear.campbell: order-line crossings and mode tracking."""
+"""Tests of drivetrain.linear.campbell (module orders): order-line crossings and mode tracking."""
 
 from __future__ import annotations
 

@@ -89,6 +89,11 @@ def test_a_later_excitation_does_not_enter_frequency_and_damping():
     m = driveability_metrics(t, a + np.where(t >= 5.0, kick, 0.0), T_EVENT, trend=r)
     assert_allclose(m.shuffle_frequency, WD / (2.0 * math.pi), rtol=1e-4)
     assert_allclose(m.damping_ratio, ZETA, rtol=2e-3)
+    # nor is its settling: the response settled before the kick, as without it
+    plain = driveability_metrics(t, a, T_EVENT, trend=r)
+    assert m.settled and plain.settled
+    assert_allclose(m.settling_time, plain.settling_time, rtol=1e-12)
+    assert m.settling_time + T_EVENT < 5.0
 
 
 def test_batch_with_a_trend_equals_the_scalar_function():
