@@ -198,9 +198,8 @@ def test_simulate_heals_a_damaged_model_plan(healing_root, capsys, tmp_path, mon
     monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(healing_root))
     args = ["simulate", "--t-end", "2", "--model", "clutch", "--out"]
     assert run_main(capsys, *args, tmp_path / "a.csv")[0] == 0
-    plans = [p for p in (healing_root / "plans").glob("*.json")
-             if b'"source"' in cache._unseal("plans", p.read_bytes())]
-    (target,) = plans
+    # the plan the command just wrote: the newest
+    target = max((healing_root / "plans").glob("*.json"), key=lambda p: p.stat().st_mtime_ns)
     _damage(target, "truncate")
     as_new_process(monkeypatch)
     rc, _, err = run_main(capsys, *args, tmp_path / "b.csv")

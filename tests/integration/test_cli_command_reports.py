@@ -259,8 +259,10 @@ def test_sweep_warns_when_variants_left_the_map(capsys, tmp_path):
     rc, _, err = run(["sweep", "--vary", "clutch.stiffness=400,800", "--v0", "12",
                       "--t-end", "3", "--out", out], capsys)
     assert rc == 0
-    assert err.strip() == ("drivetrain sweep: warning: 2 of 2 variants left the engine map's "
-                           "speed range (column left_engine_map; docs/parameters.md)")
+    # the first sweep of this worker's cache also says that it compiles the kernel
+    lines = [x for x in err.splitlines() if not x.startswith("drivetrain sweep: compiling")]
+    assert lines == ["drivetrain sweep: warning: 2 of 2 variants left the engine map's "
+                     "speed range (column left_engine_map; docs/parameters.md)"]
     assert list(pd.read_csv(out)["left_engine_map [-]"]) == [1.0, 1.0]
     rc, _, err = run(["sweep", "--vary", "clutch.stiffness=400,800", "--t-end", "3",
                       "--out", out], capsys)

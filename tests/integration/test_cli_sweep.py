@@ -131,3 +131,20 @@ def test_example_script_runs(tmp_path):
         "sweep_clutch.parquet", "sweep_clutch_map.png", "sweep_clutch_sensitivity.png"
     ]
     assert len(read(tmp_path / "sweep_clutch.parquet")) == 300
+
+
+@pytest.mark.parametrize("compiles", [True, False])
+def test_a_sweep_says_once_that_it_compiles_its_kernel(capsys, tmp_path, monkeypatch,
+                                                       compiles):
+    """The first sweep of a structure waits for numba: one line says so, and why."""
+    from drivetrain.compiled.system import CompiledSystem
+
+    monkeypatch.setattr(CompiledSystem, "needs_compiling", lambda self, name: compiles)
+    rc = main(["sweep", "--t-end", "2", "--vary", "clutch.stiffness=400,600",
+               "--out", str(tmp_path / "s.parquet")])
+    err = capsys.readouterr().err
+    said = [x for x in err.splitlines() if "compiling the dopri5 batch kernel" in x]
+    assert rc == 0 and len(said) == (1 if compiles else 0)
+    if compiles:
+        assert said[0].startswith("drivetrain sweep: ")
+        assert "once for this model structure" in said[0]

@@ -156,7 +156,8 @@ class DrivelineModel:
         from drivetrain.simulation.compiled import TIME, maneuver_system
         from drivetrain.simulation.excursions import maneuver_signals
 
-        params, rhs, outputs = maneuver_system(self, EngineTorqueMap.from_vehicle(self.vehicle))
+        engine_map = None if self.vehicle is None else EngineTorqueMap.from_vehicle(self.vehicle)
+        params, rhs, outputs = maneuver_system(self, engine_map)
         system = plain_system(self.states, params, rhs, outputs, time=TIME)
         values = self.parameter_values
         base = tuple(float(values[s]) for s in params if s in values)

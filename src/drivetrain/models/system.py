@@ -23,7 +23,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from drivetrain.errors import ModelError, SimulationError
+from drivetrain.errors import ModelError, ParameterError, SimulationError
 from drivetrain.models.steady import SteadyState
 from drivetrain.signals import QUANTITIES, Signal
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
@@ -209,11 +209,18 @@ class NumericModel:
     # -- parameters ------------------------------------------------------------------
     def segment_parameters(self, segment, steady_torque: float) -> list[float]:
         """The system's parameter vector in a manoeuvre segment."""
+        if self.vehicle is None:
+            raise ParameterError(
+                f"model {self.name!r} has no vehicle parameter set, so no engine map: it "
+                "gives steady states and state spaces, but a manoeuvre needs the map; "
+                "build it with a vehicle set (vehicle=...)"
+            )
         braking = self.vehicle.engine.braking_coefficient
         return list(self.plan.base) + segment_values(segment, steady_torque, braking)
 
     def _steady_parameters(self, torque: float) -> list[float]:
-        braking = self.vehicle.engine.braking_coefficient
+        # engine braking plays no part in steady motion (the torque is given)
+        braking = 0.0 if self.vehicle is None else self.vehicle.engine.braking_coefficient
         return list(self.plan.base) + [_STEADY_MODE, 0.0, 0.0, 0.0, float(torque), braking]
 
     # -- steady motion ---------------------------------------------------------------
@@ -299,7 +306,7 @@ class NumericModel:
 
         A = df/dx is the generated exact Jacobian at the steady state at
         `vehicle_speed` [m/s] (default 5 m/s; a linear model's matrices are the same
-        at every speed); B = df/dT_e, C = dy/dx and D = dy/dT_e are central
+        at every speed; a driveline without a vehicle body at rest); B = df/dT_e, C = dy/dx and D = dy/dT_e are central
         differences, exact for the affine dependence of every model here on the
         engine torque and of its outputs on the states (to rounding, 1e-13
         relative).  With `energy_coordinates` the states are scaled so that the
@@ -314,8 +321,11 @@ class NumericModel:
                 f"model {self.name!r} has no output {unknown[0]!r}; known: "
                 f"{', '.join(self.plan.outputs)}"
             )
-        ss0 = self.steady_state(5.0 if vehicle_speed is None else vehicle_speed)
-        x0, te = ss0.state_vector, ss0.engine_torque
+        if "vehicle_speed" in self.plan.outputs:
+            ss0 = self.steady_state(5.0 if vehicle_speed is None else vehicle_speed)
+            x0, te = ss0.state_vector, ss0.engine_torque
+        else:  # no vehicle to hold at a speed (a test rig): at rest, without torque
+            x0, te = np.zeros(self.n_states), 0.0
         sysm, n = self.system, self.n_states
         cols = [self.plan.outputs.index(o) for o in outputs]
 

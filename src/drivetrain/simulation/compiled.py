@@ -31,7 +31,7 @@ __all__ = [
 TIME = symbol("t")
 
 
-def maneuver_system(model, engine_map: EngineTorqueMap):
+def maneuver_system(model, engine_map: EngineTorqueMap | None):
     """Parameters, right-hand sides and outputs of a model driven by the segment torque law.
 
     The engine torque is one ``Piecewise`` of the per-segment parameters: the steady
@@ -52,21 +52,23 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
     mode, thr0, rate, t0, te0, cb = seg
     omega = model.outputs["engine_speed"]
     throttle = sp.Max(0, sp.Min(100, thr0 + rate * (TIME - t0)))
-    law = sp.Piecewise(
-        (te0, mode < 0.5),
-        (engine_map.governed_sympy_expr(omega, throttle, cb), mode < 1.5),
-        (-cb * omega, True),
-    )
+    # a driveline without a vehicle set has no engine map: steady segments only
+    governed = (-cb * omega if engine_map is None
+                else engine_map.governed_sympy_expr(omega, throttle, cb))
+    law = sp.Piecewise((te0, mode < 0.5), (governed, mode < 1.5), (-cb * omega, True))
     sub = {ENGINE_TORQUE: law}
     rhs = [e.xreplace(sub) for e in model.equations.rhs]
     outputs = {k: sp.sympify(v).xreplace(sub) for k, v in model.outputs.items()}
     outputs["engine_torque"] = law
-    low, high = (sp.Float(v) for v in engine_map.speed_range)
-    outputs[MAP_EXCESS] = sp.Piecewise(
-        (0, mode < 0.5),
-        (sp.Max(omega - high, 0) + sp.Min(omega - low, 0), mode < 1.5),
-        (0, True),
-    )
+    if engine_map is None:
+        outputs[MAP_EXCESS] = sp.Integer(0)
+    else:
+        low, high = (sp.Float(v) for v in engine_map.speed_range)
+        outputs[MAP_EXCESS] = sp.Piecewise(
+            (0, mode < 0.5),
+            (sp.Max(omega - high, 0) + sp.Min(omega - low, 0), mode < 1.5),
+            (0, True),
+        )
     params = sorted(model.parameter_values, key=lambda s: s.name) + seg
     return params, rhs, outputs
 

@@ -242,6 +242,7 @@ def simulate(
         f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",
     )
     steady = num.steady_state(v0)
+    num.segment_parameters(segments[0], steady.engine_torque)  # a model with an engine map
     engine_map = EngineTorqueMap.from_vehicle(num.vehicle)
     if initial_state is None:
         check_steady_start(num, steady, engine_map, v0)
