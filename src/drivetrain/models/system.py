@@ -308,10 +308,10 @@ class NumericModel:
         `vehicle_speed` [m/s] (default 5 m/s; a linear model's matrices are the same
         at every speed; a driveline without a vehicle body at rest); B = df/dT_e,
         C = dy/dx and D = dy/dT_e are central differences, exact for the affine
-        dependence of every model here on the engine torque and of its outputs on the states (to rounding, 1e-13
-        relative).  With `energy_coordinates` the states are scaled so that the
-        stored energy is the sum of their squares (the fair basis for comparing
-        mode shapes).
+        dependence of every model here on the engine torque and of its outputs on
+        the states (to rounding, 1e-13 relative).  With `energy_coordinates` the
+        states are scaled so that the stored energy is the sum of their squares
+        (the fair basis for comparing mode shapes).
         """
         from drivetrain.linear import StateSpace
 
