@@ -135,6 +135,20 @@ class Signal:
         if not self.meaning.strip() or "\n" in self.meaning:
             raise ModelError(f"signal {self.name!r}: the meaning must be one non-empty line")
 
+    # -- plain data -------------------------------------------------------------------
+    def data(self) -> dict:
+        """The signal as JSON data (:meth:`from_data` reads it back)."""
+        return {"name": self.name, "quantity": self.quantity.name, "meaning": self.meaning,
+                "element": self.element, "variable": self.variable}
+
+    @classmethod
+    def from_data(cls, data: dict) -> Signal:
+        """The signal of :meth:`data` (KeyError for an unknown quantity)."""
+        quantity = {q.name: q for q in QUANTITIES}[str(data["quantity"])]
+        element = data["element"]
+        return cls(str(data["name"]), quantity, str(data["meaning"]),
+                   None if element is None else str(element), str(data["variable"]))
+
     # -- units ------------------------------------------------------------------------
     @property
     def unit(self) -> str:

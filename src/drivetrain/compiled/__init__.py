@@ -20,7 +20,7 @@ Examples
 >>> t, X, Y = system.simulate([1.0, 0.0], [[4.0, 0.1]], [0.0, 5.0], [0.0, 1.0, 5.0])
 """
 
-import importlib
+from drivetrain._lazy import lazy_names
 
 # Submodule of each public name.  They are imported on first use, so that a module
 # that needs only the cache directory (the derived-equations cache of
@@ -50,14 +50,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    module = _PUBLIC.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _PUBLIC)

@@ -6,7 +6,7 @@ frequency responses (Bode), transfer functions and Campbell diagrams for
 This package works on numeric matrices only; it does not depend on how they were made.
 """
 
-import importlib
+from drivetrain._lazy import lazy_names
 
 # Each public name's module, imported on first use: the modes of a model need
 # neither scipy.signal (transfer functions) nor scipy.optimize (Campbell diagrams),
@@ -58,14 +58,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    source = _SOURCES.get(name)
-    if source is None:
-        raise AttributeError(f"module 'drivetrain.linear' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"drivetrain.linear.{source}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _SOURCES)

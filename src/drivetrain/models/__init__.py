@@ -7,7 +7,7 @@ runs on) can be imported without the bond-graph engine.
 
 from __future__ import annotations
 
-import importlib
+from drivetrain._lazy import lazy_names
 
 _SOURCES = {
     "Assembly": "assembly",
@@ -32,14 +32,4 @@ _SOURCES = {
 __all__ = sorted(_SOURCES, key=lambda n: (not n.isupper(), n[0].islower(), n))
 
 
-def __getattr__(name: str):
-    source = _SOURCES.get(name)
-    if source is None:
-        raise AttributeError(f"module 'drivetrain.models' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"drivetrain.models.{source}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _SOURCES)

@@ -25,27 +25,13 @@ import numpy as np
 
 from drivetrain.errors import ModelError, ParameterError, SimulationError
 from drivetrain.models.steady import SteadyState
-from drivetrain.signals import QUANTITIES, Signal
+from drivetrain.signals import Signal
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
 __all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model"]
 
 # the torque law's mode of a steady segment (T_e = seg_steady_torque)
 _STEADY_MODE = 0.0
-
-
-def signal_data(sig: Signal) -> dict:
-    """A Signal as JSON data (:func:`signal_from_data` reads it back)."""
-    return {"name": sig.name, "quantity": sig.quantity.name, "meaning": sig.meaning,
-            "element": sig.element, "variable": sig.variable}
-
-
-def signal_from_data(data: dict) -> Signal:
-    """The Signal of :func:`signal_data` (KeyError for an unknown quantity)."""
-    quantity = {q.name: q for q in QUANTITIES}[str(data["quantity"])]
-    element = data["element"]
-    return Signal(str(data["name"]), quantity, str(data["meaning"]),
-                  None if element is None else str(element), str(data["variable"]))
 
 
 @dataclass(frozen=True)
@@ -97,7 +83,7 @@ class ModelPlan:
     def data(self) -> dict:
         """The plan as JSON data (:meth:`from_data` reads it back)."""
         data = {f.name: getattr(self, f.name) for f in fields(self)}
-        data["signals"] = {n: signal_data(s) for n, s in self.signals.items()}
+        data["signals"] = {n: s.data() for n, s in self.signals.items()}
         return data
 
     @classmethod
@@ -120,7 +106,7 @@ class ModelPlan:
                 state_units={str(k): str(v) for k, v in data["state_units"].items()},
                 state_components={str(k): str(v) for k, v in data["state_components"].items()},
                 outputs=tuple(map(str, data["outputs"])),
-                signals={str(k): signal_from_data(v) for k, v in data["signals"].items()},
+                signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
                 params=tuple(map(str, data["params"])),
                 base=tuple(float(v) for v in data["base"]),
                 energy_weights=tuple(float(v) for v in data["energy_weights"]),

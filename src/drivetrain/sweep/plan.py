@@ -23,7 +23,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from drivetrain.models.numeric import BatchNumerics, MatrixEntries
-from drivetrain.signals import QUANTITIES, Signal
+from drivetrain.signals import Signal
 
 __all__ = [
     "MAX_PLANS",
@@ -115,11 +115,7 @@ class SweepPlan:
     def data(self) -> dict:
         """The plan as JSON data (:meth:`from_data` reads it back)."""
         data = {f.name: getattr(self, f.name) for f in fields(self)}
-        data["signals"] = {
-            n: {"name": s.name, "quantity": s.quantity.name, "meaning": s.meaning,
-                "element": s.element, "variable": s.variable}
-            for n, s in self.signals.items()
-        }
+        data["signals"] = {n: s.data() for n, s in self.signals.items()}
         return data
 
     @classmethod
@@ -140,7 +136,7 @@ class SweepPlan:
                 gear=int(data["gear"]),
                 state_names=tuple(map(str, data["state_names"])),
                 outputs=tuple(map(str, data["outputs"])),
-                signals={str(k): _signal(v) for k, v in data["signals"].items()},
+                signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
                 monitors=tuple(map(str, data["monitors"])),
                 columns=tuple(map(str, data["columns"])),
                 base=tuple(float(v) for v in data["base"]),
@@ -242,10 +238,3 @@ def store_plan(key: str, plan: SweepPlan) -> None:
     if store_entry("plans", key, plan.data()):
         prune_entries("plans", MAX_PLANS)
 
-
-def _signal(data: dict) -> Signal:
-    """A Signal of :meth:`SweepPlan.data` (KeyError for an unknown quantity)."""
-    quantity = {q.name: q for q in QUANTITIES}[str(data["quantity"])]
-    element = data["element"]
-    return Signal(str(data["name"]), quantity, str(data["meaning"]),
-                  None if element is None else str(element), str(data["variable"]))
