@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 
-from drivetrain.cli.common import add_model_options, model_from_args, number, parse_sets
+from drivetrain.cli.common import add_model_options, number, numeric_model_from_args, parse_sets
 from drivetrain.errors import ParameterError
 
 __all__ = [
@@ -128,7 +128,25 @@ def controller_from_args(args):
 
 
 def simulate_from_args(args, maneuver):
-    """(model, result) for the simulate options, non-linear where the options need it."""
+    """(model, result) for the simulate options, non-linear where the options need it.
+
+    A run in which the engine left its map says so in one line on stderr.
+    """
+    model, result = _simulate(args, maneuver)
+    if result.map_excursions:
+        import sys
+
+        from drivetrain.engine import EngineTorqueMap
+        from drivetrain.simulation.excursions import excursion_line
+
+        speeds = EngineTorqueMap.from_vehicle(model.vehicle).speed_range
+        command = getattr(args, "command", "simulate")
+        print(f"drivetrain {command}: warning: {excursion_line(result.map_excursions, speeds)}",
+              file=sys.stderr)
+    return model, result
+
+
+def _simulate(args, maneuver):
     if uses_nonlinear(args, maneuver):
         from drivetrain.nonlinear import simulate_nonlinear
 
@@ -145,7 +163,7 @@ def simulate_from_args(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    model = model_from_args(args)
+    model = numeric_model_from_args(args)
     progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}", args.t_end)
     try:
         result = simulate(

@@ -8,9 +8,11 @@ from drivetrain.io.atomic import (
     write_bytes,
     write_text,
 )
+from drivetrain.io.table import csv_text
 
 __all__ = [
     "atomic_output",
+    "csv_text",
     "check_writable_folder",
     "remove_temporaries",
     "temporaries",

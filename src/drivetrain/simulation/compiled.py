@@ -15,7 +15,9 @@ import sympy as sp
 from drivetrain.bondgraph import symbol
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.models.model import ENGINE_TORQUE
+from drivetrain.simulation.excursions import MAP_EXCESS
 from drivetrain.simulation.maneuvers import Segment
+from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_matrix
 
 __all__ = [
     "CompiledDriveline",
@@ -23,25 +25,19 @@ __all__ = [
     "compiled_system",
     "maneuver_system",
     "SEGMENT_PARAMETERS",
+    "MAP_EXCESS",
 ]
 
 TIME = symbol("t")
-# per-segment parameters appended to the model's parameter vector
-SEGMENT_PARAMETERS = (
-    "seg_mode",
-    "seg_throttle",
-    "seg_throttle_rate",
-    "seg_t0",
-    "seg_steady_torque",
-    "seg_braking",
-)
 
-def maneuver_system(model, engine_map: EngineTorqueMap):
+
+def maneuver_system(model, engine_map: EngineTorqueMap | None):
     """Parameters, right-hand sides and outputs of a model driven by the segment torque law.
 
     The engine torque is one ``Piecewise`` of the per-segment parameters: the steady
-    torque T_e0, the engine map (MT formula, Fig 6.25) at a throttle that is constant
-    or ramps linearly, or engine braking -c_b omega_e (Problem 6.9).
+    torque T_e0, the governed engine map (MT formula, Fig 6.25, with the rev
+    limiter: :meth:`EngineTorqueMap.governed_sympy_expr`) at a throttle that is
+    constant or ramps linearly, or engine braking -c_b omega_e (Problem 6.9).
 
     Returns
     -------
@@ -50,21 +46,29 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
         :class:`BatchModel`) followed by :data:`SEGMENT_PARAMETERS`.
     rhs : list of sympy.Expr
     outputs : dict of str to sympy.Expr
-        Every model output, and ``engine_torque``.
+        Every model output, ``engine_torque`` and :data:`MAP_EXCESS`.
     """
     seg = [symbol(n) for n in SEGMENT_PARAMETERS]
     mode, thr0, rate, t0, te0, cb = seg
     omega = model.outputs["engine_speed"]
     throttle = sp.Max(0, sp.Min(100, thr0 + rate * (TIME - t0)))
-    law = sp.Piecewise(
-        (te0, mode < 0.5),
-        (engine_map.sympy_expr(omega, throttle), mode < 1.5),
-        (-cb * omega, True),
-    )
+    # a driveline without a vehicle set has no engine map: steady segments only
+    governed = (-cb * omega if engine_map is None
+                else engine_map.governed_sympy_expr(omega, throttle, cb))
+    law = sp.Piecewise((te0, mode < 0.5), (governed, mode < 1.5), (-cb * omega, True))
     sub = {ENGINE_TORQUE: law}
     rhs = [e.xreplace(sub) for e in model.equations.rhs]
     outputs = {k: sp.sympify(v).xreplace(sub) for k, v in model.outputs.items()}
     outputs["engine_torque"] = law
+    if engine_map is None:
+        outputs[MAP_EXCESS] = sp.Integer(0)
+    else:
+        low, high = (sp.Float(v) for v in engine_map.speed_range)
+        outputs[MAP_EXCESS] = sp.Piecewise(
+            (0, mode < 0.5),
+            (sp.Max(omega - high, 0) + sp.Min(omega - low, 0), mode < 1.5),
+            (0, True),
+        )
     params = sorted(model.parameter_values, key=lambda s: s.name) + seg
     return params, rhs, outputs
 
@@ -138,22 +142,7 @@ class CompiledDriveline:
         self, base: np.ndarray, segments: list[Segment], steady_torque: np.ndarray, braking: float
     ) -> np.ndarray:
         """Parameter vectors (nv x nseg x np) for variants ``base`` (nv x n_model_params)."""
-        base = np.atleast_2d(base)
-        nv, nseg = len(base), len(segments)
-        P = np.empty((nv, nseg, self.system.n_params))
-        P[:, :, : base.shape[1]] = base[:, None, :]
-        for k, s in enumerate(segments):
-            P[:, k, base.shape[1] :] = np.column_stack(
-                [
-                    np.full(nv, float(int(s.mode))),
-                    np.full(nv, s.throttle_start),
-                    np.full(nv, s.throttle_rate),
-                    np.full(nv, s.t_start),
-                    np.broadcast_to(steady_torque, (nv,)),
-                    np.full(nv, braking),
-                ]
-            )
-        return P
+        return segment_matrix(base, segments, steady_torque, braking)
 
 
 def compiled_driveline(model) -> CompiledDriveline:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from drivetrain.errors import ModelError
-from drivetrain.io import write_text
+from drivetrain.io import csv_text, write_text
 from drivetrain.signals import Signal
 
 __all__ = ["TimeResult"]
@@ -48,6 +48,16 @@ class TimeResult:
         The manoeuvre that was simulated.
     event_time : float
         Time of the throttle event [s].
+    info : dict
+        How the run was made (method, steps, tolerances, initial speed ``v0`` [m/s]).
+    driveline : object
+        The model that was simulated, or None; the driveability :attr:`metrics`
+        measure the shuffle about the response of its rigid-body counterpart.
+    map_excursions : tuple of MapExcursion
+        Every interval in which the engine map set the torque outside its speed
+        range (:mod:`drivetrain.simulation.excursions`): above it the rev limiter
+        cut the fuel, below it the fitted curve was continued. Empty for a run that
+        stayed inside the map.
     """
 
     time: np.ndarray
@@ -59,6 +69,8 @@ class TimeResult:
     maneuver: object = None
     event_time: float = 0.0
     info: dict = field(default_factory=dict)
+    driveline: object = field(default=None, repr=False, compare=False)
+    map_excursions: tuple = ()
 
     def __post_init__(self) -> None:
         missing = [n for n in self.outputs if n not in self.signals]
@@ -123,22 +135,50 @@ class TimeResult:
 
     @property
     def csv_outputs(self) -> list[str]:
-        """The columns of :meth:`to_csv`: the standard ones this model has."""
-        return [n for n in CSV_COLUMNS if n in self.outputs]
+        """The columns of :meth:`to_csv`: the standard ones this model has, then the
+        displacement of every other compliance (a propeller shaft's twist, a tyre's
+        deflection), in the model's order."""
+        standard = [n for n in CSV_COLUMNS if n in self.outputs]
+        compliances = [
+            n for n in self.outputs
+            if n not in standard and self.signals[n].variable == "q"
+        ]
+        return standard + compliances
 
     def to_csv(self, path: str | Path) -> None:
         """Write time_s, engine_speed_rpm, vehicle_speed_m_s, vehicle_acceleration_m_s2,
-        engine_torque_nm and the twists the model has, atomically."""
-        df = self.to_dataframe(all_outputs=False)
-        write_text(path, df.to_csv(index=False, float_format="%.9g"))
+        engine_torque_nm and the twist (or deflection) of every compliance the model
+        has, atomically (:attr:`csv_outputs`)."""
+        columns = {"time_s": self.time}
+        columns.update(self.display(n) for n in self.csv_outputs)
+        write_text(path, csv_text(columns))
+
+    @cached_property
+    def rigid_body_acceleration(self) -> np.ndarray | None:
+        """The rigid-body model's acceleration under the same manoeuvre [m/s^2], or None.
+
+        The trend the :attr:`metrics` measure the shuffle about
+        (:func:`drivetrain.simulation.reference.rigid_body_acceleration`).
+        """
+        from drivetrain.simulation.reference import rigid_body_acceleration
+
+        return rigid_body_acceleration(self)
 
     @cached_property
     def metrics(self):
-        """Driveability metrics of the vehicle acceleration after the event."""
+        """Driveability metrics of the vehicle acceleration after the event.
+
+        The oscillation and the demanded change are measured about
+        :attr:`rigid_body_acceleration`; where the model has no rigid-body
+        counterpart, about the record's settled value (docs/metrics.md).
+        """
         from drivetrain.metrics import driveability_metrics
 
         return driveability_metrics(
-            self.time, self.outputs["vehicle_acceleration"], self.event_time
+            self.time,
+            self.outputs["vehicle_acceleration"],
+            self.event_time,
+            trend=self.rigid_body_acceleration,
         )
 
     def plot(self, names: list[str] | None = None, *, fig=None):
@@ -146,7 +186,7 @@ class TimeResult:
 
         Returns the matplotlib Figure.
         """
-        import matplotlib.pyplot as plt
+        from drivetrain.figures import new_figure
 
         names = names or [
             n
@@ -160,12 +200,8 @@ class TimeResult:
             if n in self.outputs
         ]
         if fig is None:
-            fig, axes = plt.subplots(
-                len(names), 1, figsize=(7, 2.1 * len(names)), sharex=True, squeeze=False
-            )
-            axes = axes[:, 0]
-        else:
-            axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
+            fig = new_figure(figsize=(7, 2.1 * len(names)))
+        axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
         for ax, n in zip(axes, names, strict=True):
             _, values = self.display(n)
             ax.plot(self.time, values, lw=1.2)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -130,6 +130,7 @@ def run_sweep(
     chunk_size: int | None = None,
     num_threads: int | None = None,
     progress: bool | None = None,
+    notify: Callable[[str], None] | None = None,
 ) -> SweepResult:
     """Modes and manoeuvre response of every variant of a design.
 
@@ -172,6 +173,10 @@ def run_sweep(
     progress : bool, optional
         Progress bar on stderr for runs longer than a second; default only on a
         terminal.  False never shows it.
+    notify : callable, optional
+        Called with one line of text before anything that takes long once only:
+        numba compiling the batch kernel of a model structure for the first time
+        (in-process runs; a cluster's workers compile their own).
 
     Returns
     -------
@@ -245,6 +250,11 @@ def run_sweep(
             if kernel is None:
                 kernel = sweep_kernel(target)
             kernel.check(names)
+            if notify is not None and kernel.system.needs_compiling(f"batch_{method}"):
+                notify(
+                    f"compiling the {method} batch kernel once for this model structure "
+                    "(10-40 s; later sweeps of it load the machine code from the cache)"
+                )
             results = []
             for values, local_keep in parts:
                 results.append(kernel.evaluate(names, values, settings, local_keep, threads))
@@ -259,7 +269,9 @@ def run_sweep(
 
 def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_start):
     """The SweepResult of the chunk results; `mdl` is the kernel or the model."""
+    from drivetrain.engine import EngineTorqueMap
     from drivetrain.simulation import TimeResult
+    from drivetrain.simulation.excursions import maneuver_signals, map_excursions
 
     signals = {c: s for c, s in output_columns(mdl) if c in results[0]}
     outputs = {name: np.concatenate([r[name] for r in results]) for name in signals}
@@ -268,30 +280,37 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     # the whole grid only for the time histories (a fine grid is large)
     t_out = settings.grid()[1] if any(r["histories"] for r in results) else None
     histories = {}
+    all_signals = maneuver_signals(mdl.signals)
+    segments = settings.maneuver.segments(settings.t_end)
+    speed_range = EngineTorqueMap.from_vehicle(mdl.vehicle).speed_range
     for (a, _), r in zip(bounds, results, strict=True):
         names = r["output_names"]
         for i, X, Y in r["histories"]:
             variant = a + i
+            varied = {n: float(design.values[variant, j]) for j, n in enumerate(design.names)}
             histories[variant] = TimeResult(
                 time=t_out.copy(),
                 states=X.T.copy(),
                 state_names=list(mdl.state_names),
                 outputs={n: Y[:, k].copy() for k, n in enumerate(names)},
-                signals={n: mdl.signals[n] for n in names},
+                signals={n: all_signals[n] for n in names},
                 model=mdl.name,
                 maneuver=settings.maneuver,
                 event_time=settings.maneuver.event_time,
+                map_excursions=map_excursions(
+                    t_out, Y[:, list(names).index("engine_speed")], segments, speed_range
+                ),
                 info={
                     "variant": variant,
-                    "parameters": {
-                        n: float(design.values[variant, j]) for j, n in enumerate(design.names)
-                    },
+                    "parameters": varied,
                     "method": settings.method,
                     "rtol": settings.rtol,
                     "atol": settings.atol,
                     "v0": settings.v0,
                     "backend": "compiled",
                 },
+                # the variant's own parameters: its metrics' rigid-body trend
+                driveline=SweepSpec(mdl.name, mdl.vehicle.with_overrides(varied), mdl.gear),
             )
     m = settings.maneuver
     info = {
