@@ -37,6 +37,7 @@ COMMANDS = {
     "campbell": "campbell_cmd",
     "app": "app_cmd",
     "cache": "cache_cmd",
+    "export": "export_cmd",
 }
 
 
@@ -55,6 +56,7 @@ HELP = {
     "campbell": "Campbell diagram of the modes against engine orders",
     "app": "interactive study window with sliders",
     "cache": "show or clear the cache of compiled kernels and derived equations",
+    "export": "export a model for other tools (an FMU)",
 }
 
 

@@ -13,7 +13,7 @@ from drivetrain.errors import ModelError
 from drivetrain.io import csv_text, write_text
 from drivetrain.signals import Signal
 
-__all__ = ["TimeResult"]
+__all__ = ["TimeResult", "csv_output_names"]
 
 CSV_COLUMNS = (
     "engine_speed",
@@ -23,6 +23,14 @@ CSV_COLUMNS = (
     "clutch_twist",
     "driveshaft_twist",
 )
+
+
+def csv_output_names(outputs, signals) -> list[str]:
+    """The outputs a time-response CSV shows, in order: the standard ones of
+    :data:`CSV_COLUMNS` among `outputs`, then the displacement of every other
+    compliance (a signal of variable ``q``), in the order of `outputs`."""
+    standard = [n for n in CSV_COLUMNS if n in outputs]
+    return standard + [n for n in outputs if n not in standard and signals[n].variable == "q"]
 
 
 @dataclass
@@ -138,12 +146,7 @@ class TimeResult:
         """The columns of :meth:`to_csv`: the standard ones this model has, then the
         displacement of every other compliance (a propeller shaft's twist, a tyre's
         deflection), in the model's order."""
-        standard = [n for n in CSV_COLUMNS if n in self.outputs]
-        compliances = [
-            n for n in self.outputs
-            if n not in standard and self.signals[n].variable == "q"
-        ]
-        return standard + compliances
+        return csv_output_names(self.outputs, self.signals)
 
     def to_csv(self, path: str | Path) -> None:
         """Write time_s, engine_speed_rpm, vehicle_speed_m_s, vehicle_acceleration_m_s2,
