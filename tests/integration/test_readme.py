@@ -1,5 +1,6 @@
 """What the README says about the commands and the tables of a time response holds."""
 
+import argparse
 import re
 from pathlib import Path
 
@@ -27,9 +28,17 @@ def option_rows() -> dict[str, set[str]]:
 
 
 def parser_options(command: str) -> set[str]:
+    """The options of a command, and of its sub-commands (``export fmu``) where it has them."""
     parser = build_parser(command)
-    sub = parser._subparsers._group_actions[0].choices[command]
-    return {s for action in sub._actions for s in action.option_strings}
+    todo = [parser._subparsers._group_actions[0].choices[command]]
+    options = set()
+    while todo:
+        sub = todo.pop()
+        for action in sub._actions:
+            options.update(action.option_strings)
+            if isinstance(action, argparse._SubParsersAction):
+                todo.extend(action.choices.values())
+    return options
 
 
 def test_the_table_lists_every_command_once():
