@@ -105,6 +105,19 @@ def test_a_tip_in_equals_simulate(fmu, kind):
     assert_matches(result, TipIn(throttle=100.0, t_step=T_STEP))
 
 
+def test_co_simulation_at_1_ms_reproduces_model_exchange(fmu):
+    """The internal integrator's error control: one 1 ms communication step per output."""
+    throttle0 = start_throttle(fmu)
+    me = run_fmu(fmu, "ModelExchange", throttle0, 100.0)
+    cs = run_fmu(fmu, "CoSimulation", throttle0, 100.0)
+    keep = np.abs(cs["time"] - T_STEP) > 1.5e-3
+    for column in COMPARED:
+        # ME reports the event instant twice; interpolate it away from the step
+        expected = np.interp(cs["time"][keep], me["time"], me[column])
+        np.testing.assert_allclose(cs[column][keep], expected, rtol=0,
+                                   atol=1e-4 * np.max(np.abs(expected)), err_msg=column)
+
+
 @pytest.mark.parametrize("kind", ["ModelExchange", "CoSimulation"])
 def test_stiffness_and_damping_set_through_start_values_equal_simulate_with_them(fmu, kind):
     """The values an importer sets before initialisation reach the steady state and the
