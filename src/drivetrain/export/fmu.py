@@ -27,7 +27,14 @@ from pathlib import Path
 
 from drivetrain.errors import DrivetrainError, ModelError, ParameterError
 
-__all__ = ["CompilerError", "FmuExport", "export_fmu", "find_compiler", "STATIC_SOURCES"]
+__all__ = [
+    "CompilerError",
+    "FmuExport",
+    "STATIC_SOURCES",
+    "export_fmu",
+    "find_compiler",
+    "steady_throttle",
+]
 
 #: The fixed C files of every FMU (package data), copied to ``sources/``.
 STATIC_SOURCES = ("fmi2Functions.h", "drivetrain_model.h", "drivetrain_fmu.c")
