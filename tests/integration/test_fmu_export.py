@@ -7,7 +7,6 @@ largest magnitude of each signal (twists and the acceleration pass through zero)
 
 import shutil
 import subprocess
-import sys
 import zipfile
 from pathlib import Path
 
@@ -171,29 +170,21 @@ def test_the_sources_compile_on_their_own_with_the_standard_headers(fmu, tmp_pat
             assert done.returncode == 0, f"{headers} headers, {c_file.name}: {done.stderr}"
 
 
-def run_cli(args, env=None):
-    return subprocess.run([sys.executable, "-m", "drivetrain.cli.main", *args],
-                          capture_output=True, text=True, env=env, timeout=300)
-
-
-def test_without_a_compiler_the_command_exits_2_and_source_only_still_writes(tmp_path):
-    import os
-
-    env = {k: v for k, v in os.environ.items() if k != "CC"}
-    env["PATH"] = str(tmp_path / "empty")
-    done = run_cli(["export", "fmu", "--out", str(tmp_path / "a.fmu"), "--model", "rigid"],
-                   env)
-    assert done.returncode == 2
-    assert "no C compiler" in done.stderr and "--source-only" in done.stderr
-    assert not (tmp_path / "a.fmu").exists()
-    done = run_cli(["export", "fmu", "--out", str(tmp_path / "a.fmu"), "--model", "rigid",
-                    "--source-only"], env)
-    assert done.returncode == 0, done.stderr
-    with zipfile.ZipFile(tmp_path / "a.fmu") as zf:
+def test_without_a_compiler_the_command_exits_2_and_source_only_still_writes(
+        tmp_path, monkeypatch, capsys):
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    out = tmp_path / "a.fmu"
+    assert main(["export", "fmu", "--out", str(out), "--model", "rigid"]) == 2
+    err = capsys.readouterr().err
+    assert "no C compiler" in err and "--source-only" in err
+    assert not out.exists()
+    assert main(["export", "fmu", "--out", str(out), "--model", "rigid", "--source-only"]) == 0
+    with zipfile.ZipFile(out) as zf:
         names = zf.namelist()
     assert not [n for n in names if n.startswith("binaries/")]
     assert "sources/drivetrain_fmu.c" in names and "sources/a_model.c" in names
-    assert validate_fmu(str(tmp_path / "a.fmu")) == []
+    assert validate_fmu(str(out)) == []
 
 
 @pytest.mark.parametrize("args", [
@@ -207,3 +198,31 @@ def test_a_nonlinear_model_is_refused_with_exit_2(tmp_path, args, capsys):
     err = capsys.readouterr().err
     assert "linear drivelines only" in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_a_custom_chain_exports_with_its_components_parameters(tmp_path):
+    """A TOML chain's own instances (a propeller shaft) are parameters with the unit and
+    meaning of their component's fields, and Co-Simulation equals simulate."""
+    needs_compiler()
+    from drivetrain.models import load_custom_model
+
+    toml = Path(__file__).resolve().parents[2] / "examples/rwd_propshaft.toml"
+    path = tmp_path / "rwd.fmu"
+    assert main(["export", "fmu", "--out", str(path), "--model", str(toml)]) == 0
+    md = read_model_description(str(path))
+    by_name = {v.name: v for v in md.modelVariables}
+    assert by_name["propshaft.stiffness"].unit == "N m/rad"
+    assert by_name["propshaft_twist_deg"].causality == "output"
+    model = load_custom_model(toml)
+    ref = simulate(model.numeric, TipIn(throttle=100.0, t_step=T_STEP), v0=5.0, t_end=2.0,
+                   rtol=1e-10)
+    signal = np.array([(0.0, start_throttle(path)), (T_STEP, start_throttle(path)),
+                       (T_STEP, 100.0), (2.0, 100.0)], dtype=[("time", float), ("throttle", float)])
+    got = simulate_fmu(str(path), fmi_type="CoSimulation", stop_time=2.0, output_interval=1e-3,
+                       input=signal, output=["engine_speed_rpm", "propshaft_twist_deg"])
+    keep = np.abs(got["time"] - T_STEP) > 1.5e-3
+    for name in ("engine_speed", "propshaft_twist"):
+        sig = ref.signals[name]
+        expected = np.interp(got["time"][keep], ref.time, sig.to_display(ref.outputs[name]))
+        np.testing.assert_allclose(got[sig.column][keep], expected, rtol=0,
+                                   atol=1e-4 * np.max(np.abs(expected)), err_msg=name)

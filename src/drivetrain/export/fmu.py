@@ -119,15 +119,34 @@ def _identifier(path: Path) -> str:
     return name if not name[0].isdigit() else f"fmu_{name}"
 
 
-def _parameter_meta(dotted: str):
-    """(unit, description, minimum) of a dotted name from the parameter metadata."""
+def _field_info(model, dotted: str):
+    """The FieldInfo of a dotted name: a vehicle parameter's, else, in a custom chain,
+    the field of the component instance it names (``propshaft.stiffness``)."""
     from drivetrain.parameters import parameter_info
+
+    try:
+        return parameter_info(dotted)
+    except ParameterError:
+        pass
+    from drivetrain.components.registry import component_type
+    from drivetrain.models.custom import ComponentSpec
+
+    instance, _, name = dotted.partition(".")
+    # a custom model's parts, in order, are its component specs, in order
+    specs = dict(zip(model.assembly.components, getattr(model, "components", ()), strict=False))
+    spec = specs.get(instance)
+    if isinstance(spec, ComponentSpec):
+        return component_type(spec.type).parameters.field_info().get(name)
+    return None
+
+
+def _parameter_meta(model, dotted: str):
+    """(unit, description, minimum) of a dotted name from the parameter metadata."""
     from drivetrain.parameters._fields import Bound
 
     base, _, index = dotted.partition("[")
-    try:
-        info = parameter_info(base)
-    except ParameterError:
+    info = _field_info(model, base)
+    if info is None:
         return None, dotted, None
     meaning = info.meaning
     if index:
@@ -168,7 +187,7 @@ def _parameters(model, eq, v0: float):
     params = []
     for name in listed:
         value = order[name]
-        unit, meaning, minimum = _parameter_meta(name)
+        unit, meaning, minimum = _parameter_meta(model, name)
         params.append(FmuParameter(name, float(value), unit, meaning, minimum))
     params.append(FmuParameter("v0", float(v0), "m/s",
                                "vehicle speed of the steady motion the FMU starts in"))
