@@ -198,9 +198,18 @@ def check_output(path: str | os.PathLike[str] | None, option: str,
     return ext[1:]
 
 
+#: Formats matplotlib writes by itself (Agg, its PDF, SVG and PostScript backends):
+#: no trial drawing needed, which would cost a command a third of a second.
+_OWN_FORMATS = frozenset({"png", "raw", "rgba", "pdf", "svg", "svgz", "ps", "eps"})
+
+
 def _check_figure_format(fmt: str, what: str) -> None:
     """Draw a small figure with text in ``fmt``, in memory: some formats need more
     than matplotlib (pgf a TeX installation, avif and webp Pillow's codecs)."""
+    import matplotlib
+
+    if fmt in _OWN_FORMATS and not matplotlib.rcParams["text.usetex"]:
+        return
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(1.0, 1.0))

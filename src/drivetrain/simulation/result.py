@@ -213,5 +213,9 @@ class TimeResult:
         axes[-1].set_xlabel("Time [s]")
         title = f"{self.model}: {getattr(self.maneuver, 'name', '')}"
         fig.suptitle(title, fontsize=10)
-        fig.tight_layout()
+        # fixed margins in inches: tight_layout measures every text first, most of the
+        # time of drawing this figure
+        h = fig.get_figheight()
+        fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.4 / h, bottom=0.5 / h,
+                            hspace=0.25)
         return fig
