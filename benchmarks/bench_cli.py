@@ -10,7 +10,9 @@ Rows (targets from the numeric-pipeline plan, in seconds):
 * warm caches: ``simulate --out f.csv`` (<= 1.0), the same with ``--plot f.png``
   (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each);
 * a new machine: the main job, ``simulate --out f.csv --plot f.png``, with an empty
-  cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0).
+  cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0);
+* the model plan's worth: warm ``simulate --out f.csv`` with the plan removed before
+  each run (the derived equations and generated sources still cached).
 
 "Warm" means the same command ran once before with the same cache directory. The
 cache directory is a fresh temporary folder of this run (``DRIVETRAIN_CACHE_DIR``),
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -106,6 +109,14 @@ def main(argv: list[str] | None = None) -> None:
             t = median_wall(drivetrain(cmd), work, env, args.repeat)
             imports = heavy_imports(cmd, work, env) if args.imports else None
             rows.append((name, t, target, imports))
+        # what the model plan saves: the same command with every other cache entry
+        # (derived equations, generated sources) but without the plan
+        cmd = WARM[0][1]
+        times = []
+        for _ in range(args.repeat):
+            shutil.rmtree(work / "cache" / "plans", ignore_errors=True)
+            times.append(wall(drivetrain(cmd), work, env))
+        rows.append((f"{WARM[0][0]}, no model plan", statistics.median(times), None, None))
 
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")
@@ -113,8 +124,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{'command':42s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
     for name, t, target, imports in rows:
         extra = "" if imports is None else f"  imports: {', '.join(imports) or 'neither'}"
-        print(f"{name:42s} {t:7.2f}s {t / base:10.1f}x {target:7.1f}s  "
-              f"{verdict(t, target)}{extra}")
+        goal = "" if target is None else f"{target:7.1f}s  {verdict(t, target)}"
+        print(f"{name:42s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
 
 
 if __name__ == "__main__":
