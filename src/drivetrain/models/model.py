@@ -156,8 +156,18 @@ class DrivelineModel:
         from drivetrain.simulation.compiled import TIME, maneuver_system
         from drivetrain.simulation.excursions import maneuver_signals
 
-        params, rhs, outputs = maneuver_system(self, EngineTorqueMap.from_vehicle(self.vehicle))
-        system = plain_system(self.states, params, rhs, outputs, time=TIME)
+        from drivetrain.cache import remember
+        from drivetrain.simulation.compiled import structure_key as system_key
+
+        def build():
+            params, rhs, outputs = maneuver_system(
+                self, EngineTorqueMap.from_vehicle(self.vehicle)
+            )
+            return params, plain_system(self.states, params, rhs, outputs, time=TIME)
+
+        # the generated functions take the parameters as a runtime vector: one system
+        # serves every parameter value of a structure (and engine map)
+        params, system = remember("plain systems", system_key(self), build)
         values = self.parameter_values
         base = tuple(float(values[s]) for s in params if s in values)
         plan = ModelPlan(

@@ -24,6 +24,7 @@ __all__ = [
     "compiled_driveline",
     "compiled_system",
     "maneuver_system",
+    "structure_key",
     "SEGMENT_PARAMETERS",
     "MAP_EXCESS",
 ]
@@ -71,13 +72,16 @@ def maneuver_system(model, engine_map: EngineTorqueMap):
     return params, rhs, outputs
 
 
-def _key(model, monitors) -> tuple:
-    """What the compiled system of a model depends on: structure, outputs, engine map."""
-    from drivetrain.models.model import structure_key
+def structure_key(model, monitors=None) -> tuple:
+    """What the generated system of a model depends on: structure, outputs, engine map.
+
+    Not its parameter values, which the generated functions take as a runtime vector.
+    """
+    from drivetrain.models.model import structure_key as assembly_key
 
     return (
         model.name,
-        structure_key(model.assembly),
+        assembly_key(model.assembly),
         tuple(sorted(model.assembly.bindings)),
         tuple(sorted(model.assembly.signals.items())),
         model.vehicle.engine_map,  # frozen parameters: hashed by value
@@ -114,7 +118,7 @@ def compiled_system(model, monitors=None):
             monitors=None if monitors is None else list(monitors),
         )
 
-    return remember("compiled systems", _key(model, monitors), build)
+    return remember("compiled systems", structure_key(model, monitors), build)
 
 
 class CompiledDriveline:
