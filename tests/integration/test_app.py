@@ -1,61 +1,211 @@
-"""The interactive study app, driven headless."""
+"""The study app's server and JSON API against the command line's own results."""
 
-import matplotlib
+from __future__ import annotations
+
+import json
+import re
+import urllib.error
+import urllib.parse
+import urllib.request
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
 import numpy as np
+import pytest
+from numpy.testing import assert_allclose
 
-from drivetrain.app import Slider, StudyApp
 from drivetrain.cli.main import main
-from drivetrain.linear import modes
-from drivetrain.models import build_model
 
-matplotlib.use("Agg")
+pytest.importorskip("dash", reason="the app needs the app extra (dash)")
 
 
-def test_slider_changes_recompute_the_response_and_the_modes():
-    app = StudyApp(sliders=(Slider("driveshaft.damping"), Slider("clutch.stiffness")), t_end=3.0)
-    fig = app.figure()
-    slider = fig._drivetrain_widgets[0]
-    slider.set_val(800.0)  # as if the user dragged it
-    # independently: modes of a model rebuilt with the same damping
-    ref = modes(build_model(overrides={"driveshaft.damping": 800.0}).state_space())
-    osc = ref.is_oscillatory
-    np.testing.assert_allclose(
-        app.current["shuffle"][0], ref.natural_frequency_hz[osc][0], rtol=1e-9
-    )
-    assert app.current["shuffle"][1] > app.baseline["shuffle"][1]
-    line = fig.axes[0].lines[1]
-    np.testing.assert_allclose(line.get_ydata(), app.current["acceleration"])
-    assert app.summary().startswith("shuffle")
+def get(url: str, path: str, query=()) -> tuple[int, dict | str]:
+    """(status, JSON document or text) of a GET."""
+    full = url.rstrip("/") + path + ("?" + urllib.parse.urlencode(query) if query else "")
+    try:
+        with urllib.request.urlopen(full, timeout=60) as reply:
+            status, body, kind = reply.status, reply.read().decode(), reply.headers["Content-Type"]
+    except urllib.error.HTTPError as exc:
+        status, body, kind = exc.code, exc.read().decode(), exc.headers["Content-Type"]
+    return status, json.loads(body) if kind.startswith("application/json") else body
 
 
-def test_app_snapshot_command(tmp_path):
-    out = tmp_path / "study.png"
-    assert main(["app", "--snapshot", str(out)]) == 0
-    assert out.read_bytes()[:4] == b"\x89PNG"
+def cli(capsys, *args) -> tuple[int, str, str]:
+    try:
+        rc = main([str(a) for a in args])
+    except SystemExit as exc:
+        rc = exc.code
+    out, err = capsys.readouterr()
+    return rc, out, err
 
 
-def test_app_set_starts_the_study_from_the_given_design(tmp_path, monkeypatch):
-    """Guards against ``app`` lacking the ``--set`` that the other model commands take."""
-    made = []
-    monkeypatch.setattr(StudyApp, "figure", lambda self: made.append(self) or _blank())
-    out = tmp_path / "study.png"
-    assert main(["app", "--set", "clutch.stiffness=800", "--snapshot", str(out)]) == 0
-    app = made[0]
-    assert app.base_values["clutch.stiffness"] == 800.0
-    # independently: the shuffle mode of the model built with that stiffness
-    ref = modes(build_model(overrides={"clutch.stiffness": 800.0}).state_space())
-    np.testing.assert_allclose(
-        app.baseline["shuffle"][0], ref.natural_frequency_hz[ref.is_oscillatory][0], rtol=1e-9
-    )
+def read_csv(path: Path) -> dict[str, np.ndarray]:
+    header, *rows = path.read_text().splitlines()
+    data = np.array([[float(v) for v in row.split(",")] for row in rows])
+    return {name: data[:, i] for i, name in enumerate(header.split(","))}
 
 
-def test_app_set_rejects_an_unknown_parameter(tmp_path, capsys):
-    assert main(["app", "--set", "clutch.stifness=800", "--snapshot", str(tmp_path / "x.png")]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "clutch.stifness" in err
+@pytest.mark.parametrize("query, options", [
+    ({"clutch.stiffness": 800}, ["--set", "clutch.stiffness=800"]),
+    ({"maneuver": "tip-out", "t_step": 0.5, "t_end": 2.0, "driveshaft.damping": 400},
+     ["--maneuver", "tip-out", "--t-step", "0.5", "--t-end", "2", "--set",
+      "driveshaft.damping=400"]),
+])
+def test_api_simulate_has_the_columns_and_metrics_of_the_cli(app_server, tmp_path, capsys,
+                                                              query, options):
+    status, doc = get(app_server, "/api/simulate", query)
+    assert status == 200
+    out = tmp_path / "run.csv"
+    rc, stdout, _ = cli(capsys, "simulate", *options, "--out", out, "--json")
+    assert rc == 0
+    expected = read_csv(out)
+    assert list(doc["columns"]) == list(expected)
+    for name, values in expected.items():
+        # the app's compiled kernel against scipy's LSODA, both at rtol 1e-8; the CSV
+        # keeps 9 digits
+        assert_allclose(doc["columns"][name], values, rtol=1e-5,
+                        atol=1e-5 * np.max(np.abs(values)), err_msg=name)
+    metrics = json.loads(stdout)["metrics"]
+    assert doc["metrics"].keys() == metrics.keys()
+    for key in ("reference_acceleration", "first_peak_acceleration", "first_cycle_peak_to_peak",
+                "shuffle_frequency", "damping_ratio", "vdv"):
+        assert_allclose(doc["metrics"][key], metrics[key], rtol=1e-4, err_msg=key)
 
 
-def _blank():
-    from matplotlib.figure import Figure
+def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys):
+    status, doc = get(app_server, "/api/modes", {"clutch.stiffness": 800, "gear": 2})
+    assert status == 200
+    rc, out, _ = cli(capsys, "modes", "--json", "--set", "clutch.stiffness=800", "--gear", "2")
+    expected = json.loads(out)
+    assert doc["model"] == expected["model"]
+    assert [m["name"] for m in doc["modes"]] == [m["name"] for m in expected["modes"]]
+    for got, want in zip(doc["modes"], expected["modes"], strict=True):
+        assert got.keys() == want.keys()
+        assert_allclose(got["natural_frequency_hz"], want["natural_frequency_hz"], rtol=1e-9)
+        assert_allclose(got["damping_ratio"], want["damping_ratio"], rtol=1e-9)
 
-    return Figure()
+
+@pytest.mark.parametrize("query, options", [
+    ({"clutch.stiffness": -1}, ["--set", "clutch.stiffness=-1"]),
+    ({"clutch.stifness": 800}, ["--set", "clutch.stifness=800"]),
+    ({"clutch.stiffness": "2*400"}, ["--set", "clutch.stiffness=2*400"]),
+    ({"clutch.stiffness": "__import__('os')"}, ["--set", "clutch.stiffness=__import__('os')"]),
+    ({"gear": 3}, ["--gear", "3"]),
+    ({"t_step": 2, "t_end": 1}, ["--t-step", "2", "--t-end", "1"]),
+    ({"lash": "axle=0.1"}, ["--lash", "axle=0.1"]),
+])
+def test_bad_parameters_are_http_400_with_the_cli_message(app_server, capsys, query, options):
+    status, doc = get(app_server, "/api/simulate", query)
+    rc, _, err = cli(capsys, "simulate", *options)
+    assert status == 400 and rc == 2
+    assert err == f"drivetrain simulate: error: {doc['error']}\n"
+
+
+def test_values_must_be_numbers(app_server):
+    """Guards against a query value reaching anything but a number parser."""
+    for query in ({"throttle": "50+50"}, {"v0": "nan"}, {"clutch.stiffness": "inf"}):
+        status, doc = get(app_server, "/api/simulate", query)
+        assert status == 400
+        assert "number" in doc["error"] or "finite" in doc["error"]
+
+
+def test_twenty_concurrent_requests_all_succeed(app_server):
+    from drivetrain.cli.modes_cmd import modes_document
+    from drivetrain.models import build_model
+
+    stiffness = np.linspace(300.0, 1200.0, 10)
+    jobs = [("/api/modes", {"clutch.stiffness": k}) for k in stiffness]
+    jobs += [("/api/simulate", {"clutch.stiffness": k, "t_end": 2.0}) for k in stiffness]
+    with ThreadPoolExecutor(max_workers=20) as pool:
+        replies = list(pool.map(lambda job: get(app_server, *job), jobs))
+    assert [status for status, _ in replies] == [200] * 20
+    for k, (_, doc) in zip(stiffness, replies[:10], strict=True):
+        expected = modes_document(build_model(overrides={"clutch.stiffness": k}))
+        assert_allclose([m["natural_frequency_hz"] for m in doc["modes"]],
+                        [m["natural_frequency_hz"] for m in expected["modes"]], rtol=1e-9)
+    # each simulation answers its own design: the shuffle frequency of the metrics
+    # follows the modes of that design
+    for (_, modes_doc), (_, sim) in zip(replies[:10], replies[10:], strict=True):
+        shuffle = next(m for m in modes_doc["modes"] if m["name"] == "shuffle")
+        assert_allclose(sim["metrics"]["shuffle_frequency"], shuffle["natural_frequency_hz"],
+                        rtol=0.05)
+
+
+def test_the_page_loads_nothing_from_outside(app_server):
+    status, page = get(app_server, "/")
+    assert status == 200 and "react-entry-point" in page
+    assert not re.search(r"https?://", page), "the page names an external URL"
+    sources = re.findall(r'<(?:script|link)[^>]*(?:src|href)="([^"]+)"', page)
+    assert sources, "the page loads its scripts"
+    for src in sources:
+        assert src.startswith("/") and not src.startswith("//"), src
+        with urllib.request.urlopen(app_server.rstrip("/") + src, timeout=30) as reply:
+            assert reply.status == 200
+
+
+def test_the_server_listens_on_the_given_host_only(app_server):
+    port = urllib.parse.urlsplit(app_server).port
+    table = Path("/proc/net/tcp")
+    if not table.exists():
+        pytest.skip("no /proc/net/tcp to read the listening address from")
+    listening = [line.split()[1] for line in table.read_text().splitlines()[1:]
+                 if line.split()[3] == "0A"]  # state LISTEN
+    assert f"0100007F:{port:04X}" in listening  # 127.0.0.1, little-endian
+    assert f"00000000:{port:04X}" not in listening  # not every address
+
+
+def test_the_design_toml_loads_as_the_same_design(tmp_path, capsys):
+    from drivetrain.app import Study
+
+    study = Study()
+    req = study.request({"clutch.stiffness": "800", "vehicle.mass": "1500"})
+    path = tmp_path / "design.toml"
+    path.write_text(study.vehicle_toml(req))
+    rc, out, _ = cli(capsys, "modes", "--json", "--vehicle", path)
+    assert rc == 0
+    rc, ref, _ = cli(capsys, "modes", "--json", "--set", "clutch.stiffness=800", "--set",
+                     "vehicle.mass=1500")
+    assert_allclose([m["natural_frequency_hz"] for m in json.loads(out)["modes"]],
+                    [m["natural_frequency_hz"] for m in json.loads(ref)["modes"]], rtol=1e-12)
+
+
+def test_the_page_update_compares_with_the_baseline():
+    from drivetrain.app import Study
+    from drivetrain.app.page import page_update
+
+    study = Study()
+
+    def baseline_of(req):
+        base = study.request({"maneuver": req.maneuver})
+        return study.simulate(base)[1], study.analysis(base)
+
+    out = page_update(study, [("driveshaft.damping", 400.0)], baseline_of)
+    assert out["error"] == ""
+    rows = {row[0]: row for row in out["metrics"]}
+    _, base_json, _ = _json_run(["simulate", "--json"])
+    _, cur_json, _ = _json_run(["simulate", "--json", "--set", "driveshaft.damping=400"])
+    want = cur_json["metrics"]["damping_ratio"] - base_json["metrics"]["damping_ratio"]
+    assert_allclose(float(rows["damping_ratio"][4].split()[0]), want, rtol=1e-3)
+    bad = page_update(study, [("driveshaft.damping", -1.0)], baseline_of)
+    assert bad["error"].startswith("driveshaft.damping = -1.0 is not allowed")
+
+
+def _json_run(args):
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(args)
+    return rc, json.loads(buf.getvalue()), ""
+
+
+@pytest.mark.parametrize("args, text", [
+    (["--port", "70000"], "--port 70000: expected a port number from 0 to 65535"),
+    (["--set", "clutch.stifness=1"], "unknown parameter 'clutch.stifness'"),
+    (["--model", "chain.toml"], "the app studies a named model"),
+])
+def test_app_refuses_bad_options_in_one_line(capsys, args, text):
+    rc, out, err = cli(capsys, "app", "--no-open", *args)
+    assert rc == 2 and out == ""
+    assert err.count("\n") == 1 and text in err and "Traceback" not in err

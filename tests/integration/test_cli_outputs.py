@@ -21,7 +21,6 @@ import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
-import drivetrain.app
 import drivetrain.cli.bode_cmd
 import drivetrain.cli.simulate_cmd
 import drivetrain.cli.sweep_cmd
@@ -64,7 +63,6 @@ def no_computing(monkeypatch):
     monkeypatch.setattr(drivetrain.sweep, "run_sweep", computed)
     monkeypatch.setattr(drivetrain.cli.bode_cmd, "model_from_args", computed)
     monkeypatch.setattr(drivetrain.nonlinear, "build_nonlinear_model", computed)
-    monkeypatch.setattr(drivetrain.app, "StudyApp", computed)
     monkeypatch.setattr(drivetrain.report.build, "compute_report", computed)
 
 
@@ -119,8 +117,6 @@ def _cases(tmp):
                                "--plot '{tmp}/b.xyz': unknown extension '.xyz'"),
         "campbell figure format": (["campbell", "--plot", tmp / "c.xyz"],
                                    "--plot '{tmp}/c.xyz': unknown extension '.xyz'"),
-        "app snapshot format": (["app", "--snapshot", tmp / "a.xyz"],
-                                "--snapshot '{tmp}/a.xyz': unknown extension '.xyz'"),
         "report under a file": (["report", "--out", tmp / "plain" / "r"],
                                 "--out '{tmp}/plain/r': '{tmp}/plain' is not a folder"),
         "report into /proc": (["report", "--out", "/proc/r"],
@@ -133,7 +129,7 @@ CASES = [
     "sweep into /proc", "simulate figure format", "simulate table format",
     "simulate into a folder", "simulate into a device", "simulate figure under a file",
     "bode table format", "bode figure format", "campbell figure format",
-    "app snapshot format", "report under a file", "report into /proc",
+    "report under a file", "report into /proc",
 ]
 
 

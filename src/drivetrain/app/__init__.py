@@ -1,5 +1,17 @@
-"""Interactive study app (matplotlib widgets)."""
+"""The study app: a local web page to move a design's parameters and see its response.
 
-from drivetrain.app.study import DEFAULT_SLIDERS, Slider, StudyApp
+:class:`Study` computes (time response, modes, Bode, metrics) for one design and
+manoeuvre at a time; :func:`create_app` serves it as a Dash page with a JSON API
+(``drivetrain app``, docs/app.md). Dash is in the ``app`` extra.
+"""
 
-__all__ = ["DEFAULT_SLIDERS", "Slider", "StudyApp"]
+from drivetrain.app.study import Request, Study
+
+__all__ = ["Request", "Study", "create_app"]
+
+
+def create_app(study):
+    """The Dash application of a study (:func:`drivetrain.app.page.create_app`)."""
+    from drivetrain.app.page import create_app as create
+
+    return create(study)

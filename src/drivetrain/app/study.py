@@ -1,179 +1,417 @@
-"""An interactive study: sliders for stiffnesses, dampings and inertias, live tip-in and modes.
+"""What the study app computes: one design and manoeuvre in, results as plain data out.
 
-The figure shows the vehicle acceleration and the engine speed of a tip-in for
-the current parameters beside the starting design, and the shuffle mode's
-frequency and damping; every slider change re-simulates (the compiled kernel
-when numba is installed makes this instant).
+A :class:`Study` holds the starting design (model, parameter set, gear and ``--set``
+values) the server was started with. A :class:`Request` is one design and
+manoeuvre, read from query parameters or the page's controls with the command
+line's rules and messages: the manoeuvre goes through
+:func:`drivetrain.cli.simulate_cmd.maneuver_from_args`, lash and launch through
+:func:`drivetrain.nonlinear.simulate_nonlinear` as ``drivetrain simulate`` does,
+every other run through the compiled kernel of the model's structure (compiled
+once; a new parameter value only changes its runtime vector).
+
+Nothing here keeps state per browser session: a request carries the whole design.
 """
 
 from __future__ import annotations
 
+import argparse
+import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
-from drivetrain.linear import modes
-from drivetrain.models import build_model
-from drivetrain.simulation import TipIn, simulate
+from drivetrain.errors import ParameterError
 
-__all__ = ["StudyApp", "DEFAULT_SLIDERS", "Slider"]
+__all__ = [
+    "MANEUVER_FIELDS",
+    "ParameterControl",
+    "Request",
+    "Study",
+    "number_value",
+]
+
+#: Query fields of the manoeuvre and the design besides the dotted parameter names.
+MANEUVER_FIELDS = ("model", "vehicle", "gear", "v0", "maneuver", "throttle", "t_step",
+                   "t_end", "duration", "lash")
+
+#: Relative tolerance of every run (that of ``drivetrain simulate``).
+RTOL = 1e-8
+
+#: Frequencies of the Bode plot [Hz] (those of ``drivetrain bode``).
+BODE_HZ = np.logspace(-2, 2, 400)
+
+
+def number_value(name: str, text) -> float:
+    """A finite number from a query value; ParameterError naming ``name`` otherwise.
+
+    Only a plain decimal number is taken (``800``, ``1.5e3``): never an expression.
+    """
+    if isinstance(text, bool):
+        raise ParameterError(f"{name} = {text!r} is not a number")
+    try:
+        value = float(text if isinstance(text, int | float) else str(text).strip())
+    except ValueError:
+        raise ParameterError(f"{name} = {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} = {text!r} is not a finite number")
+    return value
 
 
 @dataclass(frozen=True)
-class Slider:
-    """A parameter the study varies: dotted name and its range as factors of the base value."""
+class ParameterControl:
+    """A parameter the page offers a control for.
+
+    Attributes
+    ----------
+    name : str
+        Dotted parameter name (``clutch.stiffness``).
+    component : str
+        The component (section) it belongs to.
+    value : float
+        Its value in the starting design [SI].
+    unit, meaning, symbol : str
+        From the parameter metadata.
+    allowed : str
+        The allowed values in words (``a number > 0``).
+    minimum : float or None
+        The smallest value allowed (exclusive for ``> 0``), None for any finite number.
+    """
 
     name: str
-    low: float = 0.25
-    high: float = 4.0
+    component: str
+    value: float
+    unit: str
+    meaning: str
+    symbol: str
+    allowed: str
+    minimum: float | None
 
 
-DEFAULT_SLIDERS = (
-    Slider("clutch.stiffness"),
-    Slider("clutch.damping"),
-    Slider("driveshaft.stiffness"),
-    Slider("driveshaft.damping"),
-    Slider("engine.inertia"),
-    Slider("vehicle.mass", 0.5, 2.0),
-)
+@dataclass(frozen=True)
+class Request:
+    """One design and manoeuvre, validated.
+
+    Attributes
+    ----------
+    model, vehicle : str
+    gear : int
+    v0, throttle, t_step, t_end : float
+        As the options of ``drivetrain simulate`` [m/s, %, s, s].
+    maneuver : str
+    duration : float or None
+    lash : dict of str to float
+        Lash location -> total free play [rad].
+    overrides : dict of str to str
+        Dotted parameter name -> value [SI] as ``--set`` writes it, on top of the
+        parameter set.
+    """
+
+    model: str
+    vehicle: str
+    gear: int
+    v0: float
+    maneuver: str
+    throttle: float
+    t_step: float
+    t_end: float
+    duration: float | None = None
+    lash: dict[str, float] = field(default_factory=dict)
+    overrides: dict[str, str] = field(default_factory=dict)
+
+    def args(self) -> argparse.Namespace:
+        """The options of ``drivetrain simulate`` this request stands for."""
+        return argparse.Namespace(
+            command="app", model=self.model, vehicle=self.vehicle, gear=self.gear,
+            set=[f"{k}={v}" for k, v in self.overrides.items()],
+            v0=self.v0, maneuver=self.maneuver, throttle=self.throttle, t_step=self.t_step,
+            t_end=self.t_end, duration=self.duration, table=None,
+            lash=[f"{k}={v!r}" for k, v in self.lash.items()], clutch_slip=False,
+            clamp_force=None, antijerk_gain=0.0, antijerk_tau=0.0, rtol=RTOL,
+        )
 
 
-@dataclass
-class StudyApp:
-    """State and computation of the study; :meth:`figure` draws it with sliders.
+class Study:
+    """The starting design of the app and the computations on a :class:`Request`.
 
     Parameters
     ----------
     model : str
-        Model name (default the five-state clutch-driveshaft model).
+        A named model (``drivetrain.models.MODEL_NAMES``).
     vehicle : str
-        Parameter set.
+        A shipped parameter set or a vehicle TOML file.
     gear : int
-        Gear.
-    v0 : float
-        Initial speed [m/s].
-    throttle : float
-        Tip-in throttle [%].
-    sliders : tuple of Slider
-        Parameters to vary.
-    overrides : dict
-        Dotted name -> value of the starting design (as ``--set``); the sliders
-        start from these values and span their factors of them.
+    overrides : mapping of str to str or float, optional
+        ``--set`` values of the starting design.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown model, parameter set or parameter, or a value not allowed.
     """
 
-    model: str = "clutch-driveshaft"
-    vehicle: str = "textbook"
-    gear: int = 1
-    v0: float = 5.0
-    throttle: float = 100.0
-    t_end: float = 4.0
-    sliders: tuple[Slider, ...] = DEFAULT_SLIDERS
-    values: dict[str, float] = field(default_factory=dict)
-    overrides: dict[str, float | str] = field(default_factory=dict)
+    def __init__(self, model: str = "clutch-driveshaft", vehicle: str = "textbook",
+                 gear: int = 1, overrides: Mapping | None = None):
+        from drivetrain.models import MODEL_NAMES, build_model
 
-    def __post_init__(self):
-        base = build_model(self.model, self.vehicle, self.gear, overrides=self.overrides or None)
-        self.base_values = {s.name: float(base.vehicle.get(s.name)) for s in self.sliders}
-        self.values = dict(self.base_values) | dict(self.values)
-        self._backend = _fast_backend()
-        self.baseline = self.compute(self.base_values)
-        self.current = self.compute(self.values)
+        if model not in MODEL_NAMES:
+            raise ParameterError(
+                f"--model {model!r}: the app studies a named model, one of "
+                f"{', '.join(MODEL_NAMES)}"
+            )
+        self.model = model
+        self.vehicle = str(vehicle)
+        self.gear = gear
+        self.vehicles = {self.vehicle: self._load(self.vehicle)}
+        base = self.vehicles[self.vehicle]
+        if overrides:
+            base = base.with_overrides(dict(overrides))
+        self.vehicles[self.vehicle] = base
+        self.baseline_model = build_model(model, base, gear)
+        self.controls = self._controls()
 
-    def compute(self, values: dict[str, float]) -> dict:
-        """Tip-in response and modes for parameter values (dotted name -> value)."""
-        model = build_model(
-            self.model, self.vehicle, self.gear, overrides=dict(self.overrides) | dict(values)
+    # -- the design -----------------------------------------------------------------
+    @staticmethod
+    def _load(vehicle: str):
+        from drivetrain.parameters import load_vehicle
+
+        return load_vehicle(vehicle)
+
+    def _vehicle(self, name: str):
+        """A parameter set the API may name: a shipped one or the server's own."""
+        if name not in self.vehicles:
+            from drivetrain.parameters import available_vehicles
+
+            shipped = available_vehicles()
+            if name not in shipped:
+                raise ParameterError(
+                    f"vehicle = {name!r}: expected a shipped parameter set "
+                    f"({', '.join(shipped)}) or {self.vehicle!r}, the one this app started with"
+                )
+            self.vehicles[name] = self._load(name)
+        return self.vehicles[name]
+
+    def _controls(self) -> tuple[ParameterControl, ...]:
+        """A control for each number parameter the model binds, in driveline order.
+
+        The gear ratios are chosen with the gear and the engine map is the parameter
+        set's: a changed map is a new torque law, compiled anew.
+        """
+        from drivetrain.parameters import parameter_info, parameter_names
+        from drivetrain.parameters._fields import Bound, Kind
+
+        bound = {b.dotted for b in self.baseline_model.assembly.bindings.values()}
+        bound.add("engine.braking_coefficient")  # the engine-braking law of a tip-out
+        vehicle = self.baseline_model.vehicle
+        out = []
+        for name in parameter_names():
+            info = parameter_info(name)
+            if name not in bound or info.kind is not Kind.NUMBER:
+                continue
+            value = vehicle.get(name)
+            if value is None:
+                continue
+            minimum = None if info.bound is Bound.FINITE else 0.0
+            out.append(ParameterControl(
+                name=name, component=name.split(".")[0], value=float(value), unit=info.unit,
+                meaning=info.meaning, symbol=info.symbol, allowed=info.requirement(),
+                minimum=minimum,
+            ))
+        return tuple(out)
+
+    def default_request(self) -> Request:
+        """The starting design under the default tip-in of ``drivetrain simulate``."""
+        return self.request({})
+
+    def request(self, query: Mapping[str, object] | Iterable[tuple[str, object]]) -> Request:
+        """Read a request from query parameters (strings or numbers).
+
+        Fields not given take the starting design's values and the defaults of
+        ``drivetrain simulate``; a dotted parameter name sets that parameter, its value
+        read as ``--set`` reads it (a number; a list or a choice where the parameter is
+        one), never evaluated.
+
+        Raises
+        ------
+        ParameterError
+            For an unknown field or parameter, a value that is not a number, or a value
+            the command line would refuse (with its message).
+        """
+        from drivetrain.cli.metrics_cmd import parse_lash
+        from drivetrain.models import MODEL_NAMES
+        from drivetrain.parameters import parameter_info
+        from drivetrain.simulation import MANEUVER_NAMES
+
+        items = list(query.items()) if isinstance(query, Mapping) else list(query)
+        fields: dict[str, object] = {}
+        lash: list[str] = []
+        overrides: dict[str, str] = {}
+        for key, value in items:
+            if key == "lash":
+                if str(value).strip():
+                    lash.append(str(value))
+            elif key in MANEUVER_FIELDS:
+                fields[key] = value
+            else:
+                parameter_info(key)  # an unknown name: the message lists close ones
+                # parsed as --set parses it (numbers, lists, choices: no expressions)
+                overrides[key] = repr(value) if isinstance(value, float) else str(value)
+        model = str(fields.get("model", self.model))
+        if model not in MODEL_NAMES:
+            raise ParameterError(f"model = {model!r}: expected one of {', '.join(MODEL_NAMES)}")
+        maneuver = str(fields.get("maneuver", "tip-in"))
+        if maneuver not in MANEUVER_NAMES or maneuver == "table":
+            allowed = [m for m in MANEUVER_NAMES if m != "table"]
+            raise ParameterError(f"maneuver = {maneuver!r}: expected one of {', '.join(allowed)}")
+        gear = number_value("gear", fields.get("gear", self.gear))
+        if gear != int(gear):
+            raise ParameterError(f"gear = {fields['gear']!r}: expected an integer")
+
+        def num(name: str, default):
+            return default if fields.get(name) in (None, "") else number_value(name, fields[name])
+
+        req = Request(
+            model=model,
+            vehicle=str(fields.get("vehicle", self.vehicle)),
+            gear=int(gear),
+            v0=num("v0", 5.0),
+            maneuver=maneuver,
+            throttle=num("throttle", 100.0),
+            t_step=num("t_step", 1.0),
+            t_end=num("t_end", 5.0),
+            duration=num("duration", None),
+            lash=parse_lash(lash),
+            overrides=overrides,
         )
-        result = simulate(
-            model,
-            TipIn(throttle=self.throttle),
-            v0=self.v0,
-            t_end=self.t_end,
-            backend=self._backend,
-            rtol=1e-7,
+        # the parameter set, the values and the gear are checked before anything runs
+        self.parameters(req).gear_ratio(req.gear)
+        return req
+
+    def parameters(self, req: Request):
+        """The validated parameter set of a request (the starting design's own changes
+        included when it names the server's parameter set)."""
+        params = self._vehicle(req.vehicle)
+        return params.with_overrides(req.overrides) if req.overrides else params
+
+    def model_of(self, req: Request):
+        """The linear model of a request (its equations are derived once per structure)."""
+        from drivetrain.models import build_model
+
+        return build_model(req.model, self.parameters(req), req.gear)
+
+    # -- computations ---------------------------------------------------------------
+    def simulate(self, req: Request):
+        """(model, TimeResult) of a request, as ``drivetrain simulate`` runs it."""
+        from drivetrain.cli.metrics_cmd import (
+            controller_from_args,
+            nonlinear_model_from_args,
+            uses_nonlinear,
         )
-        modal = modes(model.state_space())
-        osc = modal.is_oscillatory
-        shuffle = (
-            (float(modal.natural_frequency_hz[osc][0]), float(modal.damping_ratio[osc][0]))
-            if np.any(osc)
-            else (float("nan"), float("nan"))
-        )
-        m = result.metrics
+        from drivetrain.cli.simulate_cmd import maneuver_from_args
+
+        args = req.args()
+        maneuver = maneuver_from_args(args)
+        if uses_nonlinear(args, maneuver):
+            from drivetrain.nonlinear import simulate_nonlinear
+
+            args.vehicle = self.parameters(req)
+            args.set = []
+            model = nonlinear_model_from_args(args, clutch=maneuver.name == "launch")
+            result = simulate_nonlinear(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
+                                        controller=controller_from_args(args))
+            return model, result
+        from drivetrain.simulation import simulate
+
+        model = self.model_of(req)
+        result = simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
+                          backend=_backend())
+        return model, result
+
+    def simulation_document(self, req: Request) -> dict:
+        """``{"columns": {...}, "metrics": {...}, "units": {...}}`` of a request.
+
+        The columns are those of the ``drivetrain simulate`` CSV (display units); the
+        metrics those of ``drivetrain simulate --json`` (none for a launch).
+        """
+        _, result = self.simulate(req)
         return {
-            "time": result.time,
-            "acceleration": result["vehicle_acceleration"],
-            "engine_rpm": result["engine_speed"] * 30 / np.pi,
-            "shuffle": shuffle,
-            "peak_to_peak": m.first_cycle_peak_to_peak,
-            "settling": m.settling_time,
+            "columns": result_columns(result),
+            "metrics": result_metrics(result, req.maneuver),
+            "units": {result.signals[n].column: result.signals[n].display_unit
+                      for n in result.csv_outputs},
         }
 
-    def set_value(self, name: str, value: float) -> dict:
-        """Change one parameter and recompute; returns the new result."""
-        if name not in self.values:
-            raise KeyError(f"{name!r} is not a slider; sliders: {', '.join(self.values)}")
-        self.values[name] = float(value)
-        self.current = self.compute(self.values)
-        return self.current
+    def modes_document(self, req: Request) -> dict:
+        """The JSON of ``drivetrain modes --json`` for the request's design."""
+        from drivetrain.cli.modes_cmd import modes_document
 
-    def summary(self) -> str:
-        """One line on the shuffle mode and the first cycle, current vs start."""
-        (f0, z0), (f1, z1) = self.baseline["shuffle"], self.current["shuffle"]
-        return (
-            f"shuffle {f1:.2f} Hz (start {f0:.2f}), damping {z1:.3f} (start {z0:.3f}), "
-            f"first-cycle p2p {self.current['peak_to_peak']:.2f} m/s² "
-            f"(start {self.baseline['peak_to_peak']:.2f})"
-        )
+        return modes_document(self.model_of(req))
 
-    def figure(self):
-        """The interactive matplotlib figure (sliders update it in place)."""
-        import matplotlib.pyplot as plt
-        from matplotlib.widgets import Slider as MplSlider
+    def analysis(self, req: Request) -> dict:
+        """Modes (with each mode's energy shares per state) and the Bode data of a design."""
+        from drivetrain.cli.modes_cmd import modes_document
+        from drivetrain.linear import frequency_response, mode_shapes
 
-        fig = plt.figure(figsize=(10, 7))
-        ax_a = fig.add_axes([0.08, 0.58, 0.6, 0.36])
-        ax_w = fig.add_axes([0.08, 0.12, 0.6, 0.36], sharex=ax_a)
-        for ax, key, label in (
-            (ax_a, "acceleration", "Vehicle acceleration [m/s²]"),
-            (ax_w, "engine_rpm", "Engine speed [rpm]"),
-        ):
-            ax.plot(self.baseline["time"], self.baseline[key], color="0.6", lw=1, label="start")
-            ax.set_ylabel(label)
-            ax.grid(True, alpha=0.4)
-        (line_a,) = ax_a.plot(
-            self.current["time"], self.current["acceleration"], lw=1.5, label="current"
-        )
-        (line_w,) = ax_w.plot(self.current["time"], self.current["engine_rpm"], lw=1.5)
-        ax_a.legend(loc="lower right")
-        ax_w.set_xlabel("Time [s]")
-        text = fig.text(0.08, 0.02, self.summary(), fontsize=9)
-        widgets = []
-        for k, s in enumerate(self.sliders):
-            ax_s = fig.add_axes([0.78, 0.9 - k * 0.08, 0.17, 0.03])
-            base = self.base_values[s.name]
-            w = MplSlider(ax_s, s.name, base * s.low, base * s.high, valinit=self.values[s.name])
-            w.label.set_fontsize(8)
-            w.label.set_position((0.5, 1.6))
-            w.label.set_horizontalalignment("center")
+        model = self.model_of(req)
+        doc = modes_document(model, shapes=True)
+        energy = mode_shapes(model.state_space(energy_coordinates=True))
+        share = np.abs(energy.shapes) ** 2
+        share = share / share.sum(axis=0, keepdims=True)
+        for k, entry in enumerate(doc["modes"]):
+            entry["energy_share"] = dict(zip(energy.state_names, share[:, k].tolist(),
+                                             strict=True))
+        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
+        fr = frequency_response(ss, 2 * np.pi * BODE_HZ)
+        bode = {"frequency_hz": BODE_HZ.tolist()}
+        for out in ss.output_names:
+            h = fr.pair(out, "engine_torque")
+            with np.errstate(divide="ignore"):
+                bode[out] = {
+                    "magnitude_db": (20 * np.log10(np.abs(h))).tolist(),
+                    "phase_deg": np.degrees(np.unwrap(np.angle(h))).tolist(),
+                    "reference": fr.reference_unit(out, "engine_torque"),
+                }
+        return {"modes": doc, "bode": bode}
 
-            def update(value, name=s.name):
-                cur = self.set_value(name, value)
-                line_a.set_ydata(cur["acceleration"])
-                line_w.set_ydata(cur["engine_rpm"])
-                ax_a.relim()
-                ax_a.autoscale_view()
-                text.set_text(self.summary())
-                fig.canvas.draw_idle()
+    def vehicle_toml(self, req: Request) -> str:
+        """The request's design as a vehicle TOML that ``--vehicle FILE`` loads."""
+        from drivetrain.parameters import vehicle_to_toml
 
-            w.on_changed(update)
-            widgets.append(w)
-        fig._drivetrain_widgets = widgets  # keep the sliders alive with the figure
-        fig.suptitle(f"{self.model}: tip-in to {self.throttle:.0f} % from {self.v0} m/s")
-        return fig
+        return vehicle_to_toml(self.parameters(req))
+
+    def equations_text(self) -> str:
+        """The starting model's state equations, as ``drivetrain equations`` prints them."""
+        m = self.baseline_model
+        return f"# {m.name}: {m.spec.description} ({m.spec.figure})\n{m.equations.to_text()}"
+
+    def word_bond_graph(self) -> list[tuple[str, str]]:
+        """The starting model's word bond graph: (component, component) power bonds."""
+        return list(self.baseline_model.assembly.links)
 
 
-def _fast_backend() -> str:
+def result_columns(result) -> dict[str, list[float]]:
+    """The columns of a run's ``drivetrain simulate`` CSV: ``time_s`` and each output in
+    display units."""
+    columns = {"time_s": np.asarray(result.time, dtype=float).tolist()}
+    for name in result.csv_outputs:
+        col, values = result.display(name)
+        columns[col] = np.asarray(values, dtype=float).tolist()
+    return columns
+
+
+def result_metrics(result, maneuver: str) -> dict | None:
+    """The driveability metrics of ``drivetrain simulate --json`` (NaN as None), or None
+    for a launch."""
+    if maneuver == "launch":
+        return None
+    return {k: (None if isinstance(v, float) and v != v else v)
+            for k, v in result.metrics.to_dict().items()}
+
+
+@lru_cache(maxsize=1)
+def _backend() -> str:
+    """The compiled kernel where numba is installed, else scipy's solver."""
     try:
         import numba  # noqa: F401
     except ImportError:  # pragma: no cover - numba is in the fast extra

@@ -1,58 +1,91 @@
-"""``drivetrain app``: an interactive window with sliders for a design study."""
+"""``drivetrain app``: the study app, a local web page (docs/app.md)."""
 
 from __future__ import annotations
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "run", "serve"]
 
 
 def add_parser(sub):
     p = sub.add_parser(
         "app",
-        help="interactive study: sliders for stiffness, damping, inertia; live tip-in",
-        description="Open an interactive window: move the sliders and watch the tip-in and "
-        "the shuffle mode change. With --snapshot, save the window as an image instead.",
+        help="study app in the browser: every parameter, live response, modes, Bode",
+        description="Serve the study app on this machine and open it in the browser: "
+        "move any parameter of the model and see the time response, the modes, the Bode "
+        "plot and the driveability metrics change against the starting design. The page "
+        "and its JSON API (/api/simulate, /api/modes) work offline.",
     )
-    from drivetrain.cli.common import add_model_option
+    from drivetrain.cli.common import add_model_options
 
-    add_model_option(p)
+    add_model_options(p)
     p.add_argument(
-        "--vehicle",
-        default="textbook",
-        metavar="SET_OR_TOML",
-        help="shipped parameter set name or a TOML file the sliders start from (default "
-        "textbook)",
+        "--host",
+        default="127.0.0.1",
+        help="address to listen on, and only there (default 127.0.0.1: this machine only)",
     )
-    p.add_argument("--gear", type=int, default=1, metavar="N", help="selected gear (default 1)")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="start from this parameter value, e.g. --set clutch.stiffness=800 (repeatable)",
-    )
-    p.add_argument(
-        "--snapshot",
-        default=None,
-        metavar="FILE.png",
-        help="save the study window to a file instead of opening it",
-    )
+    p.add_argument("--port", type=int, default=8050, help="port (default 8050)")
+    p.add_argument("--no-open", action="store_true", help="do not open the browser")
     return p
 
 
 def run(args) -> int:
-    from drivetrain.app import StudyApp
-    from drivetrain.cli.common import FIGURE, check_output, output_error, parse_sets, save_figure
+    from drivetrain.errors import ParameterError
 
-    check_output(args.snapshot, "--snapshot", FIGURE)
-    app = StudyApp(
-        model=args.model, vehicle=args.vehicle, gear=args.gear, overrides=parse_sets(args.set)
-    )
-    fig = app.figure()
-    if args.snapshot:
-        with output_error("--snapshot", args.snapshot):
-            save_figure(fig, args.snapshot)
-        return 0
-    import matplotlib.pyplot as plt
+    if not 0 <= args.port <= 65535:
+        raise ParameterError(f"--port {args.port}: expected a port number from 0 to 65535")
+    try:
+        from drivetrain.app import create_app
+    except ImportError:  # pragma: no cover - dash is in the app extra
+        raise ParameterError(
+            "drivetrain app needs dash: pip install 'drivetrain[app]'"
+        ) from None
+    from drivetrain.app import Study
+    from drivetrain.cli.common import parse_sets
 
-    plt.show()
+    study = Study(args.model, args.vehicle, args.gear, parse_sets(args.set))
+    app = create_app(study)
+    serve(app, args.host, args.port, open_browser=not args.no_open)
     return 0
+
+
+def serve(app, host: str, port: int, *, open_browser: bool = False, ready=None) -> None:
+    """Serve a Dash app on ``host:port`` until interrupted (threads: one per request).
+
+    Parameters
+    ----------
+    app : dash.Dash
+    host : str
+        The one address listened on.
+    port : int
+        0 picks a free port.
+    open_browser : bool
+        Open the page in the default browser once the server listens.
+    ready : callable, optional
+        Called with the URL once the server listens.
+    """
+    import sys
+
+    from werkzeug.serving import make_server
+
+    from drivetrain.errors import DrivetrainError
+
+    try:
+        server = make_server(host, port, app.server, threaded=True)
+    except (OSError, SystemExit) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
+        raise DrivetrainError(f"--host {host} --port {port}: cannot listen there ({reason})") \
+            from None
+    shown = f"[{host}]" if ":" in host else host
+    url = f"http://{shown}:{server.server_port}/"
+    print(f"drivetrain app: serving {url} (Ctrl+C stops)", file=sys.stderr, flush=True)
+    if ready is not None:
+        ready(url)
+    if open_browser:
+        import webbrowser
+
+        webbrowser.open(url)
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.server_close()

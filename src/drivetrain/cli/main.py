@@ -53,7 +53,7 @@ HELP = {
     "sweep": "parameter sweep (in-process or on a Dask cluster)",
     "metrics": "driveability metrics of a manoeuvre",
     "campbell": "Campbell diagram of the modes against engine orders",
-    "app": "interactive study window with sliders",
+    "app": "study app in the browser: every parameter, live response and modes",
     "cache": "show or clear the cache of compiled kernels and derived equations",
 }
 

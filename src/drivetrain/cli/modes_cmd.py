@@ -6,7 +6,7 @@ import json
 
 from drivetrain.cli.common import add_model_options, numeric_model_from_args
 
-__all__ = ["add_parser", "run"]
+__all__ = ["add_parser", "run", "modes_document"]
 
 
 def add_parser(sub):
@@ -28,27 +28,44 @@ def add_parser(sub):
     return p
 
 
+def modes_document(model, *, shapes: bool = False) -> dict:
+    """The JSON document of ``drivetrain modes --json`` for a model.
+
+    Parameters
+    ----------
+    model : DrivelineModel or NumericModel
+        The model (anything with ``name`` and ``state_space``).
+    shapes : bool
+        Also list each mode's dominant states and components.
+    """
+    from drivetrain.linear import mode_names, mode_shapes, modes
+
+    result = modes(model.state_space())
+    # compare mode shapes by stored energy, not by the states' mixed units
+    energy = mode_shapes(model.state_space(energy_coordinates=True))
+    doc = {"model": model.name, **result.to_json_dict()}
+    for entry, name in zip(doc["modes"], mode_names(energy), strict=True):
+        entry["name"] = name
+    if shapes:
+        for entry, states, comps in zip(
+            doc["modes"], energy.dominant_states, energy.dominant_components, strict=True
+        ):
+            entry["dominant_states"] = list(states)
+            entry["dominant_components"] = list(comps)
+    return doc
+
+
 def run(args) -> int:
     from drivetrain.linear import mode_names, mode_shapes, modes
 
     model = numeric_model_from_args(args)
-    ss = model.state_space()
-    result = modes(ss)
+    if args.json:
+        print(json.dumps(modes_document(model, shapes=args.shapes), indent=2))
+        return 0
+    result = modes(model.state_space())
     # compare mode shapes by stored energy, not by the states' mixed units
     shapes = mode_shapes(model.state_space(energy_coordinates=True))
     names = mode_names(shapes)
-    if args.json:
-        doc = {"model": model.name, **result.to_json_dict()}
-        for entry, name in zip(doc["modes"], names, strict=True):
-            entry["name"] = name
-        if args.shapes:
-            for entry, states, comps in zip(
-                doc["modes"], shapes.dominant_states, shapes.dominant_components, strict=True
-            ):
-                entry["dominant_states"] = list(states)
-                entry["dominant_components"] = list(comps)
-        print(json.dumps(doc, indent=2))
-        return 0
     print(f"{model.name}, gear {model.gear}")
     header, rule, *rows = result.table().split("\n")
     print(f"{header}  Mode")

@@ -150,14 +150,13 @@ class DrivelineModel:
         symbolic engine-torque law of the manoeuvre segments, with the parameters
         as a runtime vector; the steady states and time responses run on it.
         """
+        from drivetrain.cache import remember
         from drivetrain.compiled.plain import plain_system
         from drivetrain.engine import EngineTorqueMap
         from drivetrain.models.system import ModelPlan, NumericModel
         from drivetrain.simulation.compiled import TIME, maneuver_system
-        from drivetrain.simulation.excursions import maneuver_signals
-
-        from drivetrain.cache import remember
         from drivetrain.simulation.compiled import structure_key as system_key
+        from drivetrain.simulation.excursions import maneuver_signals
 
         def build():
             params, rhs, outputs = maneuver_system(

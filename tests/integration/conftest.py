@@ -1,0 +1,31 @@
+"""A ``drivetrain app`` server for the app tests: the real command in its own process."""
+
+from __future__ import annotations
+
+import os
+import queue
+import subprocess
+import sys
+import threading
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def app_server():
+    """URL of ``drivetrain app --no-open --port 0`` (the default host, 127.0.0.1)."""
+    pytest.importorskip("dash", reason="the app needs the app extra (dash)")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "drivetrain.cli.main", "app", "--no-open", "--port", "0"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=dict(os.environ),
+    )
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stderr], daemon=True).start()
+    try:
+        # the first start in a new cache directory compiles the model's kernel
+        line = lines.get(timeout=120)
+        assert line.startswith("drivetrain app: serving http://127.0.0.1:"), line
+        yield line.split()[3]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
