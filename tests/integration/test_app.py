@@ -172,12 +172,14 @@ def test_the_design_toml_loads_as_the_same_design(tmp_path, capsys):
 def test_the_page_update_compares_with_the_baseline():
     from drivetrain.app import Study
     from drivetrain.app.page import page_update
+    from drivetrain.cli.modes_cmd import modes_document
+    from drivetrain.models import build_model
 
     study = Study()
 
-    def baseline_of(req):
+    def baseline_of(req, part):
         base = study.request({"maneuver": req.maneuver})
-        return study.simulate(base)[1], study.analysis(base)
+        return study.simulate(base)[1] if part == "response" else study.analysis(base)
 
     out = page_update(study, [("driveshaft.damping", 400.0)], baseline_of)
     assert out["error"] == ""
@@ -188,6 +190,14 @@ def test_the_page_update_compares_with_the_baseline():
     assert_allclose(float(rows["damping_ratio"][4].split()[0]), want, rtol=1e-3)
     bad = page_update(study, [("driveshaft.damping", -1.0)], baseline_of)
     assert bad["error"].startswith("driveshaft.damping = -1.0 is not allowed")
+    # the analysis part: the modes of the design against those of the baseline
+    modes = page_update(study, [("driveshaft.damping", 400.0)], baseline_of, "analysis")
+    shuffle = next(r for r in modes["modes"] if r[1] == "shuffle")
+    expected = modes_document(build_model(overrides={"driveshaft.damping": 400.0}))
+    want = next(m for m in expected["modes"] if m["name"] == "shuffle")
+    assert_allclose(float(shuffle[4]), want["damping_ratio"], rtol=1e-3)
+    base = next(m for m in modes_document(build_model())["modes"] if m["name"] == "shuffle")
+    assert_allclose(float(shuffle[6]), base["damping_ratio"], rtol=1e-3)
 
 
 def _json_run(args):

@@ -21,7 +21,7 @@ __all__ = [
 ]
 
 #: Samples per plotted trace at most; the CSV and the API keep every sample.
-MAX_PLOT_POINTS = 1000
+MAX_PLOT_POINTS = 400
 
 #: Panels of the time plots: (title, outputs drawn in it). An output the model lacks is
 #: left out; a panel with none is not drawn.
@@ -82,7 +82,7 @@ def time_figure(current, baseline) -> dict:
         layout[f"yaxis{axis}"]["title"] = {"text": f"{title} [{', '.join(sorted(units))}]"}
     layout[f"xaxis{rows if rows > 1 else ''}"]["title"] = {"text": "Time [s]"}
     layout.update(height=220 * rows + 60, margin={"l": 70, "r": 10, "t": 20, "b": 40},
-                  legend={"orientation": "h", "y": -0.08}, uirevision="time")
+                  showlegend=False, uirevision="time")
     return {"data": data, "layout": layout}
 
 

@@ -14,7 +14,7 @@ import math
 from functools import lru_cache
 
 from drivetrain.app import figures
-from drivetrain.app.study import Request, Study
+from drivetrain.app.study import Request, Study, result_metrics
 from drivetrain.errors import DrivetrainError
 
 __all__ = ["create_app", "page_update", "query_from_controls"]
@@ -58,31 +58,51 @@ def query_from_controls(names, values, maneuver, throttle, t_step, t_end, v0, ge
     return query
 
 
-def page_update(study: Study, query, baseline_of) -> dict:
-    """Everything the page shows for a query: figures, tables and a message.
+def page_update(study: Study, query, baseline_of, part: str = "response") -> dict:
+    """What the page shows for a query: the response part or the analysis part.
 
-    ``baseline_of(request)`` gives the baseline design's results under the request's
-    manoeuvre. A query the command line would refuse gives its message and no figures.
+    Parameters
+    ----------
+    study : Study
+    query : sequence of (str, object)
+        The API query of the controls (:func:`query_from_controls`).
+    baseline_of : callable
+        ``baseline_of(request, part)``: the baseline design's TimeResult (``part``
+        ``"response"``) or analysis (``"analysis"``) under the request's manoeuvre.
+    part : {"response", "analysis"}
+        ``"response"``: the time plots, the metrics table and a summary line;
+        ``"analysis"``: the modes table, the shuffle mode's shape and the Bode plot.
+        The page asks for both at once, and the server answers them in parallel.
+
+    Returns
+    -------
+    dict
+        The figures and table rows, and ``"error"``: the message of a query the command
+        line would refuse (then nothing else), or ``""``.
     """
     try:
         req = study.request(query)
-        model, result = study.simulate(req)
-        analysis = study.analysis(req)
+        if part == "response":
+            model, result = study.simulate(req)
+        else:
+            analysis = study.analysis(req)
     except DrivetrainError as exc:
         return {"error": str(exc)}
-    base_result, base_analysis = baseline_of(req)
+    base = baseline_of(req, part)
+    if part != "response":
+        base_modes = base and base["modes"]
+        return {
+            "error": "",
+            "bode": figures.bode_figure(analysis["bode"], base and base["bode"]),
+            "shape": figures.shape_figure(analysis["modes"], base_modes),
+            "modes": figures.mode_rows(analysis["modes"], base_modes),
+        }
     units = type(result.metrics).units() if req.maneuver != "launch" else {}
-    from drivetrain.app.study import result_metrics
-
     metrics = result_metrics(result, req.maneuver)
-    base_metrics = None if base_result is None else result_metrics(base_result, req.maneuver)
+    base_metrics = None if base is None else result_metrics(base, req.maneuver)
     return {
         "error": "",
-        "time": figures.time_figure(result, base_result),
-        "bode": figures.bode_figure(analysis["bode"], base_analysis and base_analysis["bode"]),
-        "shape": figures.shape_figure(analysis["modes"],
-                                      base_analysis and base_analysis["modes"]),
-        "modes": figures.mode_rows(analysis["modes"], base_analysis and base_analysis["modes"]),
+        "time": figures.time_figure(result, base),
         "metrics": figures.metric_rows(metrics, base_metrics, units),
         "summary": _summary(model, req, result),
     }
@@ -260,22 +280,26 @@ def create_app(study: Study):
     names = [c.name for c in study.controls]
 
     @lru_cache(maxsize=32)
-    def baseline_for(maneuver_key):
+    def baseline_for(maneuver_key, part):
         req = study.request(maneuver_key)
         try:
-            _, result = study.simulate(req)
+            return study.simulate(req)[1] if part == "response" else study.analysis(req)
         except DrivetrainError:
-            return None, None
-        return result, study.analysis(req)
+            return None
 
-    def baseline_of(req: Request):
-        return baseline_for((("model", req.model), ("vehicle", req.vehicle),
-                             ("gear", req.gear), ("v0", req.v0), ("maneuver", req.maneuver),
-                             ("throttle", req.throttle), ("t_step", req.t_step),
-                             ("t_end", req.t_end)) + tuple(
-            ("lash", f"{k}={v!r}") for k, v in req.lash.items()))
+    def baseline_of(req: Request, part: str):
+        """The starting design under the request's manoeuvre (its gear and lash too)."""
+        key = (("model", req.model), ("vehicle", req.vehicle), ("gear", req.gear),
+               ("v0", req.v0), ("maneuver", req.maneuver), ("throttle", req.throttle),
+               ("t_step", req.t_step), ("t_end", req.t_end))
+        key += tuple(("lash", f"{k}={v!r}") for k, v in req.lash.items())
+        return baseline_for(key, part)
 
-    baseline_of(default)  # compiles the structure's kernel before the first page asks
+    # compiles the structure's kernels before the first page asks
+    result = baseline_of(default, "response")
+    if result is not None:
+        result_metrics(result, default.maneuver)  # the rigid-body trend's kernel too
+    baseline_of(default, "analysis")
 
     controls = [Input({"type": "param", "name": ALL}, "value"), Input("maneuver", "value"),
                 Input("throttle", "value"), Input("t_step", "value"), Input("t_end", "value"),
@@ -288,18 +312,25 @@ def create_app(study: Study):
                                    bool(lash_on), location, size)
 
     @app.callback(
-        Output("time-plots", "figure"), Output("bode-plot", "figure"),
-        Output("shape-plot", "figure"), Output("modes-table", "children"),
-        Output("metrics-table", "children"), Output("error", "children"),
-        Output("summary", "children"), *controls,
+        Output("time-plots", "figure"), Output("metrics-table", "children"),
+        Output("error", "children"), Output("summary", "children"), *controls,
     )
-    def update(values, *rest):
-        out = page_update(study, query(values, *rest), baseline_of)
+    def update_response(values, *rest):
+        out = page_update(study, query(values, *rest), baseline_of, "response")
         if out["error"]:
-            return (no_update,) * 5 + (out["error"], no_update)
-        return (out["time"], out["bode"], out["shape"],
-                _table(MODE_HEADER, out["modes"], "modes"),
-                _table(METRIC_HEADER, out["metrics"], "metrics"), "", out["summary"])
+            return no_update, no_update, out["error"], no_update
+        return (out["time"], _table(METRIC_HEADER, out["metrics"], "metrics"), "",
+                out["summary"])
+
+    @app.callback(
+        Output("bode-plot", "figure"), Output("shape-plot", "figure"),
+        Output("modes-table", "children"), *controls,
+    )
+    def update_analysis(values, *rest):
+        out = page_update(study, query(values, *rest), baseline_of, "analysis")
+        if out["error"]:  # the response callback shows the message
+            return no_update, no_update, no_update
+        return out["bode"], out["shape"], _table(MODE_HEADER, out["modes"], "modes")
 
     @app.callback(
         Output({"type": "param", "name": ALL}, "value"), Output("maneuver", "value"),
@@ -352,13 +383,12 @@ def create_app(study: Study):
 
 
 def _json_safe(doc):
-    """The document with NaN and infinities as null (JSON has neither)."""
+    """The document with NaN and infinities as null (JSON has neither); lists of numbers
+    come finite already (:func:`~drivetrain.app.study.finite_list`)."""
     if isinstance(doc, dict):
         return {k: _json_safe(v) for k, v in doc.items()}
-    if isinstance(doc, list | tuple):
-        if doc and all(type(v) is float for v in doc):
-            return [v if math.isfinite(v) else None for v in doc]
-        return [_json_safe(v) for v in doc]
     if isinstance(doc, float) and not math.isfinite(doc):
         return None
+    if isinstance(doc, list) and doc and not isinstance(doc[0], float | None):
+        return [_json_safe(v) for v in doc]
     return doc

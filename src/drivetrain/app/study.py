@@ -29,7 +29,10 @@ __all__ = [
     "ParameterControl",
     "Request",
     "Study",
+    "finite_list",
     "number_value",
+    "result_columns",
+    "result_metrics",
 ]
 
 #: Query fields of the manoeuvre and the design besides the dotted parameter names.
@@ -348,12 +351,15 @@ class Study:
 
         return modes_document(self.model_of(req))
 
-    def analysis(self, req: Request) -> dict:
-        """Modes (with each mode's energy shares per state) and the Bode data of a design."""
+    def analysis(self, req: Request, model=None) -> dict:
+        """Modes (with each mode's energy shares per state) and the Bode data of a design.
+
+        ``model`` is the request's linear model where the caller has it already.
+        """
         from drivetrain.cli.modes_cmd import modes_document
         from drivetrain.linear import frequency_response, mode_shapes
 
-        model = self.model_of(req)
+        model = self.model_of(req) if model is None else model
         doc = modes_document(model, shapes=True)
         energy = mode_shapes(model.state_space(energy_coordinates=True))
         share = np.abs(energy.shapes) ** 2
@@ -368,8 +374,8 @@ class Study:
             h = fr.pair(out, "engine_torque")
             with np.errstate(divide="ignore"):
                 bode[out] = {
-                    "magnitude_db": (20 * np.log10(np.abs(h))).tolist(),
-                    "phase_deg": np.degrees(np.unwrap(np.angle(h))).tolist(),
+                    "magnitude_db": finite_list(20 * np.log10(np.abs(h))),
+                    "phase_deg": finite_list(np.degrees(np.unwrap(np.angle(h)))),
                     "reference": fr.reference_unit(out, "engine_torque"),
                 }
         return {"modes": doc, "bode": bode}
@@ -390,13 +396,23 @@ class Study:
         return list(self.baseline_model.assembly.links)
 
 
-def result_columns(result) -> dict[str, list[float]]:
+def finite_list(values) -> list:
+    """The values as a list of floats, NaN and infinities as None (JSON has neither)."""
+    a = np.asarray(values, dtype=float)
+    out = a.tolist()
+    bad = np.flatnonzero(~np.isfinite(a))
+    for i in bad:
+        out[i] = None
+    return out
+
+
+def result_columns(result) -> dict[str, list[float | None]]:
     """The columns of a run's ``drivetrain simulate`` CSV: ``time_s`` and each output in
-    display units."""
-    columns = {"time_s": np.asarray(result.time, dtype=float).tolist()}
+    display units (a value that is not finite as None)."""
+    columns = {"time_s": finite_list(result.time)}
     for name in result.csv_outputs:
         col, values = result.display(name)
-        columns[col] = np.asarray(values, dtype=float).tolist()
+        columns[col] = finite_list(values)
     return columns
 
 

@@ -1,0 +1,206 @@
+"""Benchmark: how fast the study app answers a control change, against the command line.
+
+Starts ``drivetrain app --no-open --port 0`` (the five-state ``clutch-driveshaft``
+model, textbook set) in its own process, waits for it to listen (the kernel is
+compiled then, once per cache directory), and times, each with a new parameter value
+so that nothing is answered from a result cache:
+
+* ``GET /api/simulate`` (a 5 s tip-in, 5001 samples of every CSV column, and the
+  metrics) and ``GET /api/modes``, over HTTP, warm;
+* a control change in the page, in the system's Chromium driven by Playwright, from
+  pressing Enter in a parameter box until the time plot shows the new design, and
+  until the modes table does (the server's two callbacks, the JSON of three figures
+  and two tables, and the drawing); left out where there is no Chromium or no
+  playwright;
+* the server's share of a control change, in this process: both callbacks' work
+  and the JSON of what they return.
+
+Baselines in the same run: a ``drivetrain simulate --json`` process for a new
+``--set`` value (what answering by the command line costs) and one LSODA run of the
+same tip-in in this process (``simulate`` with the scipy backend on the model's
+numeric system, metrics included).
+
+Targets: the page updates in under 200 ms and ``/api/simulate`` answers in under
+100 ms warm, on 2 cores.
+
+Run with ``python benchmarks/bench_app.py [--repeat 15]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import queue
+import shutil
+import statistics
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+
+
+def start_server():
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "drivetrain.cli.main", "app", "--no-open", "--port", "0"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+    )
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(x) for x in proc.stderr], daemon=True).start()
+    line = lines.get(timeout=300)
+    if not line.startswith("drivetrain app: serving"):
+        proc.kill()
+        raise SystemExit(f"the app did not start: {line}")
+    return proc, line.split()[3]
+
+
+def timed_get(url: str) -> float:
+    t = time.perf_counter()
+    with urllib.request.urlopen(url, timeout=60) as reply:
+        reply.read()
+    return time.perf_counter() - t
+
+
+def api_times(base: str, path: str, repeat: int, offset: float) -> list[float]:
+    timed_get(f"{base}{path}?clutch.stiffness={offset}")  # warm: first request of the kind
+    return [timed_get(f"{base}{path}?clutch.stiffness={offset + k + 1}") for k in range(repeat)]
+
+
+PLOTTED = ("() => document.querySelector('#time-plots .js-plotly-plot').data"
+           ".find(d => d.meta.design === 'current').y[200]")
+
+
+def browser_times(base: str, repeat: int) -> tuple[list[float], list[float]] | str:
+    """(until the time plot shows the new design, until the modes table does) [s]."""
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        return "no system Chromium"
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return "no playwright"
+    plots, tables = [], []
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1400, "height": 1000})
+        page.goto(base)
+        page.wait_for_selector("#modes td", timeout=60_000)
+        box = page.locator("input[id*='\"clutch.stiffness\"']")
+        for k in range(repeat + 1):
+            before, plotted = page.inner_text("#modes"), page.evaluate(PLOTTED)
+            box.fill(str(600 + 10 * k))
+            t = time.perf_counter()
+            box.press("Enter")
+            page.wait_for_function(f"v => ({PLOTTED})() !== v", arg=plotted, timeout=20_000,
+                                   polling="raf")
+            t_plot = time.perf_counter() - t
+            page.wait_for_function("t => document.querySelector('#modes').innerText !== t",
+                                   arg=before, timeout=20_000, polling="raf")
+            if k:  # the first change warms the page's plotting
+                plots.append(t_plot)
+                tables.append(time.perf_counter() - t)
+        browser.close()
+    return plots, tables
+
+
+def server_times(repeat: int) -> list[float]:
+    """The server's share of a control change: both callbacks' work and their JSON."""
+    import plotly.io.json
+
+    from drivetrain.app import Study, create_app
+    from drivetrain.app.page import page_update
+
+    study = Study()
+    create_app(study)  # warms the kernels as the server does
+
+    def baseline_of(req, part, cache={}):  # noqa: B006 - one baseline per part
+        if part not in cache:
+            cache[part] = (study.simulate(req)[1] if part == "response"
+                           else study.analysis(req))
+        return cache[part]
+
+    out = []
+    for k in range(repeat + 1):
+        query = [("clutch.stiffness", 610.0 + 10 * k)]
+        t = time.perf_counter()
+        for part in ("response", "analysis"):
+            plotly.io.json.to_json_plotly(page_update(study, query, baseline_of, part))
+        if k:
+            out.append(time.perf_counter() - t)
+    return out
+
+
+def cli_times(repeat: int) -> list[float]:
+    out = []
+    for k in range(repeat):
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "drivetrain.cli.main", "simulate", "--json",
+                        "--set", f"clutch.stiffness={700 + k}"], check=True,
+                       stdout=subprocess.DEVNULL)
+        out.append(time.perf_counter() - t)
+    return out
+
+
+def lsoda_times(repeat: int) -> list[float]:
+    from drivetrain.models import build_model
+    from drivetrain.simulation import TipIn, simulate
+
+    out = []
+    for k in range(repeat + 1):
+        model = build_model(overrides={"clutch.stiffness": 900.0 + k}).numeric
+        t = time.perf_counter()
+        simulate(model, TipIn(), v0=5.0, t_end=5.0, rtol=1e-8).metrics.to_dict()
+        if k:
+            out.append(time.perf_counter() - t)
+    return out
+
+
+def row(label: str, times: list[float] | str, baseline: float | None = None) -> None:
+    if isinstance(times, str):
+        print(f"{label:44s} skipped ({times})")
+        return
+    med = statistics.median(times)
+    ratio = f"   {baseline / med:7.1f}x faster than the CLI" if baseline else ""
+    print(f"{label:44s} median {1e3 * med:8.1f} ms  max {1e3 * max(times):8.1f} ms{ratio}")
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeat", type=int, default=15)
+    args = p.parse_args(argv)
+    print(f"cores: {os.cpu_count()}, python {sys.version.split()[0]}")
+    t = time.perf_counter()
+    proc, base = start_server()
+    print(f"server up in {time.perf_counter() - t:.1f} s at {base}")
+    try:
+        sim = api_times(base, "api/simulate", args.repeat, 500.0)
+        modes = api_times(base, "api/modes", args.repeat, 800.0)
+        page = browser_times(base, args.repeat)
+        with urllib.request.urlopen(f"{base}api/simulate?clutch.stiffness=777") as reply:
+            samples = len(json.load(reply)["columns"]["time_s"])
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+    cli = cli_times(max(3, args.repeat // 5))
+    lsoda = lsoda_times(args.repeat)
+    cli_med = statistics.median(cli)
+    print(f"\nclutch-driveshaft tip-in to 5 s, {samples} samples, a new clutch.stiffness "
+          "each time")
+    row("baseline: drivetrain simulate --json process", cli)
+    row("baseline: one LSODA run + metrics (in process)", lsoda)
+    row("GET /api/simulate (warm)", sim, cli_med)
+    row("GET /api/modes (warm)", modes, cli_med)
+    if isinstance(page, str):
+        row("page: control change until the plot updates", page)
+    else:
+        row("page: control change until the plot updates", page[0], cli_med)
+        row("page: control change until the modes update", page[1], cli_med)
+    row("server share of a control change (in process)", server_times(args.repeat), cli_med)
+    ratio = statistics.median(lsoda) / statistics.median(sim)
+    print(f"\nLSODA run / GET /api/simulate: {ratio:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
