@@ -1,9 +1,16 @@
-"""The study app's server and JSON API against the command line's own results."""
+"""The study app: its server and JSON API against the command line's own results, and
+the page in a real browser.
+
+One server (the ``app_server`` fixture) serves every test here, so that its model's
+kernel is compiled once.
+"""
 
 from __future__ import annotations
 
 import json
+import os
 import re
+import shutil
 import urllib.error
 import urllib.parse
 import urllib.request
@@ -169,6 +176,22 @@ def test_the_design_toml_loads_as_the_same_design(tmp_path, capsys):
                     [m["natural_frequency_hz"] for m in json.loads(ref)["modes"]], rtol=1e-12)
 
 
+def test_the_csv_download_is_the_cli_csv(tmp_path, capsys):
+    from drivetrain.app import Study
+
+    study = Study()
+    got = tmp_path / "app.csv"
+    got.write_text(study.csv_text(study.request({"clutch.damping": "20", "t_end": "2"})))
+    want = tmp_path / "cli.csv"
+    rc, _, _ = cli(capsys, "simulate", "--set", "clutch.damping=20", "--t-end", "2",
+                   "--out", want)
+    assert rc == 0
+    assert got.read_text().splitlines()[0] == want.read_text().splitlines()[0]
+    a, b = read_csv(got), read_csv(want)
+    for name in b:
+        assert_allclose(a[name], b[name], rtol=1e-5, atol=1e-5 * np.max(np.abs(b[name])))
+
+
 def test_the_page_update_compares_with_the_baseline():
     from drivetrain.app import Study
     from drivetrain.app.page import page_update
@@ -219,3 +242,95 @@ def test_app_refuses_bad_options_in_one_line(capsys, args, text):
     rc, out, err = cli(capsys, "app", "--no-open", *args)
     assert rc == 2 and out == ""
     assert err.count("\n") == 1 and text in err and "Traceback" not in err
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="no system Chromium (Debian package 'chromium'; .ci/run installs it)"
+)
+
+# the current design's vehicle acceleration as plotted (each trace names its output and
+# design in its meta)
+CURRENT_ACCELERATION = (
+    "() => { const g = document.querySelector('#time-plots .js-plotly-plot');"
+    " const t = g.data.find(d => d.meta.output === 'vehicle_acceleration'"
+    " && d.meta.design === 'current'); return t.y; }"
+)
+
+
+def modes_text(page) -> str:
+    return page.inner_text("#modes")
+
+
+def set_parameter(page, name: str, value: float) -> None:
+    """Type a value into a parameter's box and wait for the modes table and the time plot
+    (two callbacks) to change."""
+    before, plotted = modes_text(page), page.evaluate(CURRENT_ACCELERATION)
+    box = page.locator(f"input[id*='\"{name}\"']")
+    box.fill(str(value))
+    box.press("Enter")
+    page.wait_for_function("t => document.querySelector('#modes').innerText !== t",
+                           arg=before, timeout=20_000)
+    page.wait_for_function(
+        f"s => Math.abs(({CURRENT_ACCELERATION})().reduce((a, b) => a + b, 0) - s) > 1e-9",
+        arg=sum(plotted), timeout=20_000)
+
+
+@needs_chromium
+def test_in_a_browser_moving_a_parameter_changes_the_plots_and_the_modes(app_server, tmp_path):
+    """In a real browser: Playwright driving the system's Chromium.
+
+    Playwright's own browser download is not used: the test passes the executable of
+    the system's ``chromium`` (the Debian package, which ``.ci/run`` installs) and
+    skips only where there is none. ``DRIVETRAIN_APP_SCREENSHOT=docs/app.png`` keeps
+    the screenshot it takes (the README's picture).
+    """
+    sync_api = pytest.importorskip("playwright.sync_api", reason="needs playwright (dev extra)")
+    host = urllib.parse.urlsplit(app_server).netloc
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        try:
+            first = browser.new_page(viewport={"width": 1400, "height": 1000})
+            other = browser.new_context().new_page()
+            hosts = set()
+            for page in (first, other):
+                page.on("request", lambda r: hosts.add(urllib.parse.urlsplit(r.url).netloc))
+                page.goto(app_server)
+                page.wait_for_selector("#modes td", timeout=30_000)
+            before_plot = first.evaluate(CURRENT_ACCELERATION)
+            before_modes = modes_text(first)
+
+            set_parameter(first, "clutch.stiffness", 800)
+            after_plot = first.evaluate(CURRENT_ACCELERATION)
+            assert len(after_plot) == len(before_plot)
+            assert max(abs(a - b) for a, b in zip(after_plot, before_plot, strict=True)) > 0.01
+            # the table shows the modes of the new design (the API's, 4 digits)
+            _, expected = get(app_server, "/api/modes", {"clutch.stiffness": 800})
+            rows = [r.split("\t") for r in modes_text(first).splitlines()[1:]]
+            assert [r[1] for r in rows] == [m["name"] for m in expected["modes"]]
+            assert_allclose([float(r[3]) for r in rows],
+                            [m["natural_frequency_hz"] for m in expected["modes"]], rtol=1e-3)
+            assert modes_text(first) != before_modes
+
+            # a second session changes its own design only
+            first_modes = modes_text(first)
+            set_parameter(other, "driveshaft.damping", 400)
+            assert modes_text(other) != before_modes
+            assert modes_text(first) == first_modes
+            assert first.locator("input[id*='\"driveshaft.damping\"']").input_value() == "200"
+            assert other.locator("input[id*='\"clutch.stiffness\"']").input_value() == "500"
+            assert first.evaluate(CURRENT_ACCELERATION) == after_plot
+
+            shot = Path(os.environ.get("DRIVETRAIN_APP_SCREENSHOT", tmp_path / "app.png"))
+            first.screenshot(path=str(shot))
+            assert shot.read_bytes()[:4] == b"\x89PNG"
+
+            first.click("#reset")
+            first.wait_for_function("t => document.querySelector('#modes').innerText === t",
+                                    arg=before_modes, timeout=20_000)
+            first.wait_for_function(f"y => ({CURRENT_ACCELERATION})()[200] === y",
+                                    arg=before_plot[200], timeout=20_000)
+            assert first.locator("input[id*='\"clutch.stiffness\"']").input_value() == "500"
+            assert hosts == {host}, f"the page fetched from {hosts - {host}}"
+        finally:
+            browser.close()

@@ -270,8 +270,6 @@ def create_app(study: Study):
     from dash import ALL, Input, Output, State, dcc, no_update
     from flask import Response, request
 
-    from drivetrain.io.table import csv_text
-
     app = dash.Dash(__name__, serve_locally=True, title="drivetrain study",
                     update_title=None, include_assets_files=False)
     app.index_string = app.index_string.replace("{%css%}", "{%css%}<style>" + _CSS + "</style>")
@@ -351,10 +349,10 @@ def create_app(study: Study):
     def download_csv(_, values, *rest):
         try:
             req = study.request(query(values, *rest))
-            columns = study.simulation_document(req)["columns"]
+            text = study.csv_text(req)
         except DrivetrainError as exc:
             return no_update, str(exc)
-        return dcc.send_string(csv_text(columns), f"{req.model}_{req.maneuver}.csv"), ""
+        return dcc.send_string(text, f"{req.model}_{req.maneuver}.csv"), ""
 
     @app.callback(Output("download-toml", "data"), Output("error", "children",
                                                           allow_duplicate=True),

@@ -380,6 +380,12 @@ class Study:
                 }
         return {"modes": doc, "bode": bode}
 
+    def csv_text(self, req: Request) -> str:
+        """The run of a request as the CSV text ``drivetrain simulate --out`` writes."""
+        from drivetrain.io.table import csv_text
+
+        return csv_text(self.simulate(req)[1].csv_columns())
+
     def vehicle_toml(self, req: Request) -> str:
         """The request's design as a vehicle TOML that ``--vehicle FILE`` loads."""
         from drivetrain.parameters import vehicle_to_toml
@@ -407,13 +413,9 @@ def finite_list(values) -> list:
 
 
 def result_columns(result) -> dict[str, list[float | None]]:
-    """The columns of a run's ``drivetrain simulate`` CSV: ``time_s`` and each output in
-    display units (a value that is not finite as None)."""
-    columns = {"time_s": finite_list(result.time)}
-    for name in result.csv_outputs:
-        col, values = result.display(name)
-        columns[col] = finite_list(values)
-    return columns
+    """The columns of a run's ``drivetrain simulate`` CSV (``TimeResult.csv_columns``)
+    as lists, a value that is not finite as None."""
+    return {name: finite_list(values) for name, values in result.csv_columns().items()}
 
 
 def result_metrics(result, maneuver: str) -> dict | None:

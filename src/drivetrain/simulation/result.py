@@ -145,13 +145,18 @@ class TimeResult:
         ]
         return standard + compliances
 
+    def csv_columns(self) -> dict[str, np.ndarray]:
+        """The columns of :meth:`to_csv`: ``time_s``, then each of :attr:`csv_outputs`
+        under its column name, in display units."""
+        columns = {"time_s": self.time}
+        columns.update(self.display(n) for n in self.csv_outputs)
+        return columns
+
     def to_csv(self, path: str | Path) -> None:
         """Write time_s, engine_speed_rpm, vehicle_speed_m_s, vehicle_acceleration_m_s2,
         engine_torque_nm and the twist (or deflection) of every compliance the model
         has, atomically (:attr:`csv_outputs`)."""
-        columns = {"time_s": self.time}
-        columns.update(self.display(n) for n in self.csv_outputs)
-        write_text(path, csv_text(columns))
+        write_text(path, csv_text(self.csv_columns()))
 
     @cached_property
     def rigid_body_acceleration(self) -> np.ndarray | None:
