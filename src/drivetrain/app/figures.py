@@ -16,7 +16,7 @@ __all__ = [
     "bode_figure",
     "metric_rows",
     "mode_rows",
-    "shape_figure",
+    "shape_rows",
     "time_figure",
 ]
 
@@ -117,21 +117,15 @@ def _shuffle(doc: dict) -> dict | None:
     return next((m for m in doc["modes"] if m["name"] == "shuffle"), None)
 
 
-def shape_figure(current: dict, baseline: dict | None) -> dict:
-    """Energy share of each state in the shuffle mode (bars), current beside baseline."""
-    data = []
-    for doc, label, color in ((baseline, "baseline", _BASELINE), (current, "current", _CURRENT)):
-        mode = None if doc is None else _shuffle(doc)
-        if mode is None:
-            continue
-        states = list(mode["energy_share"])
-        data.append({"type": "bar", "x": states, "y": [mode["energy_share"][s] for s in states],
-                     "name": label, "marker": {"color": color}})
-    title = "no shuffle mode" if _shuffle(current) is None else "Shuffle mode: energy share"
-    return {"data": data, "layout": {
-        "barmode": "group", "height": 300, "title": {"text": title},
-        "yaxis": {"title": {"text": "share of the mode's energy [-]"}, "range": [0, 1]},
-        "margin": {"l": 60, "r": 10, "t": 40, "b": 80}, "uirevision": "shape"}}
+def shape_rows(current: dict, baseline: dict | None) -> list[tuple[str, float, float | None]]:
+    """The shuffle mode's shape: (state, share of the mode's energy, the baseline's share)
+    per state; empty where the design has no shuffle mode."""
+    mode = _shuffle(current)
+    if mode is None:
+        return []
+    base = None if baseline is None else _shuffle(baseline)
+    return [(state, share, None if base is None else base["energy_share"].get(state))
+            for state, share in mode["energy_share"].items()]
 
 
 def _fmt(v, digits: int = 4) -> str:

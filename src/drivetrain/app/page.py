@@ -94,7 +94,7 @@ def page_update(study: Study, query, baseline_of, part: str = "response") -> dic
         return {
             "error": "",
             "bode": figures.bode_figure(analysis["bode"], base and base["bode"]),
-            "shape": figures.shape_figure(analysis["modes"], base_modes),
+            "shape": figures.shape_rows(analysis["modes"], base_modes),
             "modes": figures.mode_rows(analysis["modes"], base_modes),
         }
     units = type(result.metrics).units() if req.maneuver != "launch" else {}
@@ -124,6 +124,29 @@ def _table(header: list[str], rows: list[list[str]], table_id: str):
     return html.Table(id=table_id, children=[
         html.Thead(html.Tr([html.Th(h) for h in header])),
         html.Tbody([html.Tr([html.Td(c) for c in row]) for row in rows]),
+    ])
+
+
+def _shape_table(rows):
+    """The shuffle mode's energy shares as a table with a bar per state (HTML: drawn in
+    no time, unlike one more plot)."""
+    from dash import html
+
+    if not rows:
+        return html.P("This design has no shuffle mode.")
+
+    def bar(share, color):
+        if share is None:
+            return html.Td("-")
+        return html.Td(html.Div(style={"width": f"{120 * share:.0f}px", "height": "10px",
+                                       "background": color}), style={"textAlign": "left"})
+
+    return html.Table(id="shape", children=[
+        html.Thead(html.Tr([html.Th(h) for h in ("state", "share", "", "baseline", "")])),
+        html.Tbody([html.Tr([html.Td(state), html.Td(f"{share:.3f}"), bar(share, "#1f5fa8"),
+                             html.Td("-" if base is None else f"{base:.3f}"),
+                             bar(base, "#9a9a9a")])
+                    for state, share, base in rows]),
     ])
 
 
@@ -237,7 +260,8 @@ def _layout(study: Study, default: Request):
                 html.Div(id="metrics-table"),
                 html.H3("Modes"),
                 html.Div(id="modes-table"),
-                dcc.Graph(id="shape-plot", config={"displaylogo": False}),
+                html.H4("Shuffle mode: share of its energy in each state"),
+                html.Div(id="shape-table"),
                 html.H3("Bode: vehicle acceleration per engine torque"),
                 dcc.Graph(id="bode-plot", config={"displaylogo": False}),
                 html.H3("Word bond graph"),
@@ -321,14 +345,14 @@ def create_app(study: Study):
                 out["summary"])
 
     @app.callback(
-        Output("bode-plot", "figure"), Output("shape-plot", "figure"),
+        Output("bode-plot", "figure"), Output("shape-table", "children"),
         Output("modes-table", "children"), *controls,
     )
     def update_analysis(values, *rest):
         out = page_update(study, query(values, *rest), baseline_of, "analysis")
         if out["error"]:  # the response callback shows the message
             return no_update, no_update, no_update
-        return out["bode"], out["shape"], _table(MODE_HEADER, out["modes"], "modes")
+        return out["bode"], _shape_table(out["shape"]), _table(MODE_HEADER, out["modes"], "modes")
 
     @app.callback(
         Output({"type": "param", "name": ALL}, "value"), Output("maneuver", "value"),
