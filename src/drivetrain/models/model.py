@@ -159,9 +159,9 @@ class DrivelineModel:
         from drivetrain.simulation.excursions import maneuver_signals
 
         def build():
-            params, rhs, outputs = maneuver_system(
-                self, EngineTorqueMap.from_vehicle(self.vehicle)
-            )
+            engine_map = (None if self.vehicle is None
+                          else EngineTorqueMap.from_vehicle(self.vehicle))
+            params, rhs, outputs = maneuver_system(self, engine_map)
             return params, plain_system(self.states, params, rhs, outputs, time=TIME)
 
         # the generated functions take the parameters as a runtime vector: one system

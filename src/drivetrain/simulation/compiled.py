@@ -84,7 +84,8 @@ def structure_key(model, monitors=None) -> tuple:
         assembly_key(model.assembly),
         tuple(sorted(model.assembly.bindings)),
         tuple(sorted(model.assembly.signals.items())),
-        model.vehicle.engine_map,  # frozen parameters: hashed by value
+        # frozen parameters: hashed by value (a driveline without a vehicle set has none)
+        None if model.vehicle is None else model.vehicle.engine_map,
         None if monitors is None else tuple(monitors),
     )
 
