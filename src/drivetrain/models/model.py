@@ -150,15 +150,23 @@ class DrivelineModel:
         symbolic engine-torque law of the manoeuvre segments, with the parameters
         as a runtime vector; the steady states and time responses run on it.
         """
+        from drivetrain.cache import remember
         from drivetrain.compiled.plain import plain_system
         from drivetrain.engine import EngineTorqueMap
         from drivetrain.models.system import ModelPlan, NumericModel
         from drivetrain.simulation.compiled import TIME, maneuver_system
+        from drivetrain.simulation.compiled import structure_key as system_key
         from drivetrain.simulation.excursions import maneuver_signals
 
-        engine_map = None if self.vehicle is None else EngineTorqueMap.from_vehicle(self.vehicle)
-        params, rhs, outputs = maneuver_system(self, engine_map)
-        system = plain_system(self.states, params, rhs, outputs, time=TIME)
+        def build():
+            engine_map = (None if self.vehicle is None
+                          else EngineTorqueMap.from_vehicle(self.vehicle))
+            params, rhs, outputs = maneuver_system(self, engine_map)
+            return params, plain_system(self.states, params, rhs, outputs, time=TIME)
+
+        # the generated functions take the parameters as a runtime vector: one system
+        # serves every parameter value of a structure (and engine map)
+        params, system = remember("plain systems", system_key(self), build)
         values = self.parameter_values
         base = tuple(float(values[s]) for s in params if s in values)
         plan = ModelPlan(
