@@ -156,7 +156,6 @@ class DrivelineModel:
         from drivetrain.models.system import ModelPlan, NumericModel
         from drivetrain.simulation.compiled import TIME, maneuver_system
         from drivetrain.simulation.compiled import structure_key as system_key
-        from drivetrain.simulation.excursions import maneuver_signals
 
         def build():
             engine_map = (None if self.vehicle is None
@@ -179,7 +178,7 @@ class DrivelineModel:
                 for s, info in zip(self.states, self.equations.state_info, strict=True)
             },
             outputs=system.output_names,
-            signals={n: maneuver_signals(self.signals)[n] for n in system.output_names},
+            signals={n: self.signals[n] for n in system.output_names},
             params=system.param_names,
             base=base,
             energy_weights=tuple(float(w) for w in self.energy_weights()),

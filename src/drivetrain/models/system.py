@@ -179,13 +179,6 @@ class NumericModel:
         """What each output is (unit, display convention)."""
         return dict(self.plan.signals)
 
-    @property
-    def model_outputs(self) -> tuple[str, ...]:
-        """The outputs of the model itself (``engine_torque`` among them): the system's
-        outputs without the engine map's excess speed, which only flags a run."""
-        from drivetrain.simulation.excursions import MAP_EXCESS
-
-        return tuple(n for n in self.plan.outputs if n != MAP_EXCESS)
 
     @property
     def n_states(self) -> int:
@@ -274,11 +267,9 @@ class NumericModel:
         x, u = z[:n], float(z[n])
         p = self._steady_parameters(u)
         y = self.system.outputs(np.zeros(1), x, p, self.system.derived(p))[0]
-        shown = self.model_outputs
-        outs = {k: float(v) for k, v in zip(self.plan.outputs, y, strict=True) if k in shown}
+        outs = {k: float(v) for k, v in zip(self.plan.outputs, y, strict=True)}
         states = dict(zip(self.plan.state_names, map(float, x), strict=True))
-        signals = {k: self.plan.signals[k] for k in shown}
-        return SteadyState(self.name, v0, u, states, outs, signals, self.state_units)
+        return SteadyState(self.name, v0, u, states, outs, self.signals, self.state_units)
 
     # -- linearisation -----------------------------------------------------------------
     def state_space(

@@ -15,7 +15,6 @@ import sympy as sp
 from drivetrain.bondgraph import symbol
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.models.model import ENGINE_TORQUE
-from drivetrain.simulation.excursions import MAP_EXCESS
 from drivetrain.simulation.maneuvers import Segment
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_matrix
 
@@ -26,7 +25,6 @@ __all__ = [
     "maneuver_system",
     "structure_key",
     "SEGMENT_PARAMETERS",
-    "MAP_EXCESS",
 ]
 
 TIME = symbol("t")
@@ -47,7 +45,7 @@ def maneuver_system(model, engine_map: EngineTorqueMap | None):
         :class:`BatchModel`) followed by :data:`SEGMENT_PARAMETERS`.
     rhs : list of sympy.Expr
     outputs : dict of str to sympy.Expr
-        Every model output, ``engine_torque`` and :data:`MAP_EXCESS`.
+        Every model output, and ``engine_torque``.
     """
     seg = [symbol(n) for n in SEGMENT_PARAMETERS]
     mode, thr0, rate, t0, te0, cb = seg
@@ -61,15 +59,6 @@ def maneuver_system(model, engine_map: EngineTorqueMap | None):
     rhs = [e.xreplace(sub) for e in model.equations.rhs]
     outputs = {k: sp.sympify(v).xreplace(sub) for k, v in model.outputs.items()}
     outputs["engine_torque"] = law
-    if engine_map is None:
-        outputs[MAP_EXCESS] = sp.Integer(0)
-    else:
-        low, high = (sp.Float(v) for v in engine_map.speed_range)
-        outputs[MAP_EXCESS] = sp.Piecewise(
-            (0, mode < 0.5),
-            (sp.Max(omega - high, 0) + sp.Min(omega - low, 0), mode < 1.5),
-            (0, True),
-        )
     params = sorted(model.parameter_values, key=lambda s: s.name) + seg
     return params, rhs, outputs
 

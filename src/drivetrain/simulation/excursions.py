@@ -15,32 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivetrain.errors import ParameterError
-from drivetrain.signals import ANGULAR_SPEED, Signal
 from drivetrain.simulation.maneuvers import Segment, TorqueMode
 
 __all__ = [
-    "MAP_EXCESS",
     "MapExcursion",
     "check_start_in_map",
     "excursion_line",
     "map_excursions",
-    "maneuver_signals",
 ]
-
-#: Output of the compiled systems (:func:`drivetrain.simulation.compiled.maneuver_system`):
-#: how far the engine speed lies outside the map's range while the map sets the
-#: torque [rad/s] (> 0 above, < 0 below, else 0). Sweeps flag a variant by it.
-MAP_EXCESS = "engine_map_excess"
-_MAP_EXCESS_SIGNAL = Signal(
-    MAP_EXCESS,
-    ANGULAR_SPEED,
-    "engine speed beyond the engine map's range while the map sets the torque",
-)
-
-
-def maneuver_signals(signals: dict[str, Signal]) -> dict[str, Signal]:
-    """The Signals of a compiled system's outputs: the model's and :data:`MAP_EXCESS`."""
-    return {**signals, MAP_EXCESS: _MAP_EXCESS_SIGNAL}
 
 _RPM = 30.0 / np.pi
 # Speeds converted from rpm to rad/s and back may miss a table end by an ulp.

@@ -323,8 +323,7 @@ def simulate(
             X[:, idx] = Xs
             Y[idx] = system.outputs(time[idx], Xs, p, q)
         x = sol.y[:, -1]
-    shown = num.model_outputs
-    outputs = {n: Y[:, i].copy() for i, n in enumerate(system.output_names) if n in shown}
+    outputs = {n: Y[:, i].copy() for i, n in enumerate(system.output_names)}
     signals = {n: num.signals[n] for n in outputs}
     return TimeResult(
         time=time,

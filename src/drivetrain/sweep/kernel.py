@@ -30,7 +30,6 @@ from drivetrain.errors import ParameterError
 from drivetrain.memory import grid_samples
 from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import DIMENSIONLESS, FREQUENCY, TIME, Quantity, Signal
-from drivetrain.simulation.excursions import MAP_EXCESS
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, store_plan
 
@@ -113,9 +112,10 @@ _LEFT_ENGINE_MAP_SIGNAL = Signal(
     DIMENSIONLESS,
     "1 if the engine map set the torque outside its speed range, else 0",
 )
-# engine_map_excess beyond which a variant has left the map [rad/s]: the output is
-# exactly zero inside the map
-_EXCESS_TOLERANCE = 1e-6
+# The output whose extremes flag a variant that left the map, and the relative
+# margin of the range's ends (speeds converted from rpm miss them by an ulp).
+_ENGINE_SPEED = "engine_speed"
+_EDGE = 1e-9
 
 # A parameter of the manoeuvre's torque law, not of the model's equations.
 _BRAKING = "engine.braking_coefficient"
@@ -494,6 +494,29 @@ class SweepKernel:
         A, _ = self.batch.state_matrices(P)
         return X0, self.segment_parameters(P, settings, te0, braking), A
 
+    def _left_engine_map(self, summary, settings: SweepSettings) -> np.ndarray:
+        """:data:`LEFT_ENGINE_MAP` of each variant from the extremes of its engine speed.
+
+        After the event the map sets the torque in every segment but engine-braking
+        ones; a manoeuvre with no map segment after the event leaves the map never
+        (it starts inside it), one with map segments whenever the engine speed
+        leaves the map's range (in a manoeuvre that also brakes, a speed outside the
+        range while braking counts as well). The engine speed is affine in the
+        states, so its extremes come from each step's polynomial at no cost a grid
+        point would add.
+        """
+        from drivetrain.engine import EngineTorqueMap
+        from drivetrain.simulation.maneuvers import TorqueMode
+
+        high = np.asarray(summary[f"{_ENGINE_SPEED}.max"], dtype=float)
+        low = np.asarray(summary[f"{_ENGINE_SPEED}.min"], dtype=float)
+        after = [seg for seg in settings.maneuver.segments(settings.t_end)
+                 if seg.t_end > settings.maneuver.event_time]
+        on_map = any(seg.mode == TorqueMode.MAP for seg in after)
+        w_low, w_high = EngineTorqueMap.from_vehicle(self.vehicle).speed_range
+        left = on_map & ((high > w_high * (1 + _EDGE)) | (low < w_low * (1 - _EDGE)))
+        return np.where(np.isnan(high) | np.isnan(low), np.nan, left.astype(float))
+
     def evaluate(
         self, names, values, settings: SweepSettings, keep=(), num_threads: int | None = None
     ) -> dict:
@@ -539,10 +562,7 @@ class SweepKernel:
         )
         for f in self.figures:
             out[f.column] = np.asarray(res.summary[f"{f.output}.{f.figure}"], dtype=float)
-        high = np.asarray(res.summary[f"{MAP_EXCESS}.max"], dtype=float)
-        low = np.asarray(res.summary[f"{MAP_EXCESS}.min"], dtype=float)
-        left = ((high > _EXCESS_TOLERANCE) | (low < -_EXCESS_TOLERANCE)).astype(float)
-        out[LEFT_ENGINE_MAP] = np.where(np.isnan(high) | np.isnan(low), np.nan, left)
+        out[LEFT_ENGINE_MAP] = self._left_engine_map(res.summary, settings)
         out["status"] = np.asarray(res.status, dtype=np.int64)
         out["n_steps"] = np.asarray(res.n_steps, dtype=np.int64)
         histories = []
@@ -628,7 +648,9 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
     def build():
         from drivetrain.simulation.compiled import compiled_system
 
-        watched = (*monitors, MAP_EXCESS)  # every variant reports its map excursions
+        # every variant reports whether it left the engine map (affine: the step
+        # polynomials give its extremes)
+        watched = monitors if _ENGINE_SPEED in monitors else (*monitors, _ENGINE_SPEED)
         system = compiled_system(model, watched)
         plan = SweepPlan.of(model, model.batch, system, watched)
         _store_plan_of(model, requested, plan)

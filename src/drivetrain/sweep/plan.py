@@ -88,7 +88,6 @@ class SweepPlan:
     def of(cls, model, batch, system, monitors) -> SweepPlan:
         """The plan of a built model, its ``BatchModel`` and its compiled sweep system."""
         from drivetrain.simulation.compiled import SEGMENT_PARAMETERS
-        from drivetrain.simulation.excursions import maneuver_signals
 
         numerics = batch.numerics
         return cls(
@@ -96,7 +95,7 @@ class SweepPlan:
             gear=model.gear,
             state_names=tuple(model.state_names),
             outputs=tuple(model.outputs),
-            signals={n: maneuver_signals(model.signals)[n] for n in system.output_names},
+            signals={n: model.signals[n] for n in system.output_names},
             monitors=tuple(monitors),
             columns=numerics.columns,
             base=tuple(float(v) for v in numerics.base),

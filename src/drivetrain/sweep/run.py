@@ -271,7 +271,7 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     """The SweepResult of the chunk results; `mdl` is the kernel or the model."""
     from drivetrain.engine import EngineTorqueMap
     from drivetrain.simulation import TimeResult
-    from drivetrain.simulation.excursions import maneuver_signals, map_excursions
+    from drivetrain.simulation.excursions import map_excursions
 
     signals = {c: s for c, s in output_columns(mdl) if c in results[0]}
     outputs = {name: np.concatenate([r[name] for r in results]) for name in signals}
@@ -280,7 +280,7 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     # the whole grid only for the time histories (a fine grid is large)
     t_out = settings.grid()[1] if any(r["histories"] for r in results) else None
     histories = {}
-    all_signals = maneuver_signals(mdl.signals)
+    all_signals = mdl.signals
     segments = settings.maneuver.segments(settings.t_end)
     speed_range = EngineTorqueMap.from_vehicle(mdl.vehicle).speed_range
     for (a, _), r in zip(bounds, results, strict=True):
