@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -75,8 +76,12 @@ class EngineTorqueMap:
 
     @classmethod
     def from_vehicle(cls, params: VehicleParameters) -> EngineTorqueMap:
-        """Build the map from the ``engine_map`` section of a vehicle parameter set."""
-        return cls(params.engine_map)
+        """The map of the ``engine_map`` section of a vehicle parameter set.
+
+        The same (frozen) section gives the same map object: fitting the WOT curve
+        again costs a compiled run more than its integration.
+        """
+        return _map_of(params.engine_map)
 
     @property
     def speed_range_rpm(self) -> tuple[float, float]:
@@ -306,3 +311,8 @@ class EngineTorqueMap:
 
     def __repr__(self) -> str:
         return f"EngineTorqueMap({self.wot_curve!r})"
+
+
+@functools.lru_cache(maxsize=32)
+def _map_of(parameters: EngineMapParameters) -> EngineTorqueMap:
+    return EngineTorqueMap(parameters)
