@@ -21,7 +21,7 @@ __all__ = [
 ]
 
 #: Samples per plotted trace at most; the CSV and the API keep every sample.
-MAX_PLOT_POINTS = 400
+MAX_PLOT_POINTS = 250
 
 #: Panels of the time plots: (title, outputs drawn in it). An output the model lacks is
 #: left out; a panel with none is not drawn.
