@@ -5,7 +5,7 @@ values) the server was started with. A :class:`Request` is one design and
 manoeuvre, read from query parameters or the page's controls with the command
 line's rules and messages: the manoeuvre goes through
 :func:`drivetrain.cli.simulate_cmd.maneuver_from_args`, lash and launch through
-:func:`drivetrain.nonlinear.simulate_nonlinear` as ``drivetrain simulate`` does,
+:func:`drivetrain.simulation.simulate` as ``drivetrain simulate`` does,
 every other run through the compiled kernel of the model's structure (compiled
 once; a new parameter value only changes its runtime vector).
 
@@ -315,17 +315,15 @@ class Study:
 
         args = req.args()
         maneuver = maneuver_from_args(args)
-        if uses_nonlinear(args, maneuver):
-            from drivetrain.nonlinear import simulate_nonlinear
+        from drivetrain.simulation import simulate
 
+        if uses_nonlinear(args, maneuver):
             args.vehicle = self.parameters(req)
             args.set = []
             model = nonlinear_model_from_args(args, clutch=maneuver.name == "launch")
-            result = simulate_nonlinear(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
-                                        controller=controller_from_args(args))
+            result = simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
+                              controller=controller_from_args(args))
             return model, result
-        from drivetrain.simulation import simulate
-
         model = self.model_of(req)
         result = simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
                           backend=_backend())

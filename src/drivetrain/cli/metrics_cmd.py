@@ -147,30 +147,23 @@ def simulate_from_args(args, maneuver):
 
 
 def _simulate(args, maneuver):
-    if uses_nonlinear(args, maneuver):
-        from drivetrain.nonlinear import simulate_nonlinear
-
-        model = nonlinear_model_from_args(args, clutch=maneuver.name == "launch")
-        result = simulate_nonlinear(
-            model,
-            maneuver,
-            v0=args.v0,
-            t_end=args.t_end,
-            rtol=args.rtol,
-            controller=controller_from_args(args),
-        )
-        return model, result
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    model = numeric_model_from_args(args)
-    progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}", args.t_end)
-    try:
-        result = simulate(
-            model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol, progress=progress
+    if uses_nonlinear(args, maneuver):
+        model = nonlinear_model_from_args(args, clutch=maneuver.name == "launch")
+        controller, progress = controller_from_args(args), None
+    else:
+        model, controller = numeric_model_from_args(args), None
+        progress = SimulationProgress(
+            f"drivetrain {getattr(args, 'command', 'simulate')}", args.t_end
         )
+    try:
+        result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
+                          progress=progress, controller=controller)
     finally:
-        progress.close()
+        if progress is not None:
+            progress.close()
     return model, result
 
 

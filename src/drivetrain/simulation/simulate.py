@@ -15,6 +15,7 @@ follow every oscillation: LSODA then takes over 300 s for a 5 s tip-in, Radau
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -109,6 +110,12 @@ def stiffness_index(model, x, engine_torque: float, t_span: float) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(a)))) * float(t_span)
 
 
+def _is_nonlinear(model) -> bool:
+    """True for a model with non-linear elements (its module is loaded if there is one)."""
+    module = sys.modules.get("drivetrain.nonlinear.model")
+    return module is not None and isinstance(model, module.NonlinearModel)
+
+
 def _numeric(model):
     """The numeric system of a model (a NumericModel is its own)."""
     return getattr(model, "numeric", model)
@@ -153,19 +160,25 @@ def simulate(
     v0: float = 5.0,
     t_end: float = 5.0,
     dt: float = 1e-3,
-    rtol: float = 1e-8,
-    atol: float = 1e-10,
+    rtol: float | None = None,
+    atol: float | None = None,
     method: str | None = None,
     initial_state=None,
     backend: str = "scipy",
     max_steps: int = 200_000,
     progress: Callable[[float], None] | None = None,
+    controller=None,
 ) -> TimeResult:
     """Simulate a manoeuvre from steady motion.
 
+    The one entry point for every model: a model with non-linear elements (lash, a
+    slipping clutch; :func:`drivetrain.nonlinear.build_nonlinear_model`) runs with
+    regime switching (:func:`drivetrain.nonlinear.simulate_nonlinear`), every other
+    on the model's numeric system.
+
     Parameters
     ----------
-    model : DrivelineModel
+    model : DrivelineModel, NumericModel or NonlinearModel
         The driveline (see :func:`drivetrain.models.build_model`).
     maneuver : Maneuver, optional
         Default :class:`TipIn` at 100 % throttle at 1 s.
@@ -175,8 +188,9 @@ def simulate(
         End time [s].
     dt : float
         Output interval [s] (1 ms by default).
-    rtol, atol : float
-        Integrator tolerances.
+    rtol, atol : float, optional
+        Integrator tolerances; default 1e-8 and 1e-10, for a non-linear model 1e-9 and
+        1e-9 (they bound its energy-balance error).
     method : str, optional
         With the scipy backend a ``solve_ivp`` method or ``"auto"`` (default: LSODA,
         or Radau with the model's Jacobian where :func:`stiffness_index` exceeds
@@ -192,11 +206,15 @@ def simulate(
         scipy, accepted and rejected with the compiled backend).
     progress : callable, optional
         Scipy backend: called with the time reached [s] after every step.
+    controller : AntiJerkController, optional
+        Engine-torque control between the driver's demand and the engine; a
+        non-linear model's option (:func:`drivetrain.nonlinear.simulate_nonlinear`).
 
     Returns
     -------
     TimeResult
-        ``info["method"]`` is the method that ran.
+        ``info["method"]`` is the method that ran (a ``NonlinearResult``, with its
+        events and energy balance, for a non-linear model).
 
     Raises
     ------
@@ -208,9 +226,29 @@ def simulate(
         gives the time reached and the state there).
     """
     maneuver = maneuver or TipIn()
+    if _is_nonlinear(model):
+        if backend != "scipy":
+            raise ParameterError(
+                f"backend = {backend!r}: a model with non-linear elements runs with scipy's "
+                "integrators and regime switching (backend 'scipy')"
+            )
+        from drivetrain.nonlinear import simulate_nonlinear
+
+        return simulate_nonlinear(
+            model, maneuver, v0=v0, t_end=t_end, dt=dt,
+            rtol=1e-9 if rtol is None else rtol, atol=1e-9 if atol is None else atol,
+            method="LSODA" if method in (None, "auto") else method,
+            controller=controller, initial_state=initial_state,
+        )
+    if controller is not None:
+        raise ParameterError(
+            "controller: the anti-jerk controller acts on a model with non-linear "
+            "elements; build it with drivetrain.nonlinear.build_nonlinear_model"
+        )
     t_end = _positive("t_end", t_end)
     dt = _positive("dt", dt)
-    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
+    rtol = _positive("rtol", 1e-8 if rtol is None else rtol)
+    atol = _positive("atol", 1e-10 if atol is None else atol)
     if backend not in BACKENDS:
         raise ParameterError(f"backend = {backend!r}; allowed: {', '.join(BACKENDS)}")
     allowed = SCIPY_METHODS if backend == "scipy" else COMPILED_METHODS
@@ -225,8 +263,9 @@ def simulate(
         raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
     if maneuver.needs_clutch_slip:
         raise ParameterError(
-            f"the {maneuver.name} manoeuvre needs a slipping clutch: simulate it with "
-            "drivetrain.nonlinear.simulate_nonlinear (the command line does so by itself)"
+            f"the {maneuver.name} manoeuvre needs a slipping clutch: simulate a model with "
+            "clutch friction (drivetrain.nonlinear.build_nonlinear_model(..., "
+            "clutch_friction=ClutchFrictionParameters()); the command line does so by itself)"
         )
     segments = maneuver.segments(t_end)
     if isinstance(v0, bool) or not isinstance(v0, int | float) or not math.isfinite(v0) or v0 < 0:
