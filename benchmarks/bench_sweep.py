@@ -7,7 +7,7 @@ shipped ``textbook`` set); the manoeuvre is the tip-in of Example 6.5.3: steady 
 baseline measured in the same run:
 
 * ``simulate(..., backend="scipy", method="LSODA")``: scipy ``solve_ivp`` LSODA with
-  the model's lambdified right-hand side, the reference path;
+  the model's generated plain-Python right-hand side, the reference path;
 * the compiled single run (the sweep kernel on prepared vectors, and the whole
   ``simulate(..., backend="compiled")`` front end);
 * a batch of 10,000 variants (a 100 x 100 grid of clutch and driveshaft stiffness)
@@ -197,7 +197,7 @@ def run(args, cache: str) -> None:
         k.system.simulate_batch(x0, p, t_breaks, t_out, rtol=RTOL, atol=ATOL, t_from=1.0)
     misses_after = sum(m for _, m in kernel.system.cache_stats().values())
 
-    # -- baseline: scipy LSODA with the lambdified right-hand side ----------------------
+    # -- baseline: scipy LSODA with the generated plain-Python right-hand side ----------
     tip_in = TipIn()
 
     def lsoda():
@@ -325,7 +325,7 @@ def run(args, cache: str) -> None:
     print(f"machine: {os.cpu_count()} cores, numba threads {threads}, load average at start "
           f"{load0:.1f}, end {os.getloadavg()[0]:.1f}")
     print()
-    print("baseline: simulate(backend='scipy', method='LSODA'), solve_ivp with the lambdified "
+    print("baseline: simulate(backend='scipy', method='LSODA'), solve_ivp with the generated "
           f"right-hand side: best {t_lsoda_best * 1e3:.1f} ms, median of {n_lsoda} "
           f"{t_lsoda_median * 1e3:.1f} ms")
     print()

@@ -357,8 +357,8 @@ class ReportContent:
 
 
 class _Models:
-    """Each (model, gear) built once: the derived equations and lambdified functions
-    are cached on the model object, so reusing it saves most of the set-up time."""
+    """Each (model, gear) built once: the derived equations and the numeric system are
+    cached on the model object, so reusing it saves most of the set-up time."""
 
     def __init__(self, vehicle: VehicleParameters):
         self.vehicle = vehicle

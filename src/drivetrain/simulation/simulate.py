@@ -200,7 +200,8 @@ def simulate(
         States at t = 0 instead of the steady state (the steady torque is still the
         one of ``v0`` before the event).
     backend : {"scipy", "compiled"}
-        ``solve_ivp`` with the lambdified model, or the compiled kernel (numba).
+        ``solve_ivp`` on the model's generated plain-Python system, or the compiled
+        kernel (numba).
     max_steps : int
         Largest number of integrator steps of the whole run (accepted steps with
         scipy, accepted and rejected with the compiled backend).
