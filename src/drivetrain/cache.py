@@ -648,13 +648,13 @@ def _private_dir() -> Path:
     return _PRIVATE[0]
 
 
-def _exec_module(name: str, path: Path) -> ModuleType:
+def _exec_module(name: str, path: Path, compiled: bool) -> ModuleType:
     """Import the module file `path` so that numba caches its functions beside it.
 
     numba picks the cache folder of a function when it is defined; with
     ``NUMBA_CACHE_DIR`` cleared while the module runs, that is the module's
     ``__pycache__``, so the machine code stays in the cache directory whatever
-    the user's setting.  A plain-Python module (no ``njit`` in it) is imported
+    the user's setting.  A plain-Python module (not `compiled`) is imported
     without importing numba.
     """
     import importlib.util
@@ -665,7 +665,7 @@ def _exec_module(name: str, path: Path) -> ModuleType:
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     config = None
-    if "numba" in sys.modules or b"from numba import" in path.read_bytes():
+    if compiled:
         import numba
 
         config = numba.config
@@ -716,6 +716,7 @@ def load_kernel_module(source: str) -> ModuleType:
     if loaded is not None:
         return loaded
     code = source.encode("utf-8")
+    compiled = b"\nfrom numba import" in code  # a plain-Python module needs no numba
     state = cache_state()
     folder = _kernel_folder(state)
     intact = False
@@ -733,7 +734,7 @@ def load_kernel_module(source: str) -> ModuleType:
         _verified_files(folder, name, state)
         if not intact:
             _write_atomically(path, code)
-        module = _exec_module(name, path)
+        module = _exec_module(name, path, compiled)
         record_kernel_files(module)  # Python's bytecode, if it was written now
         return module
     private = _private_dir()
@@ -744,7 +745,7 @@ def load_kernel_module(source: str) -> ModuleType:
             shutil.copy2(folder / _PYCACHE / fname, private / _PYCACHE / fname)
     if not target.exists():
         _write_atomically(target, code)
-    return _exec_module(name, target)
+    return _exec_module(name, target, compiled)
 
 
 def record_kernel_files(module: ModuleType) -> None:

@@ -366,29 +366,28 @@ def create_app(study: Study):
 
     states = [State(c.component_id, c.component_property) for c in controls]
 
+    def download(values, rest, text_of, name_of):
+        """The file of the current design, or the CLI's message in the error line."""
+        try:
+            req = study.request(query(values, *rest))
+            text = text_of(req)
+        except DrivetrainError as exc:
+            return no_update, str(exc)
+        return dcc.send_string(text, name_of(req)), ""
+
     @app.callback(Output("download-csv", "data"), Output("error", "children",
                                                          allow_duplicate=True),
                   Input("download-csv-button", "n_clicks"), *states,
                   prevent_initial_call=True)
     def download_csv(_, values, *rest):
-        try:
-            req = study.request(query(values, *rest))
-            text = study.csv_text(req)
-        except DrivetrainError as exc:
-            return no_update, str(exc)
-        return dcc.send_string(text, f"{req.model}_{req.maneuver}.csv"), ""
+        return download(values, rest, study.csv_text, lambda r: f"{r.model}_{r.maneuver}.csv")
 
     @app.callback(Output("download-toml", "data"), Output("error", "children",
                                                           allow_duplicate=True),
                   Input("download-toml-button", "n_clicks"), *states,
                   prevent_initial_call=True)
     def download_toml(_, values, *rest):
-        try:
-            req = study.request(query(values, *rest))
-            text = study.vehicle_toml(req)
-        except DrivetrainError as exc:
-            return no_update, str(exc)
-        return dcc.send_string(text, "design.toml"), ""
+        return download(values, rest, study.vehicle_toml, lambda r: "design.toml")
 
     def api(compute):
         try:

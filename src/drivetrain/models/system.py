@@ -186,15 +186,27 @@ class NumericModel:
         return len(self.plan.state_names)
 
     # -- parameters ------------------------------------------------------------------
-    def segment_parameters(self, segment, steady_torque: float) -> list[float]:
-        """The system's parameter vector in a manoeuvre segment."""
+    def _vehicle_set(self):
+        """The vehicle set; ParameterError for a driveline without one."""
         if self.vehicle is None:
             raise ParameterError(
                 f"model {self.name!r} has no vehicle parameter set, so no engine map: it "
                 "gives steady states and state spaces, but a manoeuvre needs the map; "
                 "build it with a vehicle set (vehicle=...)"
             )
-        braking = self.vehicle.engine.braking_coefficient
+        return self.vehicle
+
+    @property
+    def engine_map(self):
+        """The engine map of the model's vehicle set (:class:`EngineTorqueMap`);
+        ParameterError for a driveline without a vehicle set."""
+        from drivetrain.engine import EngineTorqueMap
+
+        return EngineTorqueMap.from_vehicle(self._vehicle_set())
+
+    def segment_parameters(self, segment, steady_torque: float) -> list[float]:
+        """The system's parameter vector in a manoeuvre segment."""
+        braking = self._vehicle_set().engine.braking_coefficient
         return list(self.plan.base) + segment_values(segment, steady_torque, braking)
 
     def _steady_parameters(self, torque: float) -> list[float]:

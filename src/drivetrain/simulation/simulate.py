@@ -282,8 +282,7 @@ def simulate(
         f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",
     )
     steady = num.steady_state(v0)
-    num.segment_parameters(segments[0], steady.engine_torque)  # a model with an engine map
-    engine_map = EngineTorqueMap.from_vehicle(num.vehicle)
+    engine_map = num.engine_map
     if initial_state is None:
         check_steady_start(num, steady, engine_map, v0)
     x = steady.state_vector if initial_state is None else np.asarray(initial_state, float)
