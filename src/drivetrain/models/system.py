@@ -236,37 +236,45 @@ class NumericModel:
         return SteadyState(hit.model, hit.vehicle_speed, hit.engine_torque, dict(hit.states),
                            dict(hit.outputs), dict(hit.signals), dict(hit.state_units))
 
-    def _speed(self, x, p, q) -> float:
-        k = self.plan.outputs.index("vehicle_speed")
-        return float(self.system.outputs(np.zeros(1), np.asarray(x, float), p, q)[0, k])
+    def _evaluate(self, x, torque: float, cols) -> tuple[np.ndarray, np.ndarray]:
+        """(dx/dt, the outputs `cols`) at state `x` and engine torque [N m]."""
+        p = self._steady_parameters(torque)
+        q = self.system.derived(p)
+        y = self.system.outputs(np.zeros(1), np.asarray(x, float), p, q)[0, cols]
+        return np.asarray(self.system.rhs(0.0, [float(v) for v in x], p, q)), y
+
+    def _linearised(self, x, torque: float, cols):
+        """f, y and A = df/dx (the generated exact Jacobian), B = df/dT_e, C = dy/dx,
+        D = dy/dT_e (central differences: exact for an affine dependence, to
+        rounding) at state `x` and engine torque [N m], for the outputs `cols`."""
+        x = np.asarray(x, dtype=float)
+        f, y = self._evaluate(x, torque, cols)
+        p = self._steady_parameters(torque)
+        A = self.system.jac(0.0, x.tolist(), p, self.system.derived(p))
+        h = 1.0 + abs(torque)
+        fu, yu = self._evaluate(x, torque + h, cols)
+        fd, yd = self._evaluate(x, torque - h, cols)
+        B = ((fu - fd) / (2 * h)).reshape(-1, 1)
+        D = ((yu - yd) / (2 * h)).reshape(-1, 1)
+        C = np.zeros((len(cols), len(x)))
+        for i in range(len(x)):
+            hi = 1.0 + abs(x[i])
+            up, dn = x.copy(), x.copy()
+            up[i] += hi
+            dn[i] -= hi
+            C[:, i] = (self._evaluate(up, torque, cols)[1]
+                       - self._evaluate(dn, torque, cols)[1]) / (2 * hi)
+        return f, y, A, B, C, D
 
     def _solve_steady_state(self, v0: float) -> SteadyState:
-        sysm = self.system
         n = self.n_states
+        speed = [self.plan.outputs.index("vehicle_speed")]
         z = np.zeros(n + 1)
-
-        def residual(z):
-            p = self._steady_parameters(z[n])
-            q = sysm.derived(p)
-            x = z[:n].tolist()
-            return np.append(sysm.rhs(0.0, x, p, q), self._speed(x, p, q) - v0), p, q
-
         for _ in range(50):
-            r, p, q = residual(z)
-            x = z[:n].tolist()
-            J = np.zeros((n + 1, n + 1))
-            J[:n, :n] = sysm.jac(0.0, x, p, q)
-            h = 1.0 + abs(z[n])
-            J[:, n] = (residual(np.append(z[:n], z[n] + h))[0]
-                       - residual(np.append(z[:n], z[n] - h))[0]) / (2 * h)
-            for i in range(n):
-                hi = 1.0 + abs(z[i])
-                up, dn = list(x), list(x)
-                up[i] += hi
-                dn[i] -= hi
-                J[n, i] = (self._speed(up, p, q) - self._speed(dn, p, q)) / (2 * hi)
+            f, y, A, B, C, _ = self._linearised(z[:n], z[n], speed)
+            J = np.block([[A, B], [C, np.zeros((1, 1))]])
             try:
-                step = np.linalg.solve(J, -r)
+                step = np.linalg.solve(J, -np.append(f, y[0] - v0))
             except np.linalg.LinAlgError as exc:
                 raise SimulationError(
                     f"model {self.name!r}: no unique steady state at {v0} m/s"
@@ -315,28 +323,8 @@ class NumericModel:
             x0, te = ss0.state_vector, ss0.engine_torque
         else:  # no vehicle to hold at a speed (a test rig): at rest, without torque
             x0, te = np.zeros(self.n_states), 0.0
-        sysm, n = self.system, self.n_states
         cols = [self.plan.outputs.index(o) for o in outputs]
-
-        def f_y(x, torque):
-            p = self._steady_parameters(torque)
-            q = sysm.derived(p)
-            y = sysm.outputs(np.zeros(1), np.asarray(x, float), p, q)[0, cols]
-            return np.asarray(sysm.rhs(0.0, list(x), p, q)), y
-
-        p0 = self._steady_parameters(te)
-        A = sysm.jac(0.0, x0.tolist(), p0, sysm.derived(p0))
-        h = 1.0 + abs(te)
-        (fu, yu), (fd, yd) = f_y(x0, te + h), f_y(x0, te - h)
-        B = ((fu - fd) / (2 * h)).reshape(n, 1)
-        D = ((yu - yd) / (2 * h)).reshape(len(cols), 1)
-        C = np.zeros((len(cols), n))
-        for i in range(n):
-            hi = 1.0 + abs(x0[i])
-            up, dn = x0.copy(), x0.copy()
-            up[i] += hi
-            dn[i] -= hi
-            C[:, i] = (f_y(up, te)[1] - f_y(dn, te)[1]) / (2 * hi)
+        _, _, A, B, C, D = self._linearised(x0, te, cols)
         if energy_coordinates:
             scale = np.sqrt(np.asarray(self.plan.energy_weights))
             A = (scale[:, None] * A) / scale[None, :]
