@@ -86,6 +86,11 @@ def browser_times(base: str, repeat: int) -> tuple[list[float], list[float]] | s
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
         page.goto(base)
         page.wait_for_selector("#modes td", timeout=60_000)
+        # the two callbacks answer in either order: wait for the time plot as well
+        page.wait_for_function(
+            "() => { const g = document.querySelector('#time-plots .js-plotly-plot');"
+            " return !!(g && g.data && g.data.some(d => d.meta && d.meta.design === 'current')); }",
+            timeout=60_000)
         box = page.locator("input[id*='\"clutch.stiffness\"']")
         for k in range(repeat + 1):
             before, plotted = page.inner_text("#modes"), page.evaluate(PLOTTED)

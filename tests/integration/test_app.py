@@ -258,6 +258,14 @@ CURRENT_ACCELERATION = (
 )
 
 
+# true once the time plot holds the current design (the two callbacks answer in either
+# order: the modes table may be there first)
+PLOTTED = (
+    "() => { const g = document.querySelector('#time-plots .js-plotly-plot');"
+    " return !!(g && g.data && g.data.some(d => d.meta && d.meta.design === 'current')); }"
+)
+
+
 def modes_text(page) -> str:
     return page.inner_text("#modes")
 
@@ -297,6 +305,7 @@ def test_in_a_browser_moving_a_parameter_changes_the_plots_and_the_modes(app_ser
                 page.on("request", lambda r: hosts.add(urllib.parse.urlsplit(r.url).netloc))
                 page.goto(app_server)
                 page.wait_for_selector("#modes td", timeout=30_000)
+                page.wait_for_function(PLOTTED, timeout=30_000)
             before_plot = first.evaluate(CURRENT_ACCELERATION)
             before_modes = modes_text(first)
 
