@@ -203,38 +203,60 @@ def _failing_savefig(fh, **kwargs):
     raise OSError(errno.ENOSPC, "No space left on device")
 
 
-@pytest.mark.parametrize("command", ["simulate", "sweep"])
-def test_later_output_that_fails_keeps_the_files_written_before(tmp_path, capsys, monkeypatch,
-                                                                command):
+def test_later_output_that_fails_keeps_the_files_written_before(tmp_path, capsys, monkeypatch):
     """A figure that cannot be written (a full disk) neither deletes the table just
     written nor touches the earlier figure at its path."""
-    owner = (drivetrain.simulation.result.TimeResult if command == "simulate"
-             else drivetrain.sweep.SweepResult)
-    real_plot = owner.plot
+    real_plot = drivetrain.sweep.SweepResult.plot
 
     def plot(self, *args, **kwargs):
         fig = real_plot(self, *args, **kwargs)
         fig.savefig = _failing_savefig
         return fig
 
-    monkeypatch.setattr(owner, "plot", plot)
+    monkeypatch.setattr(drivetrain.sweep.SweepResult, "plot", plot)
     table, figure = tmp_path / "o.csv", tmp_path / "p.png"
     table.write_bytes(EARLIER)
     figure.write_bytes(EARLIER)
-    args = (["simulate", "--model", "rigid", "--t-end", "1.5"] if command == "simulate"
-            else [*SWEEP, "--quiet"])
-    rc, out, err = run(capsys, *args, "--out", table, "--plot", figure)
+    rc, out, err = run(capsys, *SWEEP, "--quiet", "--out", table, "--plot", figure)
     assert rc == 2 and out == ""
-    assert err == (f"drivetrain {command}: error: --plot '{figure}': cannot write the file "
+    assert err == (f"drivetrain sweep: error: --plot '{figure}': cannot write the file "
                    "(No space left on device); nothing at that path was changed\n")
     assert figure.read_bytes() == EARLIER
     df = pd.read_csv(table)  # the new table, whole
-    if command == "simulate":
-        assert_allclose(df["time_s"].iloc[[0, -1]], [0.0, 1.5], atol=1e-12)
-        assert len(df) == 1501
-    else:
-        assert_allclose(df["vehicle.mass [kg]"], [1000, 1300], rtol=0)
-        assert (df["status"] == 0).all()
+    assert_allclose(df["vehicle.mass [kg]"], [1000, 1300], rtol=0)
+    assert (df["status"] == 0).all()
+    assert listing(tmp_path) == ["o.csv", "p.png"]
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX file-size limit")
+def test_figure_that_cannot_be_written_keeps_the_table_written_before(tmp_path):
+    """The figure of ``simulate`` is written by a second process: a write that fails
+    there (a file-size limit, as a full disk would) comes back as the command's one
+    line, the table just written stays and the earlier figure is untouched."""
+    import resource
+
+    table, figure = tmp_path / "o.csv", tmp_path / "p.png"
+    figure.write_bytes(EARLIER)
+    limit = 30_000  # bytes: the 0.3 s table is below it, the figure above
+
+    def limited():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a failed write, not a kill
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "drivetrain.cli.main", "simulate", "--model", "rigid",
+         "--t-step", "0.1", "--t-end", "0.3", "--out", str(table), "--plot", str(figure)],
+        capture_output=True, text=True, preexec_fn=limited, timeout=120,
+        env=dict(os.environ, PYTHONWARNINGS="ignore"),
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == ""
+    assert proc.stderr == (f"drivetrain simulate: error: --plot '{figure}': cannot write the "
+                           "file (File too large); nothing at that path was changed\n")
+    assert figure.read_bytes() == EARLIER
+    df = pd.read_csv(table)  # the new table, whole
+    assert_allclose(df["time_s"].iloc[[0, -1]], [0.0, 0.3], atol=1e-12)
+    assert len(df) == 301
     assert listing(tmp_path) == ["o.csv", "p.png"]
 
 
@@ -344,3 +366,60 @@ def test_signal_to_a_running_command(tmp_path, phase, signum, rc, word, t_end):
     assert "Traceback" not in err
     assert listing(work) == ["o.csv"]  # no temporary file
     assert target.read_bytes() == EARLIER
+
+
+# ``drivetrain simulate --plot`` that notes its figure process's pid and when it computes.
+PLOT_DRIVER = textwrap.dedent("""
+    import sys
+    import drivetrain.cli.main as cli
+    import drivetrain.figures as figures
+    import drivetrain.simulation as simulation
+
+    ready, pidfile, *argv = sys.argv[1:]
+    start = figures.FigureProcess.__init__
+    def init(self, path):
+        start(self, path)
+        with open(pidfile, "w") as note:
+            note.write(str(self._proc.pid))
+    figures.FigureProcess.__init__ = init
+    real = simulation.simulate
+    def simulate(*args, **kwargs):
+        open(ready, "w").close()
+        return real(*args, **kwargs)
+    simulation.simulate = simulate
+    sys.exit(cli.main(argv))
+""")
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_terminated_command_stops_its_figure_process(tmp_path):
+    """Guards against an orphan figure process that would write the figure after the
+    command ended with 143: the command stops it, and nothing is written."""
+    ready, pidfile = tmp_path / "ready", tmp_path / "pid"
+    work = tmp_path / "work"
+    work.mkdir()
+    figure = work / "f.png"
+    figure.write_bytes(EARLIER)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", PLOT_DRIVER, str(ready), str(pidfile), "simulate", "--model",
+         "rigid", "--t-end", "300", "--plot", str(figure)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=dict(os.environ, PYTHONWARNINGS="ignore"),
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not ready.exists():
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the command never got going"
+            time.sleep(0.05)
+        child = int(pidfile.read_text())
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 143 and out == ""
+    assert err.endswith("drivetrain simulate: terminated\n") and "Traceback" not in err
+    with pytest.raises(ProcessLookupError):
+        os.kill(child, 0)
+    assert listing(work) == ["f.png"] and figure.read_bytes() == EARLIER

@@ -36,3 +36,6 @@ def test_second_run_imports_no_sympy_pandas_or_pyplot(tmp_path, args):
     assert second == first
     if csv is not None:
         assert (tmp_path / "f.csv").read_bytes() == csv
+        # the figure is drawn by a second process, started before the computing
+        assert not any(m.startswith("matplotlib") for m in warm)
+        assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

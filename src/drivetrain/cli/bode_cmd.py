@@ -12,9 +12,9 @@ from drivetrain.cli.common import (
     check_output,
     model_from_args,
     output_error,
-    save_figure,
 )
 from drivetrain.errors import ParameterError
+from drivetrain.figures import save_figure
 from drivetrain.linear import frequency_response, transfer_function
 
 __all__ = ["add_parser", "run"]

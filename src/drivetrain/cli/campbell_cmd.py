@@ -13,10 +13,10 @@ from drivetrain.cli.common import (
     number,
     output_error,
     parse_sets,
-    save_figure,
 )
 from drivetrain.cli.metrics_cmd import parse_lash
 from drivetrain.errors import ParameterError
+from drivetrain.figures import save_figure
 
 __all__ = ["add_parser", "run"]
 

@@ -11,7 +11,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 from drivetrain.errors import DrivetrainError, ParameterError
-from drivetrain.io import atomic_output, check_writable_folder
+from drivetrain.io import check_writable_folder
 
 __all__ = [
     "add_model_option",
@@ -25,7 +25,6 @@ __all__ = [
     "FIGURE",
     "CSV",
     "output_error",
-    "save_figure",
 ]
 
 
@@ -179,37 +178,41 @@ def check_output(path: str | os.PathLike[str] | None, option: str,
     """
     if path is None:
         return None
-    allowed = figure_formats() if formats == FIGURE else dict(formats)
     what = f"{option} {str(path)!r}"
     target = Path(path)
     ext = target.suffix.lower()
-    expected = ", ".join(sorted(allowed))
+    if formats != FIGURE:
+        allowed = dict(formats)
+    elif ext[1:] in _OWN_FORMATS:
+        # matplotlib's own backends write these: no need to import it to know
+        allowed = {ext: ext[1:]}
+    else:
+        allowed = figure_formats()
     if target.is_dir():
         raise ParameterError(f"{what} is a folder; give a file name")
     if target.exists() and not target.is_file():
         raise ParameterError(f"{what} exists and is not a regular file")
-    if not ext:
-        raise ParameterError(f"{what} has no extension; expected one of {expected}")
-    if ext not in allowed:
+    if not ext or ext not in allowed:
+        expected = ", ".join(sorted(figure_formats() if formats == FIGURE else allowed))
+        if not ext:
+            raise ParameterError(f"{what} has no extension; expected one of {expected}")
         raise ParameterError(f"{what}: unknown extension {ext!r}; expected one of {expected}")
     check_writable_folder(target.parent if str(target.parent) else ".", what)
-    if formats == FIGURE:
+    if formats == FIGURE and ext[1:] not in _OWN_FORMATS:
         _check_figure_format(ext[1:], what)
     return ext[1:]
 
 
 #: Formats matplotlib writes by itself (Agg, its PDF, SVG and PostScript backends):
-#: no trial drawing needed, which would cost a command a third of a second.
+#: known without importing matplotlib, and no trial drawing needed, which would cost a
+#: command a third of a second.  (A matplotlibrc that asks for TeX text without TeX
+#: installed fails when the figure is drawn, after the computing.)
 _OWN_FORMATS = frozenset({"png", "raw", "rgba", "pdf", "svg", "svgz", "ps", "eps"})
 
 
 def _check_figure_format(fmt: str, what: str) -> None:
     """Draw a small figure with text in ``fmt``, in memory: some formats need more
     than matplotlib (pgf a TeX installation, avif and webp Pillow's codecs)."""
-    import matplotlib
-
-    if fmt in _OWN_FORMATS and not matplotlib.rcParams["text.usetex"]:
-        return
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(1.0, 1.0))
@@ -236,17 +239,3 @@ def output_error(option: str, path: str | os.PathLike[str]) -> Iterator[None]:
             f"{option} {str(path)!r}: cannot write the file ({reason}); nothing at that "
             "path was changed"
         ) from exc
-
-
-def save_figure(fig, path: str | os.PathLike[str]) -> None:
-    """Save a matplotlib figure atomically, in the format of the file extension."""
-    fmt = Path(path).suffix.lower()[1:]
-    if not fmt:
-        raise ParameterError(f"figure file {str(path)!r} has no extension, e.g. .png")
-    try:
-        with atomic_output(path) as fh:
-            fig.savefig(fh, format=fmt, dpi=110)
-    finally:
-        from drivetrain.figures import close_figure
-
-        close_figure(fig)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 
@@ -12,10 +13,10 @@ from drivetrain.cli.common import (
     check_output,
     number,
     output_error,
-    save_figure,
 )
 from drivetrain.cli.metrics_cmd import add_nonlinear_options, json_number, simulate_from_args
 from drivetrain.errors import ParameterError
+from drivetrain.figures import FigureProcess
 from drivetrain.simulation import (
     MANEUVER_NAMES,
     Launch,
@@ -131,14 +132,20 @@ def run(args) -> int:
     check_output(args.out, "--out", CSV)
     check_output(args.plot, "--plot", FIGURE)
     maneuver = maneuver_from_args(args)
-    model, result = simulate_from_args(args, maneuver)
-    fig = result.plot() if args.plot else None
-    if args.out:
-        with output_error("--out", args.out):
-            result.to_csv(args.out)
-    if fig is not None:
-        with output_error("--plot", args.plot):
-            save_figure(fig, args.plot)
+    # the figure is drawn by a second process, which imports matplotlib while this
+    # one computes (drivetrain.figures)
+    with contextlib.ExitStack() as stack:
+        painter = stack.enter_context(FigureProcess(args.plot)) if args.plot else None
+        model, result = simulate_from_args(args, maneuver)
+        if painter:
+            panels, title = result.figure_panels()
+            painter.send("time_panels", result.time, panels, title=title)
+        if args.out:
+            with output_error("--out", args.out):
+                result.to_csv(args.out)
+        if painter:
+            with output_error("--plot", args.plot):
+                painter.wait()
     shown = [result.signals[n] for n in result.csv_outputs]
     final = {s.column: float(s.to_display(result.outputs[s.name][-1])) for s in shown}
     if args.json:

@@ -13,10 +13,10 @@ from drivetrain.cli.common import (
     number,
     output_error,
     parse_sets,
-    save_figure,
 )
 from drivetrain.cli.simulate_cmd import add_maneuver_options, maneuver_from_args
 from drivetrain.errors import ParameterError
+from drivetrain.figures import save_figure
 
 __all__ = ["add_parser", "run", "OUT_FORMATS"]
 

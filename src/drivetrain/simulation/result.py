@@ -189,13 +189,12 @@ class TimeResult:
             trend=self.rigid_body_acceleration,
         )
 
-    def plot(self, names: list[str] | None = None, *, fig=None):
-        """One panel per output (engine speed, twists, vehicle speed and acceleration).
+    def figure_panels(self, names: list[str] | None = None) -> tuple[list, str]:
+        """The panels of :meth:`plot`: ([(label, values in display units), ...], title).
 
-        Returns the matplotlib Figure.
+        By default engine speed, the twists, vehicle speed and acceleration, where the
+        model has them.
         """
-        from drivetrain.figures import new_figure
-
         names = names or [
             n
             for n in (
@@ -207,20 +206,12 @@ class TimeResult:
             )
             if n in self.outputs
         ]
-        if fig is None:
-            fig = new_figure(figsize=(7, 2.1 * len(names)))
-        axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
-        for ax, n in zip(axes, names, strict=True):
-            _, values = self.display(n)
-            ax.plot(self.time, values, lw=1.2)
-            ax.set_ylabel(self.signals[n].label, fontsize=8)
-            ax.grid(True, alpha=0.4)
-        axes[-1].set_xlabel("Time [s]")
-        title = f"{self.model}: {getattr(self.maneuver, 'name', '')}"
-        fig.suptitle(title, fontsize=10)
-        # fixed margins in inches: tight_layout measures every text first, most of the
-        # time of drawing this figure
-        h = fig.get_figheight()
-        fig.subplots_adjust(left=0.12, right=0.97, top=1.0 - 0.4 / h, bottom=0.5 / h,
-                            hspace=0.25)
-        return fig
+        panels = [(self.signals[n].label, self.display(n)[1]) for n in names]
+        return panels, f"{self.model}: {getattr(self.maneuver, 'name', '')}"
+
+    def plot(self, names: list[str] | None = None, *, fig=None):
+        """One panel per output (:meth:`figure_panels`); returns the matplotlib Figure."""
+        from drivetrain.figures import time_panels
+
+        panels, title = self.figure_panels(names)
+        return time_panels(self.time, panels, title=title, fig=fig)
