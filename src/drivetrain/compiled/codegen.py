@@ -8,6 +8,8 @@ The generated module holds only what is specific to the system:
 - ``_outputs_block`` and ``_monitors_block``: the outputs (all, or the monitored
   ones) at a block of grid points, and ``_monitor_coeffs``: the power-basis
   coefficients of affine monitored outputs over a step;
+- in a plain module, ``_constants(p, c)``: the system's parameter-only
+  expressions (a model's energy weights), ``NCONST`` of them;
 - the constants ``NX``, ``NP``, ``NQ``, ``NOUT``, ``NMON``, ``MON_AFFINE``,
   ``HAS_TIME`` and ``SYSTEM``, the module's handle
   (:class:`drivetrain.compiled.binding.SystemHandle`);
@@ -125,6 +127,9 @@ class SymbolicSystem:
         Caller's names of the internal symbols, written as comments.
     output_names : tuple of str
         Caller's names of the outputs, written as comments.
+    constants : tuple of sympy.Expr
+        Expressions of the parameters only (a model's energy weights), written as
+        ``_constants(p, c)`` in the plain module.
     """
 
     states: tuple[sympy.Symbol, ...]
@@ -135,6 +140,7 @@ class SymbolicSystem:
     monitors: tuple[int, ...]
     labels: dict[sympy.Symbol, str]
     output_names: tuple[str, ...]
+    constants: tuple[sympy.Expr, ...] = ()
 
 
 class _Hoister:
@@ -370,9 +376,9 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
         Equations in internal symbols.
     compiled : bool
         True: the numba kernel module.  False: the same functions of the system
-        (``derive``, ``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``) as plain
-        Python, without numba, monitors or integrators, for scipy's integrators
-        (:class:`drivetrain.compiled.plain.PlainSystem`).
+        (``derive``, ``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``) and
+        ``_constants`` as plain Python, without numba, monitors or integrators, for
+        scipy's integrators (:class:`drivetrain.compiled.plain.PlainSystem`).
 
     Returns
     -------
@@ -472,7 +478,8 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
         f"NMON = {nmon}",
         f"MON_AFFINE = {bool(affine)}",
         f"HAS_TIME = {any(e != 0 for e in tgrad)}",
-        *(["SYSTEM = SystemHandle(__name__)"] if compiled else []),
+        *(["SYSTEM = SystemHandle(__name__)"] if compiled
+          else [f"NCONST = {len(system.constants)}"]),
         "",
         _function(leaf, "derive(p, q)",
                   "Parameter-only subexpressions, once per segment.",
@@ -490,6 +497,12 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
     ]
     if not compiled:
         # a plain module has no monitors: they serve the batch kernels' figures
+        p_loads = {s: f"    p_{j} = p[{j}]  # {system.labels[s]}"
+                   for j, s in enumerate(system.params)}
+        parts.append(_function(
+            "", "_constants(p, c)", "Parameter-only expressions c[k] = h_k(p).",
+            _body(system.constants, [f"c[{k}]" for k in range(len(system.constants))],
+                  names, p_loads)))
         return "\n".join(parts)
     parts += [
         _function(leaf, "_monitors_block(tt, k0, XT, m, p, q, YM)",

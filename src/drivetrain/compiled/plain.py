@@ -57,6 +57,11 @@ class PlainSystem:
         """Number of states."""
         return len(self.state_names)
 
+    @property
+    def n_constants(self) -> int:
+        """Number of the system's parameter-only expressions (:meth:`constants`)."""
+        return self._m.NCONST
+
     def derived(self, p: Sequence[float]) -> list[float]:
         """The derived parameters q of a parameter vector (once per segment)."""
         q = [0.0] * self._m.NQ
@@ -79,6 +84,12 @@ class PlainSystem:
         self._m._jac(t, x, p, q, J)
         return J
 
+    def constants(self, p: Sequence[float]) -> list[float]:
+        """The system's parameter-only expressions at parameters `p` (see :func:`plain_system`)."""
+        c = [0.0] * self._m.NCONST
+        self._m._constants(p, c)
+        return c
+
     def outputs(self, times: np.ndarray, X: np.ndarray, p, q) -> np.ndarray:
         """Every output at the `times` [s] (m) and states `X` (n x m): an m x n_out array."""
         times = np.asarray(times, dtype=float).reshape(-1)
@@ -89,15 +100,18 @@ class PlainSystem:
 
 
 def plain_system(
-    states: Sequence, params: Sequence, rhs: Sequence, outputs: Mapping, time=None
+    states: Sequence, params: Sequence, rhs: Sequence, outputs: Mapping, time=None,
+    constants: Sequence = (),
 ) -> PlainSystem:
     """Generate (or read from the cache) the plain-Python functions of an ODE system.
 
     The arguments are those of :func:`drivetrain.compiled.compile_system` (sympy
-    symbols and expressions), without monitors.
+    symbols and expressions), without monitors; `constants` are expressions of the
+    parameters only, evaluated by :meth:`PlainSystem.constants`.
     """
     from drivetrain.compiled.system import _cached_source, symbolic_system
 
-    symbolic, names = symbolic_system(states, params, rhs, outputs, time)
+    symbolic, names = symbolic_system(states, params, rhs, outputs, time,
+                                      constants=constants)
     source = _cached_source(symbolic, compiled=False)
     return PlainSystem.from_source(source, *names[:3])

@@ -214,10 +214,11 @@ def compile_system(
     )
 
 
-def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
+def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, constants=()):
     """The checked equations in internal symbols, ready for the code generator.
 
-    The arguments are those of :func:`compile_system`.
+    The arguments are those of :func:`compile_system`, and `constants`, expressions
+    of the parameters only (:attr:`SymbolicSystem.constants`).
 
     Returns
     -------
@@ -232,6 +233,12 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
     states, params, rhs, out_names, out_exprs, mon = _check_inputs(
         states, params, rhs, outputs, time, monitors
     )
+    constants = [sympy.sympify(e) for e in constants]
+    for k, e in enumerate(constants):
+        stray = e.free_symbols - set(params)
+        if stray:
+            raise ModelError(f"constant {k} uses {', '.join(sorted(map(str, stray)))}, which "
+                             "is not a parameter; constants are functions of the params only")
     xs = tuple(sympy.Symbol(f"_dtx{i}", real=True) for i in range(len(states)))
     ps = tuple(sympy.Symbol(f"_dtp{j}", real=True) for j in range(len(params)))
     ts = sympy.Symbol("_dtt", real=True)
@@ -253,6 +260,7 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
         monitors=mon,
         labels=labels,
         output_names=tuple(n.encode("unicode_escape").decode("ascii") for n in out_names),
+        constants=tuple(e.xreplace(sub) for e in constants),
     )
     names = (
         tuple(str(s) for s in states),
@@ -271,6 +279,7 @@ def _cached_source(symbolic: SymbolicSystem, *, compiled: bool) -> str:
         "sources",
         sympy.srepr(symbolic.rhs),
         sympy.srepr(symbolic.outputs),
+        sympy.srepr(symbolic.constants),
         repr(symbolic.monitors),
         repr(sorted((str(k), v) for k, v in symbolic.labels.items())),
         repr(symbolic.output_names),

@@ -25,12 +25,23 @@ class Binding:
         description for derived values such as a per-side share.
     scale : float
         ``value = scale * parameter``; e.g. 0.5 for one side of an axle.
+    source : str or None
+        Where ``parameter`` is read in a vehicle parameter set when `dotted` is a
+        description rather than its name: the attribute path of a derived
+        quantity (``"vehicle.rolling_force"``, a property of the section).
     """
 
     symbol: str
     value: float
     dotted: str
     scale: float = 1.0
+    source: str | None = None
+
+    @property
+    def path(self) -> str:
+        """The attribute path of the parameter in a vehicle parameter set:
+        `source`, else `dotted` (``"gearbox.ratios[2]"`` is the second ratio)."""
+        return self.dotted if self.source is None else self.source
 
 
 @dataclass
@@ -49,10 +60,11 @@ class Built:
     signals: dict[str, Signal] = field(default_factory=dict)
     priority: list[str] = field(default_factory=list)
 
-    def bind(self, symbol: str, value: float | None, dotted: str, scale: float = 1.0) -> str:
-        """Record a parameter value and return its symbol name."""
+    def bind(self, symbol: str, value: float | None, dotted: str, scale: float = 1.0,
+             source: str | None = None) -> str:
+        """Record a parameter value and return its symbol name (see :class:`Binding`)."""
         if value is not None:
-            self.bindings.append(Binding(symbol, float(value) * scale, dotted, scale))
+            self.bindings.append(Binding(symbol, float(value) * scale, dotted, scale, source))
         return symbol
 
     def signal(

@@ -5,7 +5,6 @@ Section 6.3.7, Fig 6.16.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from drivetrain.bondgraph import Fragment
@@ -45,23 +44,23 @@ class VehicleBody:
         frag.add("resistance", "R", b.bind("R_v", p.damping, "vehicle.damping"))
         frag.bond("body", "mass")
         frag.bond("body", "resistance")
+        # a road load is in the graph only when it is on (the value is part of the
+        # structure: an inactive load is no element, not a zero one)
         if p.rolling_resistance > 0:
-            force = p.rolling_resistance * p.mass * p.gravity * math.cos(p.grade)
-            frag.add(
-                "rolling",
-                "R",
-                law=f"{b.bind('F_r', force, 'derived: vehicle.rolling_resistance, mass, grade')}"
-                f"*tanh(f/{_ROLLING_SPEED_SCALE})",
-            )
+            sym = b.bind("F_r", p.rolling_force, "derived: vehicle.rolling_resistance, mass, grade",
+                         source="vehicle.rolling_force")
+            frag.add("rolling", "R", law=f"{sym}*tanh(f/{_ROLLING_SPEED_SCALE})")
             frag.bond("body", "rolling")
         if p.drag_coefficient > 0 and p.frontal_area > 0:
-            c = 0.5 * p.air_density * p.drag_coefficient * p.frontal_area
-            sym = b.bind("c_a", c, "derived: vehicle.drag_coefficient, frontal_area, air_density")
+            sym = b.bind("c_a", p.drag_factor,
+                         "derived: vehicle.drag_coefficient, frontal_area, air_density",
+                         source="vehicle.drag_factor")
             frag.add("drag", "R", law=f"{sym}*f*Abs(f)")
             frag.bond("body", "drag")
         if p.grade != 0:
-            force = p.mass * p.gravity * math.sin(p.grade)
-            frag.add("grade", "Se", f"-{b.bind('F_g', force, 'derived: vehicle.grade, mass')}")
+            sym = b.bind("F_g", p.grade_force, "derived: vehicle.grade, mass",
+                         source="vehicle.grade_force")
+            frag.add("grade", "Se", f"-{sym}")
             frag.bond("grade", "body")
         frag.expose("in", "body")
         b.signal("vehicle_speed", "body", "f", SPEED, "longitudinal speed of the vehicle body")

@@ -44,7 +44,7 @@ from types import MappingProxyType
 from typing import Any
 
 from drivetrain.bondgraph import Element, symbol
-from drivetrain.components.base import Binding, Built
+from drivetrain.components.base import Built
 from drivetrain.components.body import VehicleBody
 from drivetrain.components.clutch import Clutch
 from drivetrain.components.engine import Engine
@@ -154,7 +154,7 @@ def _rename_symbols(built: Built, mapping: dict[str, str]) -> None:
         law = None if el.law is None else el.law.xreplace(sub)
         graph.elements[name] = Element(name, el.kind, value, law)
     built.bindings = [
-        Binding(mapping.get(b.symbol, b.symbol), b.value, b.dotted, b.scale) for b in built.bindings
+        dataclasses.replace(b, symbol=mapping.get(b.symbol, b.symbol)) for b in built.bindings
     ]
 
 

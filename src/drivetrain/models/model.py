@@ -161,13 +161,14 @@ class DrivelineModel:
             engine_map = (None if self.vehicle is None
                           else EngineTorqueMap.from_vehicle(self.vehicle))
             params, rhs, outputs = maneuver_system(self, engine_map)
-            return params, plain_system(self.states, params, rhs, outputs, time=TIME)
+            return params, plain_system(self.states, params, rhs, outputs, time=TIME,
+                                        constants=self.energy_weight_expressions())
 
         # the generated functions take the parameters as a runtime vector: one system
         # serves every parameter value of a structure (and engine map)
         params, system = remember("plain systems", system_key(self), build)
+        bindings = {symbol(k): b for k, b in self.assembly.bindings.items()}
         values = self.parameter_values
-        base = tuple(float(values[s]) for s in params if s in values)
         plan = ModelPlan(
             model=self.name,
             gear=self.gear,
@@ -180,11 +181,12 @@ class DrivelineModel:
             outputs=system.output_names,
             signals={n: self.signals[n] for n in system.output_names},
             params=system.param_names,
-            base=base,
-            energy_weights=tuple(float(w) for w in self.energy_weights()),
+            parameter_sources=tuple((bindings[s].path, bindings[s].scale)
+                                    for s in params if s in values),
             source=system.source,
         )
-        return NumericModel(plan, self.vehicle, system)
+        return NumericModel(plan, self.vehicle, system,
+                            values=[values[s] for s in params if s in values])
 
     @cached_property
     def parameter_values(self) -> dict[sp.Symbol, float]:
@@ -297,25 +299,30 @@ class DrivelineModel:
         D = _sparse_jacobian(ys, [ENGINE_TORQUE])
         return A, B, C, D
 
-    def energy_weights(self) -> np.ndarray:
-        """Per-state weights w with stored energy = sum(w * x**2) for the linear storage.
+    def energy_weight_expressions(self) -> list[sp.Expr]:
+        """Per-state weights w with stored energy = sum(w * x**2) for the linear storage,
+        as expressions of the parameter symbols.
 
         ``1/(2 I)`` for a momentum, ``k/2`` for a displacement (merged elements with
         their effective inertia or stiffness), 1 for other states. Scaling states by
         ``sqrt(w)`` makes mode shapes comparable across units.
         """
         eq = self.equations
-        vals = {k: sp.Float(v) for k, v in self.parameter_values.items()}
         w = []
         for info in eq.state_info:
             el = eq.graph.elements[info.element]
             par = eq.effective_parameters.get(info.element, el.value)
             if el.law is not None or par is None or info.kind == "integral":
-                w.append(1.0)
+                w.append(sp.Integer(1))
                 continue
-            par = float(sp.sympify(par).xreplace(vals))
-            w.append(1.0 / (2.0 * par) if info.kind == "p" else par / 2.0)
-        return np.array(w)
+            par = sp.sympify(par)
+            w.append(1 / (2 * par) if info.kind == "p" else par / 2)
+        return w
+
+    def energy_weights(self) -> np.ndarray:
+        """:meth:`energy_weight_expressions` at the model's values (the generated
+        functions of its numeric system)."""
+        return self.numeric.energy_weights
 
     def state_space(
         self,

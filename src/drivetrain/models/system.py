@@ -7,18 +7,21 @@ symbolic engine-torque law of the manoeuvre segments inside, its exact Jacobian
 and the outputs, with the parameters as a runtime vector
 (:func:`drivetrain.simulation.compiled.maneuver_system`,
 :mod:`drivetrain.compiled.plain`).  :class:`ModelPlan` is that system as plain
-JSON data (names, units, parameter values, the module source), and
-:class:`NumericModel` runs it.
+JSON data (names, units, where each parameter value comes from in a vehicle
+parameter set, the module source): the structure, without the values.
+:class:`NumericModel` runs it with the values of one parameter set.
 
 :func:`numeric_model` is how a command gets a model's numeric system: from the
 plan stored in the cache directory by an earlier process with the same model,
-parameter set and gear (no sympy, no bond graph: a warm command starts in well
-under a second), or else by building the model and storing its plan.
+gear and structure of the parameter set (:func:`parameter_structure`; no sympy,
+no bond graph: a warm command starts in well under a second, also with new
+``--set`` values), or else by building the model and storing its plan.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -28,7 +31,7 @@ from drivetrain.models.steady import SteadyState
 from drivetrain.signals import Signal
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model"]
+__all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model", "parameter_structure"]
 
 # the torque law's mode of a steady segment (T_e = seg_steady_torque)
 _STEADY_MODE = 0.0
@@ -58,14 +61,16 @@ class ModelPlan:
     params : tuple of str
         The system's parameter names: the model's parameters, then
         :data:`~drivetrain.simulation.segments.SEGMENT_PARAMETERS`.
-    base : tuple of float
-        Value [SI] of each of the model's parameters for its parameter set.
-    energy_weights : tuple of float
-        Per-state weights w with stored energy sum(w x**2) for the linear storage
-        (:meth:`drivetrain.models.model.DrivelineModel.energy_weights`).
+    parameter_sources : tuple of (str, float)
+        Where each of the model's parameters comes from in a vehicle parameter
+        set: (attribute path, scale) with value = scale * the value at the path
+        (``("final_drive.output_inertia", 0.5)``, ``("gearbox.ratios[2]", 1.0)``;
+        :attr:`drivetrain.components.base.Binding.path`), so that one plan serves
+        every parameter set of its structure (:meth:`parameter_values`).
     source : str
         Source of the generated plain-Python module
-        (:class:`drivetrain.compiled.plain.PlainSystem`).
+        (:class:`drivetrain.compiled.plain.PlainSystem`); its constants are the
+        per-state energy weights (:attr:`NumericModel.energy_weights`).
     """
 
     model: str
@@ -76,8 +81,7 @@ class ModelPlan:
     outputs: tuple[str, ...]
     signals: dict[str, Signal]
     params: tuple[str, ...]
-    base: tuple[float, ...]
-    energy_weights: tuple[float, ...]
+    parameter_sources: tuple[tuple[str, float], ...]
     source: str
 
     def data(self) -> dict:
@@ -108,21 +112,51 @@ class ModelPlan:
                 outputs=tuple(map(str, data["outputs"])),
                 signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
                 params=tuple(map(str, data["params"])),
-                base=tuple(float(v) for v in data["base"]),
-                energy_weights=tuple(float(v) for v in data["energy_weights"]),
+                parameter_sources=tuple((str(path), float(scale))
+                                        for path, scale in data["parameter_sources"]),
                 source=data["source"],
             )
         except (AttributeError, KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"not a model plan: {exc}") from exc
         if not isinstance(plan.source, str):
             raise ValueError("not a model plan: no module source")
-        if len(plan.energy_weights) != len(plan.state_names):
-            raise ValueError("not a model plan: a weight for each state is missing")
-        if len(plan.base) + len(SEGMENT_PARAMETERS) != len(plan.params):
-            raise ValueError("not a model plan: a value for each parameter is missing")
+        if len(plan.parameter_sources) + len(SEGMENT_PARAMETERS) != len(plan.params):
+            raise ValueError("not a model plan: a source for each parameter is missing")
         if set(plan.outputs) - set(plan.signals) or set(plan.state_units) != set(plan.state_names):
             raise ValueError("not a model plan: an output without a signal or a state without unit")
         return plan
+
+    def parameter_values(self, vehicle) -> tuple[float, ...]:
+        """The value [SI] of each of the model's parameters in a vehicle parameter set.
+
+        Raises
+        ------
+        ModelError
+            If a parameter's source is not a number of `vehicle` (a plan of a
+            custom chain, whose parameters are its components', not a vehicle's).
+        """
+        return tuple(scale * _read(vehicle, path, self.model)
+                     for path, scale in self.parameter_sources)
+
+
+_PATH = re.compile(r"(\w+)\.(\w+)(?:\[(\d+)\])?")
+
+
+def _read(vehicle, path: str, model: str) -> float:
+    """The number at an attribute path of a vehicle set (``section.name[i]``, i from 1)."""
+    from drivetrain.parameters import SECTIONS
+
+    match = _PATH.fullmatch(path)
+    value = None
+    if match is not None and match[1] in SECTIONS and vehicle is not None:
+        value = getattr(getattr(vehicle, match[1]), match[2], None)
+        if match[3] is not None:
+            i = int(match[3])
+            value = value[i - 1] if isinstance(value, tuple) and 1 <= i <= len(value) else None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ModelError(f"model {model!r}: parameter source {path!r} is not a number of the "
+                         "vehicle parameter set; the plan serves only the sets of a named model")
+    return float(value)
 
 
 class NumericModel:
@@ -133,12 +167,20 @@ class NumericModel:
     ----------
     plan : ModelPlan
     vehicle : VehicleParameters
-        The parameter set the plan's values come from (its engine and name).
+        The parameter set the values come from (its engine and name).
     system : PlainSystem, optional
         The plan's generated functions (imported from the plan's source if not given).
+    values : sequence of float, optional
+        The model's parameter values [SI] in the order of ``plan.params``; default
+        :meth:`ModelPlan.parameter_values` of `vehicle`.
+
+    Attributes
+    ----------
+    values : tuple of float
+        The model's parameter values [SI].
     """
 
-    def __init__(self, plan: ModelPlan, vehicle, system=None):
+    def __init__(self, plan: ModelPlan, vehicle, system=None, values=None):
         from drivetrain.compiled.plain import PlainSystem
 
         self.plan = plan
@@ -146,6 +188,12 @@ class NumericModel:
         self.system = system or PlainSystem.from_source(
             plan.source, plan.state_names, plan.params, plan.outputs
         )
+        if self.system.n_constants != len(plan.state_names):
+            raise ValueError("not a model plan: the module has no energy weight for each state")
+        self.values = (plan.parameter_values(vehicle) if values is None
+                       else tuple(float(v) for v in values))
+        if len(self.values) != len(plan.parameter_sources):
+            raise ValueError("not a model plan: a value for each parameter is missing")
         self._steady: dict[float, SteadyState] = {}
 
     # -- what the model is -----------------------------------------------------------
@@ -179,11 +227,17 @@ class NumericModel:
         """What each output is (unit, display convention)."""
         return dict(self.plan.signals)
 
-
     @property
     def n_states(self) -> int:
         """Number of states."""
         return len(self.plan.state_names)
+
+    @property
+    def energy_weights(self) -> np.ndarray:
+        """Per-state weights w with stored energy sum(w x**2) for the linear storage
+        (:meth:`drivetrain.models.model.DrivelineModel.energy_weight_expressions`
+        at the model's values)."""
+        return np.asarray(self.system.constants(self._steady_parameters(0.0)), dtype=float)
 
     # -- parameters ------------------------------------------------------------------
     def _vehicle_set(self):
@@ -207,12 +261,12 @@ class NumericModel:
     def segment_parameters(self, segment, steady_torque: float) -> list[float]:
         """The system's parameter vector in a manoeuvre segment."""
         braking = self._vehicle_set().engine.braking_coefficient
-        return list(self.plan.base) + segment_values(segment, steady_torque, braking)
+        return list(self.values) + segment_values(segment, steady_torque, braking)
 
     def _steady_parameters(self, torque: float) -> list[float]:
         # engine braking plays no part in steady motion (the torque is given)
         braking = 0.0 if self.vehicle is None else self.vehicle.engine.braking_coefficient
-        return list(self.plan.base) + [_STEADY_MODE, 0.0, 0.0, 0.0, float(torque), braking]
+        return list(self.values) + [_STEADY_MODE, 0.0, 0.0, 0.0, float(torque), braking]
 
     # -- steady motion ---------------------------------------------------------------
     def steady_state(self, vehicle_speed: float) -> SteadyState:
@@ -326,7 +380,7 @@ class NumericModel:
         cols = [self.plan.outputs.index(o) for o in outputs]
         _, _, A, B, C, D = self._linearised(x0, te, cols)
         if energy_coordinates:
-            scale = np.sqrt(np.asarray(self.plan.energy_weights))
+            scale = np.sqrt(self.energy_weights)
             A = (scale[:, None] * A) / scale[None, :]
             B = scale[:, None] * B
             C = C / scale[None, :]
@@ -352,15 +406,54 @@ class NumericModel:
 MAX_MODEL_PLANS = 64
 
 
+def parameter_structure(vehicle) -> tuple:
+    """What of a vehicle parameter set decides a model's structure, not its values.
+
+    For every number of the set: whether it is absent (None), zero, positive or
+    negative (a list: its length and the same of each entry), since components
+    leave out what is absent or zero (no crankshaft or tyre spring without a
+    stiffness, no damper without a damping, no wheel mass of 0 kg, no road load
+    that is off); a choice or an integer by value; and the whole engine map, whose
+    fitted torque law is written into the generated source.  Being conservative,
+    it splits more than the components do (a zero engine damping gets its own
+    plan), never less.
+    """
+    from drivetrain.parameters import parameter_names
+
+    def sign(v):
+        if v is None:
+            return "none"
+        if isinstance(v, float):
+            return "0" if v == 0 else ("+" if v > 0 else "-")
+        return repr(v)  # an integer or a choice
+
+    out = []
+    for dotted in parameter_names():
+        if dotted.startswith("engine_map."):
+            continue
+        v = vehicle.get(dotted)
+        out.append((dotted, tuple(map(sign, v)) if isinstance(v, tuple) else sign(v)))
+    return tuple(out), repr(vehicle.engine_map)
+
+
 def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int = 1,
                   overrides: dict | None = None) -> NumericModel:
     """The numeric system of a named model, from its stored plan when there is one.
 
-    Parameters are those of :func:`drivetrain.models.build_model`.  The plan's key
-    covers the model name, the complete parameter set (``--set`` values included)
-    and the gear (and, as every cache key, the package's source and the library
-    versions); a missing plan is made by building the model (and its equations,
-    themselves cached per structure) and stored.
+    Parameters are those of :func:`drivetrain.models.build_model`.
+
+    A plan is stored per structure, not per parameter set: its key covers the model
+    name, the gear (the plan names the gear's ratio, ``gearbox.ratios[<gear>]``),
+    :func:`parameter_structure` of the set (which numbers are absent, zero or of
+    which sign, and the engine map, which the generated torque law holds as
+    numbers) and, as every cache key, the package's source and the library
+    versions.  The plan's values are read from the parameter set at load
+    (:meth:`ModelPlan.parameter_values`: attribute paths and scales) and its
+    energy weights are generated functions of them, so a new ``--set`` value of a
+    stiffness, damping, inertia, mass or ratio is served by the stored plan,
+    without sympy.  A missing plan is made by building the model (and its
+    equations, themselves cached per structure) and stored when the plan's
+    sources reproduce the built model's values exactly.
     """
     from drivetrain.cache import discard_entry, entry_key, load_entry, prune_entries, store_entry
     from drivetrain.models.specs import MODEL_SPECS, model_spec
@@ -372,16 +465,22 @@ def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int
     if overrides:
         params = params.with_overrides(overrides)
     params.gear_ratio(gear)  # validates the gear before anything is read or built
-    key = entry_key("plans", "model plan", repr(name), repr(params), repr(gear))
+    key = entry_key("plans", "model plan", repr(name), repr(gear),
+                    repr(parameter_structure(params)))
     data = load_entry("plans", key)
     if data is not None:
         try:
             return NumericModel(ModelPlan.from_data(data), params)
-        except (ValueError, SyntaxError, AttributeError, ImportError) as exc:
+        except (ValueError, SyntaxError, AttributeError, ImportError, ModelError) as exc:
             discard_entry("plans", key, str(exc))
     from drivetrain.models.model import DrivelineModel
 
     numeric = DrivelineModel(name, params, gear).numeric
-    if store_entry("plans", key, numeric.plan.data()):
+    try:
+        # a plan is kept only if it gives this model's values from the set alone
+        reproduces = numeric.plan.parameter_values(params) == numeric.values
+    except ModelError:
+        reproduces = False
+    if reproduces and store_entry("plans", key, numeric.plan.data()):
         prune_entries("plans", MAX_MODEL_PLANS)
     return numeric

@@ -409,6 +409,21 @@ class VehicleBodyParameters(ComponentParameters):
         meaning="gravitational acceleration",
     )
 
+    @property
+    def rolling_force(self) -> float:
+        """Rolling resistance force at speed, F_R = f_R m g cos(theta) [N]."""
+        return self.rolling_resistance * self.mass * self.gravity * math.cos(self.grade)
+
+    @property
+    def drag_factor(self) -> float:
+        """Aerodynamic drag factor c_a = rho C_D A_F / 2 [kg/m] (drag force c_a v|v|)."""
+        return 0.5 * self.air_density * self.drag_coefficient * self.frontal_area
+
+    @property
+    def grade_force(self) -> float:
+        """Weight component along the road, F_G = m g sin(theta) [N], positive uphill."""
+        return self.mass * self.gravity * math.sin(self.grade)
+
     def _check_consistency(self) -> None:
         if not abs(self.grade) < math.pi / 2:
             raise parameter_error(

@@ -29,15 +29,15 @@ def test_plan_round_trips_through_json(model):
     assert a.states == b.states and a.engine_torque == b.engine_torque
 
 
-@pytest.mark.parametrize("damage", ["missing", "weights", "base"])
+@pytest.mark.parametrize("damage", ["missing", "sources", "scale"])
 def test_a_damaged_plan_is_refused(model, damage):
-    data = model.numeric.plan.data()
+    data = json.loads(json.dumps(model.numeric.plan.data()))
     if damage == "missing":
         del data["source"]
-    elif damage == "weights":
-        data["energy_weights"] = data["energy_weights"][:-1]
+    elif damage == "sources":
+        data["parameter_sources"] = data["parameter_sources"][:-1]
     else:
-        data["base"] = data["base"][:-1]
+        data["parameter_sources"][0] = [data["parameter_sources"][0][0], "half"]
     with pytest.raises(ValueError, match="not a model plan"):
         ModelPlan.from_data(data)
 

@@ -1,0 +1,145 @@
+"""One model plan serves every parameter set of its structure, and only those.
+
+A plan made with one parameter set and run with the values of another must give
+what a model built from the other set gives; a set of another structure (an absent
+stiffness, a zero mass, a road load switched on, another engine map) must not
+share its plan.
+"""
+
+import numpy as np
+import pytest
+import sympy as sp
+from numpy.testing import assert_allclose
+
+from drivetrain.models import MODEL_NAMES
+from drivetrain.models.model import DrivelineModel
+from drivetrain.models.system import NumericModel, numeric_model, parameter_structure
+from drivetrain.parameters import load_vehicle
+
+#: Every compliance and road load on: the extras of ``straight-ahead`` and ``full``
+#: (crankshaft and tyre springs, wheel mass) and the body's derived road-load values.
+RICH = {
+    "engine.crank_stiffness": 9000.0,
+    "engine.crank_inertia": 0.05,
+    "wheel.tyre_stiffness": 2.0e5,
+    "wheel.tyre_damping": 300.0,
+    "wheel.mass": 40.0,
+    "vehicle.rolling_resistance": 0.012,
+    "vehicle.drag_coefficient": 0.32,
+    "vehicle.frontal_area": 2.1,
+    "vehicle.grade": 0.03,
+}
+
+#: Positive numbers varied by a factor within [0.5, 2] (the sign, so the structure, kept).
+VARIED = (
+    "engine.inertia", "engine.damping", "clutch.inertia", "clutch.stiffness", "clutch.damping",
+    "gearbox.inertia", "gearbox.damping", "final_drive.ratio", "final_drive.input_inertia",
+    "final_drive.input_damping", "final_drive.crownwheel_inertia", "final_drive.output_inertia",
+    "final_drive.output_damping", "driveshaft.stiffness", "driveshaft.damping",
+    "driveshaft.output_inertia", "driveshaft.output_damping", "wheel.radius", "wheel.inertia",
+    "vehicle.mass", "vehicle.damping", "engine.braking_coefficient",
+)
+EXTRAS = ("engine.crank_stiffness", "engine.crank_inertia", "wheel.tyre_stiffness",
+          "wheel.tyre_damping", "wheel.mass", "vehicle.rolling_resistance",
+          "vehicle.drag_coefficient", "vehicle.frontal_area", "vehicle.grade",
+          "vehicle.air_density")
+
+
+def _variants(base, rich: bool, n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    names = VARIED + (EXTRAS if rich else ())
+    out = []
+    for _ in range(n):
+        changes = {k: base.get(k) * float(rng.uniform(0.5, 2.0)) for k in names
+                   if base.get(k) is not None and base.get(k) > 0}
+        changes["gearbox.ratios"] = [r * float(rng.uniform(0.5, 2.0))
+                                     for r in base.gearbox.ratios]
+        out.append(base.with_overrides(changes))
+    return out
+
+
+def _symbolic_weights(model: DrivelineModel) -> np.ndarray:
+    """The energy weights from the symbolic expressions with the model's values (sympy)."""
+    values = {k: sp.Float(v, 30) for k, v in model.parameter_values.items()}
+    return np.array([float(e.xreplace(values)) for e in model.energy_weight_expressions()])
+
+
+@pytest.mark.parametrize("rich", [False, True], ids=["textbook", "rich"])
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_a_plan_run_with_other_values_equals_a_model_built_with_them(name, rich):
+    base = load_vehicle("textbook")
+    if rich:
+        base = base.with_overrides(RICH)
+    plan = DrivelineModel(name, base, 2).numeric.plan
+    for vehicle in _variants(base, rich, 3, seed=len(name) + 10 * rich):
+        assert parameter_structure(vehicle) == parameter_structure(base)
+        from_plan = NumericModel(plan, vehicle)
+        built = DrivelineModel(name, vehicle, 2)
+        assert_allclose(from_plan.energy_weights, _symbolic_weights(built), rtol=1e-12)
+        for v0 in (4.0, 15.0):
+            got, want = from_plan.steady_state(v0), built.steady_state(v0)
+            assert_allclose(got.engine_torque, want.engine_torque, rtol=1e-10, atol=1e-12)
+            assert_allclose(got.state_vector, want.state_vector, rtol=1e-10,
+                            atol=1e-12 * np.max(np.abs(want.state_vector)))
+        outputs = ("vehicle_speed", "vehicle_acceleration", "engine_speed")
+        for energy in (False, True):
+            got = from_plan.state_space(outputs, vehicle_speed=9.0, energy_coordinates=energy)
+            want = built.state_space(outputs, vehicle_speed=9.0, energy_coordinates=energy)
+            for a, b in zip((got.A, got.B, got.C, got.D), (want.A, want.B, want.C, want.D),
+                            strict=True):
+                assert_allclose(a, b, rtol=1e-10, atol=1e-10 * max(1.0, np.max(np.abs(b))))
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_every_value_of_a_plan_is_read_from_the_parameter_set(name):
+    """Each parameter of the plan names where its value is in the set (road loads too)."""
+    vehicle = load_vehicle("textbook").with_overrides(RICH)
+    numeric = DrivelineModel(name, vehicle, 2).numeric
+    assert numeric.plan.parameter_values(vehicle) == numeric.values
+    bound = DrivelineModel(name, vehicle, 2).parameter_values
+    assert sorted(numeric.values) == sorted(bound.values())
+
+
+STRUCTURAL = [
+    {"engine.crank_stiffness": None, "engine.crank_inertia": None},
+    {"wheel.tyre_stiffness": None},
+    {"wheel.mass": 0.0},
+    {"wheel.tyre_damping": 0.0},
+    {"driveshaft.damping": 0.0},
+    {"vehicle.rolling_resistance": 0.0},
+    {"vehicle.drag_coefficient": 0.0},
+    {"vehicle.grade": 0.0},
+    {"vehicle.grade": -0.03},
+    {"engine_map.mt_a": 1.2},
+    {"engine_map.wot_torque": [100.0, 150.0, 160.0, 140.0]},
+    {"gearbox.ratios": [3.0, 2.0, 1.4]},
+]
+
+
+@pytest.mark.parametrize("change", STRUCTURAL, ids=lambda c: next(iter(c)))
+def test_a_change_of_structure_changes_the_plan_key(change):
+    base = load_vehicle("textbook").with_overrides(RICH)
+    if "engine_map.wot_torque" in change:
+        speeds = [1000.0, 2500.0, 4000.0, 5500.0]
+        base = base.with_overrides({"engine_map.wot_speed": speeds,
+                                    "engine_map.wot_torque": [90.0, 150.0, 160.0, 140.0]})
+    assert parameter_structure(base.with_overrides(change)) != parameter_structure(base)
+
+
+def test_a_stored_plan_does_not_serve_another_structure(tmp_path, monkeypatch):
+    """A rigid tyre after a compliant one: a new plan without the tyre's states, not the
+    old one."""
+    monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(tmp_path / "cache"))
+    compliant = numeric_model("straight-ahead", "textbook", 1, {"wheel.tyre_stiffness": 2e5})
+    rigid = numeric_model("straight-ahead", "textbook", 1, {"wheel.tyre_stiffness": None})
+    built = DrivelineModel("straight-ahead", load_vehicle("textbook"), 1)
+    assert "q_wheel.tyre" in compliant.state_names
+    assert rigid.state_names == built.state_names
+    want = built.steady_state(10.0)
+    assert_allclose(rigid.steady_state(10.0).engine_torque, want.engine_torque, rtol=1e-12)
+    # and a new stiffness is the stored compliant plan, with the new value
+    stiffer = numeric_model("straight-ahead", "textbook", 1, {"wheel.tyre_stiffness": 4e5})
+    assert stiffer.plan == compliant.plan
+    vehicle = load_vehicle("textbook").with_overrides({"wheel.tyre_stiffness": 4e5})
+    want = DrivelineModel("straight-ahead", vehicle, 1).state_space()
+    assert_allclose(stiffer.state_space().A, want.A, rtol=1e-12)
