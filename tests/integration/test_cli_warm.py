@@ -4,7 +4,9 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 COMMANDS = [
     ["simulate", "--out", "f.csv", "--plot", "f.png"],
@@ -36,3 +38,34 @@ def test_second_run_imports_no_sympy_pandas_or_pyplot(tmp_path, args):
     assert second == first
     if csv is not None:
         assert (tmp_path / "f.csv").read_bytes() == csv
+
+
+@pytest.mark.parametrize("args", [COMMANDS[0][:3], COMMANDS[2]], ids=lambda a: a[0])
+def test_a_new_set_value_is_served_by_the_stored_plan(tmp_path, args):
+    """Another stiffness is a parameter value, not a new structure: the second process
+    runs the plan the first one stored (no sympy) and gives what a model built with the
+    new value gives (a process with an empty cache)."""
+    env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(tmp_path / "cache"), MPLBACKEND="Agg")
+    fresh_env = dict(env, DRIVETRAIN_CACHE_DIR=str(tmp_path / "fresh"))
+    _run([*args, "--set", "clutch.stiffness=700"], tmp_path, env)
+    new = [*args, "--set", "clutch.stiffness=950", "--set", "driveshaft.damping=180"]
+    served, warm = _run(new, tmp_path, env)
+    assert "sympy" not in warm
+    csv = (tmp_path / "f.csv").read_text() if args[0] == "simulate" else None
+    built, cold = _run(new, tmp_path, fresh_env)
+    assert "sympy" in cold  # the model was built
+    assert served == built
+    if csv is not None:
+        got = np.loadtxt(csv.splitlines(), delimiter=",", skiprows=1)
+        want = np.loadtxt((tmp_path / "f.csv").read_text().splitlines(), delimiter=",",
+                          skiprows=1)
+        assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+        # and the stiffness took effect: another value, another response
+        other = np.loadtxt(_csv_of([*args, "--set", "clutch.stiffness=700"], tmp_path, env),
+                           delimiter=",", skiprows=1)
+        assert np.max(np.abs(other - want)) > 1e-6 * np.max(np.abs(want))
+
+
+def _csv_of(args, cwd, env):
+    _run(args, cwd, env)
+    return (cwd / "f.csv").read_text().splitlines()
