@@ -12,7 +12,9 @@ Rows (targets from the numeric-pipeline plan, in seconds):
 * a new machine: the main job, ``simulate --out f.csv --plot f.png``, with an empty
   cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0);
 * the model plan's worth: warm ``simulate --out f.csv`` with the plan removed before
-  each run (the derived equations and generated sources still cached).
+  each run (the derived equations and generated sources still cached);
+* a new value: warm ``simulate --out f.csv --set clutch.stiffness=V`` with a value V
+  no run used before (the plan is kept per model structure, so it serves).
 
 "Warm" means the same command ran once before with the same cache directory. The
 cache directory is a fresh temporary folder of this run (``DRIVETRAIN_CACHE_DIR``),
@@ -117,6 +119,10 @@ def main(argv: list[str] | None = None) -> None:
             shutil.rmtree(work / "cache" / "plans", ignore_errors=True)
             times.append(wall(drivetrain(cmd), work, env))
         rows.append((f"{WARM[0][0]}, no model plan", statistics.median(times), None, None))
+        # a value no earlier run used: the same structure, another parameter vector
+        times = [wall(drivetrain([*cmd, "--set", f"clutch.stiffness={610 + 10 * i}"]), work, env)
+                 for i in range(args.repeat)]
+        rows.append((f"{WARM[0][0]}, new --set value", statistics.median(times), 1.0, None))
 
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")

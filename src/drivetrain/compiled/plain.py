@@ -2,8 +2,9 @@
 
 The same generator that writes a numba kernel module writes, with
 ``compiled=False``, a module of the system's own functions only: the derived
-parameters of a segment, the right-hand side, its exact Jacobian and the outputs
-at a block of grid points (:mod:`drivetrain.compiled.codegen`).  It imports
+parameters of a segment, the right-hand side, its exact Jacobian, the outputs
+at a block of grid points and the system's parameter-only constants
+(:mod:`drivetrain.compiled.codegen`).  It imports
 neither numba nor sympy, so a process that loads it from the cache starts in a
 few milliseconds and never compiles anything; a state vector of a few entries
 costs a few microseconds per right-hand side in plain Python, less than numpy's
