@@ -129,11 +129,14 @@ class ModelPlan:
     def parameter_values(self, vehicle) -> tuple[float, ...]:
         """The value [SI] of each of the model's parameters in a vehicle parameter set.
 
+        Only a named model's plan is read this way: a custom chain's parameters are
+        its components' (their paths name its component instances), so its
+        :class:`NumericModel` is given its values, and its plan is never stored.
+
         Raises
         ------
         ModelError
-            If a parameter's source is not a number of `vehicle` (a plan of a
-            custom chain, whose parameters are its components', not a vehicle's).
+            If a parameter's source is not a number of `vehicle`.
         """
         return tuple(scale * _read(vehicle, path, self.model)
                      for path, scale in self.parameter_sources)

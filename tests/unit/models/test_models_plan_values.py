@@ -106,6 +106,8 @@ STRUCTURAL = [
     {"wheel.mass": 0.0},
     {"wheel.tyre_damping": 0.0},
     {"driveshaft.damping": 0.0},
+    {"driveshaft.output_damping": 0.0},
+    {"clutch.slip_damping": 20.0},
     {"vehicle.rolling_resistance": 0.0},
     {"vehicle.drag_coefficient": 0.0},
     {"vehicle.grade": 0.0},
@@ -143,3 +145,23 @@ def test_a_stored_plan_does_not_serve_another_structure(tmp_path, monkeypatch):
     vehicle = load_vehicle("textbook").with_overrides({"wheel.tyre_stiffness": 4e5})
     want = DrivelineModel("straight-ahead", vehicle, 1).state_space()
     assert_allclose(stiffer.state_space().A, want.A, rtol=1e-12)
+
+
+def test_a_custom_chain_runs_on_the_values_of_its_components():
+    """A custom chain's parameters are its components' (a propeller shaft is no part of a
+    vehicle set): its numeric model takes them from the built model, and its plan cannot
+    be read from a vehicle set."""
+    from drivetrain.errors import ModelError
+    from drivetrain.models.custom import build_custom_model
+
+    model = build_custom_model(
+        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 2}),
+         ("shaft", {"role": "propeller", "stiffness": 2.0e4}, "propshaft"), ("final_drive", {}),
+         ("shaft", {}), ("wheel", {}), ("vehicle", {})],
+        vehicle="textbook", name="rwd")
+    numeric = model.numeric
+    assert sorted(numeric.values) == sorted(model.parameter_values.values())
+    assert 2.0e4 in numeric.values
+    with pytest.raises(ModelError, match="propshaft.stiffness"):
+        numeric.plan.parameter_values(model.vehicle)
+    assert_allclose(numeric.energy_weights, _symbolic_weights(model), rtol=1e-12)
