@@ -174,8 +174,9 @@ class NumericModel:
     system : PlainSystem, optional
         The plan's generated functions (imported from the plan's source if not given).
     values : sequence of float, optional
-        The model's parameter values [SI] in the order of ``plan.params``; default
-        :meth:`ModelPlan.parameter_values` of `vehicle`.
+        The model's parameter values [SI], one per ``plan.parameter_sources`` (the
+        first parameters of ``plan.params``); default :meth:`ModelPlan.parameter_values`
+        of `vehicle`.
 
     Attributes
     ----------
