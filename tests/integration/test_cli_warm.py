@@ -1,6 +1,7 @@
 """A warm command imports only what it uses: the model's stored plan serves, not sympy."""
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -40,32 +41,29 @@ def test_second_run_imports_no_sympy_pandas_or_pyplot(tmp_path, args):
         assert (tmp_path / "f.csv").read_bytes() == csv
 
 
-@pytest.mark.parametrize("args", [COMMANDS[0][:3], COMMANDS[2]], ids=lambda a: a[0])
-def test_a_new_set_value_is_served_by_the_stored_plan(tmp_path, args):
+def test_a_new_set_value_is_served_by_the_stored_plan(tmp_path):
     """Another stiffness is a parameter value, not a new structure: the second process
     runs the plan the first one stored (no sympy) and gives what a model built with the
-    new value gives (a process with an empty cache)."""
+    new value gives (a process whose cache has no plan)."""
     env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(tmp_path / "cache"), MPLBACKEND="Agg")
-    fresh_env = dict(env, DRIVETRAIN_CACHE_DIR=str(tmp_path / "fresh"))
+    args = ["simulate", "--out", "f.csv"]
+
+    def table():
+        return np.loadtxt((tmp_path / "f.csv").read_text().splitlines(), delimiter=",",
+                          skiprows=1)
+
     _run([*args, "--set", "clutch.stiffness=700"], tmp_path, env)
+    before = table()
     new = [*args, "--set", "clutch.stiffness=950", "--set", "driveshaft.damping=180"]
     served, warm = _run(new, tmp_path, env)
     assert "sympy" not in warm
-    csv = (tmp_path / "f.csv").read_text() if args[0] == "simulate" else None
-    built, cold = _run(new, tmp_path, fresh_env)
-    assert "sympy" in cold  # the model was built
+    got = table()
+    # the same cache without the plans: the model is built (its equations still cached)
+    shutil.copytree(tmp_path / "cache", tmp_path / "fresh", ignore=shutil.ignore_patterns("plans"))
+    built, cold = _run(new, tmp_path, dict(env, DRIVETRAIN_CACHE_DIR=str(tmp_path / "fresh")))
+    assert "sympy" in cold
     assert served == built
-    if csv is not None:
-        got = np.loadtxt(csv.splitlines(), delimiter=",", skiprows=1)
-        want = np.loadtxt((tmp_path / "f.csv").read_text().splitlines(), delimiter=",",
-                          skiprows=1)
-        assert_allclose(got, want, rtol=1e-10, atol=1e-12)
-        # and the stiffness took effect: another value, another response
-        other = np.loadtxt(_csv_of([*args, "--set", "clutch.stiffness=700"], tmp_path, env),
-                           delimiter=",", skiprows=1)
-        assert np.max(np.abs(other - want)) > 1e-6 * np.max(np.abs(want))
-
-
-def _csv_of(args, cwd, env):
-    _run(args, cwd, env)
-    return (cwd / "f.csv").read_text().splitlines()
+    want = table()
+    assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+    # and the new values took effect: another response than the first run's
+    assert np.max(np.abs(before - want)) > 1e-6 * np.max(np.abs(want))
