@@ -1,10 +1,13 @@
 """A warm command imports only what it uses: the model's stored plan serves, not sympy."""
 
 import os
+import shutil
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 COMMANDS = [
     ["simulate", "--out", "f.csv", "--plot", "f.png"],
@@ -39,3 +42,31 @@ def test_second_run_imports_no_sympy_pandas_or_pyplot(tmp_path, args):
         # the figure is drawn by a second process, started before the computing
         assert not any(m.startswith("matplotlib") for m in warm)
         assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_new_set_value_is_served_by_the_stored_plan(tmp_path):
+    """Another stiffness is a parameter value, not a new structure: the second process
+    runs the plan the first one stored (no sympy) and gives what a model built with the
+    new value gives (a process whose cache has no plan)."""
+    env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(tmp_path / "cache"), MPLBACKEND="Agg")
+    args = ["simulate", "--out", "f.csv"]
+
+    def table():
+        return np.loadtxt((tmp_path / "f.csv").read_text().splitlines(), delimiter=",",
+                          skiprows=1)
+
+    _run([*args, "--set", "clutch.stiffness=700"], tmp_path, env)
+    before = table()
+    new = [*args, "--set", "clutch.stiffness=950", "--set", "driveshaft.damping=180"]
+    served, warm = _run(new, tmp_path, env)
+    assert "sympy" not in warm
+    got = table()
+    # the same cache without the plans: the model is built (its equations still cached)
+    shutil.copytree(tmp_path / "cache", tmp_path / "fresh", ignore=shutil.ignore_patterns("plans"))
+    built, cold = _run(new, tmp_path, dict(env, DRIVETRAIN_CACHE_DIR=str(tmp_path / "fresh")))
+    assert "sympy" in cold
+    assert served == built
+    want = table()
+    assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+    # and the new values took effect: another response than the first run's
+    assert np.max(np.abs(before - want)) > 1e-6 * np.max(np.abs(want))
