@@ -21,13 +21,13 @@ among the non-linearities it leaves out (section 6.2.2).
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph import Fragment, symbol
-from drivetrain.components.base import Built
+from drivetrain.components.base import Built, side_tag
 from drivetrain.errors import ParameterError
 from drivetrain.parameters._fields import Bound, ComponentParameters, spec
 from drivetrain.signals import ANGLE, TORQUE
@@ -237,6 +237,28 @@ class Backlash:
                     f"expected a finite number {allowed}"
                 )
 
+    def for_side(self, side: str) -> Backlash:
+        """This lash on one side of a split axle (after a split final drive).
+
+        The side follows the signal prefix in the name and in the signals
+        (``driveshaft_lash`` becomes ``driveshaft_left_lash`` with the signals
+        ``driveshaft_left_twist``, ...), the symbols get the side's tag (``b_SL``,
+        ``k_SL``) and the contact values are halved; the width is not.
+        """
+        tag = side_tag(side)
+        prefix = f"{self.signal_prefix}_{side}"
+        if self.name.startswith(self.signal_prefix):
+            name = prefix + self.name[len(self.signal_prefix):]
+        else:
+            name = f"{self.name}_{side}"
+        return replace(
+            self,
+            name=name,
+            symbols=tuple(s + tag for s in self.symbols),
+            signal_prefix=prefix,
+            scale=0.5 * self.scale,
+        )
+
     @property
     def spring_state(self) -> str:
         """Name of the contact spring's state in the assembled model."""
@@ -273,7 +295,6 @@ def resolve_backlash(
     *,
     shaft_stiffness: float | None,
     shaft_damping: float,
-    side: str = "",
 ) -> Backlash:
     """The component for lash at ``location`` with the location's defaults filled in.
 
@@ -285,9 +306,8 @@ def resolve_backlash(
         Width and, optionally, contact stiffness and damping.
     shaft_stiffness, shaft_damping : float
         The driveshaft's stiffness [N m/rad] and damping [N m s/rad] (per axle), the
-        contact values of driveshaft lash when ``params`` gives none.
-    side : str
-        ``"left"``/``"right"`` for one side's driveshaft (half the axle's values).
+        contact values of driveshaft lash when ``params`` gives none. The lash of one
+        side of a split axle is :meth:`Backlash.for_side` of the axle's.
     """
     if location not in LASH_LOCATIONS:
         raise ParameterError(
@@ -299,7 +319,6 @@ def resolve_backlash(
             f"lash at {location!r}: expected BacklashParameters, got {type(params).__name__}"
         )
     if location == "driveshaft":
-        tag = side[:1].upper()
         k = params.contact_stiffness if params.contact_stiffness is not None else shaft_stiffness
         if k is None:  # pragma: no cover - driveshaft.stiffness is a required parameter
             raise ParameterError("driveshaft lash needs lash.contact_stiffness")
@@ -309,11 +328,11 @@ def resolve_backlash(
             width=params.width,
             stiffness=k,
             damping=d,
-            name="driveshaft" + (f"_{side}" if side else "") + "_lash",
+            name="driveshaft_lash",
             symbols=(
-                f"b_S{tag}",
-                f"k_S{tag}" if shared else f"k_lS{tag}",
-                f"R_Sv{tag}" if params.contact_damping is None else f"d_lS{tag}",
+                "b_S",
+                "k_S" if shared else "k_lS",
+                "R_Sv" if params.contact_damping is None else "d_lS",
             ),
             dotted=(
                 "lash.driveshaft.width",
@@ -322,8 +341,7 @@ def resolve_backlash(
                 if params.contact_damping is None
                 else "lash.driveshaft.contact_damping",
             ),
-            signal_prefix="driveshaft" + (f"_{side}" if side else ""),
-            scale=0.5 if side else 1.0,
+            signal_prefix="driveshaft",
         )
     tag = {"gearbox": "g", "final_drive": "f"}[location]
     return Backlash(

@@ -7,7 +7,10 @@ from dataclasses import dataclass, field
 from drivetrain.bondgraph import Fragment
 from drivetrain.signals import Quantity, Signal
 
-__all__ = ["Built", "Binding"]
+__all__ = ["Built", "Binding", "SIDES", "side_tag"]
+
+#: The two sides of a split axle, in the order their parts are assembled.
+SIDES = ("left", "right")
 
 
 @dataclass(frozen=True)
@@ -65,3 +68,16 @@ class Built:
         :data:`~drivetrain.signals.SPEED`); ``meaning`` is one line.
         """
         self.signals[name] = Signal(name, quantity, meaning, element, variable)
+
+
+def side_tag(side: str) -> str:
+    """The chapter's one-letter tag of a side (``"L"``, ``"R"``) for symbols such as ``k_SL``.
+
+    Raises
+    ------
+    ValueError
+        For a side that is not one of :data:`SIDES`.
+    """
+    if side not in SIDES:
+        raise ValueError(f"side {side!r} is not one of {', '.join(SIDES)}")
+    return side[0].upper()

@@ -8,7 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from drivetrain.bondgraph import Fragment
-from drivetrain.components.base import Built
+from drivetrain.components.base import SIDES, Built, side_tag
 from drivetrain.parameters import FinalDriveParameters
 from drivetrain.signals import ANGULAR_SPEED
 
@@ -86,8 +86,8 @@ class FinalDrive:
         frag.bond("carrier", "dtf")
         # crownwheel first: the rigid gear train merges into it (cf. Eq 6.26)
         b.priority.append("crownwheel_inertia")
-        for side in ("left", "right"):
-            tag = side[0].upper()
+        for side in SIDES:
+            tag = side_tag(side)
             frag.add(side, "1")
             frag.add(
                 f"{side}_inertia",

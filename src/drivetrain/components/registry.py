@@ -400,8 +400,16 @@ COMPONENT_TYPES: dict[str, ComponentType] = {
             "final_drive",
             "final-drive ratio with pinion, crownwheel and output inertias (section 6.3.5)",
             FinalDriveParameters,
-            lambda p, o, n: FinalDrive(p),
-            (),
+            lambda p, o, n: FinalDrive(p, split=o["split"]),
+            (
+                Option(
+                    "split",
+                    bool,
+                    False,
+                    "a differential with left and right outputs; the components after it "
+                    "are built once per side and join at the last one",
+                ),
+            ),
             _section("final_drive"),
         ),
         ComponentType(

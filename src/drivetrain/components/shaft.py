@@ -5,10 +5,10 @@ Section 6.3.4, Fig 6.10.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from drivetrain.bondgraph import Fragment
-from drivetrain.components.base import Built
+from drivetrain.components.base import Built, side_tag
 from drivetrain.signals import ANGLE, ANGULAR_SPEED, TORQUE
 
 __all__ = ["Shaft"]
@@ -50,6 +50,20 @@ class Shaft:
     symbols: tuple[str, str, str, str] = ("k_S", "R_Sv", "I_s", "R_s")
     dotted: str = "driveshaft"
     scale: float = 1.0
+
+    def for_side(self, side: str) -> Shaft:
+        """This shaft on one side of a split axle (after a split final drive).
+
+        Its name gets the side (``driveshaft_left``), its symbols the side's tag
+        (``k_SL``, ``R_SvL``, ``I_sL``, ``R_sL``) and its values half of the axle's.
+        """
+        tag = side_tag(side)
+        return replace(
+            self,
+            name=f"{self.name}_{side}",
+            symbols=tuple(s + tag for s in self.symbols),
+            scale=0.5 * self.scale,
+        )
 
     def build(self) -> Built:
         frag = Fragment(self.name)

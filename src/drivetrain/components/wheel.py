@@ -5,10 +5,10 @@ Section 6.3.6, Figs 6.14 and 6.15.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from drivetrain.bondgraph import Fragment
-from drivetrain.components.base import Built
+from drivetrain.components.base import Built, side_tag
 from drivetrain.parameters import WheelParameters
 from drivetrain.signals import ANGULAR_SPEED, DISPLACEMENT
 
@@ -42,6 +42,10 @@ class Wheel:
     params: WheelParameters
     side: str = ""
     compliant_tyre: bool = True
+
+    def for_side(self, side: str) -> Wheel:
+        """The wheel of one side of a split axle (``"left"`` or ``"right"``): half the values."""
+        return replace(self, side=side_tag(side))
 
     def build(self) -> Built:
         p = self.params

@@ -129,7 +129,7 @@ def _field_info(model, dotted: str):
     except ParameterError:
         pass
     from drivetrain.components.registry import component_type
-    from drivetrain.models.custom import ComponentSpec
+    from drivetrain.models.chain import ComponentSpec
 
     instance, _, name = dotted.partition(".")
     # a custom model's parts, in order, are its component specs, in order

@@ -9,7 +9,7 @@ from drivetrain.components.base import Binding, Built
 from drivetrain.errors import ModelError
 from drivetrain.signals import Signal
 
-__all__ = ["Assembly", "assemble_chain", "assemble"]
+__all__ = ["Assembly", "assemble"]
 
 
 @dataclass
@@ -102,8 +102,3 @@ def _check_compliances(part_name: str, built: Built) -> None:
                 "DISPLACEMENT, meaning), so that its twist is an output"
             )
 
-
-def assemble_chain(parts: list[tuple[str, Built]], *, name: str = "driveline") -> Assembly:
-    """Join components in a line, each ``out`` port to the next one's ``in`` port."""
-    links = [(parts[i][0], "out", parts[i + 1][0], "in") for i in range(len(parts) - 1)]
-    return assemble(parts, links, name=name)

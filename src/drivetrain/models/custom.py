@@ -1,10 +1,13 @@
 """Drivelines built from an ordered list of components, in Python or from a TOML file.
 
-Each component's ``out`` port is joined to the next one's ``in`` port
-(:func:`drivetrain.models.assembly.assemble_chain`), so a rear-wheel-drive car is
-the chapter's chain with a propeller shaft between gearbox and final drive. The
-result is a :class:`CustomModel`, a :class:`~drivetrain.models.DrivelineModel`
-with the same equations, steady state, state-space model and drawings.
+The components are built through the registry and joined in order by
+:func:`drivetrain.models.chain.build_chain`, as the chapter's six models are: each
+``out`` port to the next one's ``in`` port, so a rear-wheel-drive car is the
+chapter's chain with a propeller shaft between gearbox and final drive, and a
+``final_drive`` with ``split = true`` gives each side its own driveshaft and wheel
+(the ``full`` model, Fig 6.17). The result is a :class:`CustomModel`, a
+:class:`~drivetrain.models.DrivelineModel` with the same equations, steady state,
+state-space model and drawings.
 
 TOML format::
 
@@ -38,30 +41,21 @@ import os
 import re
 import tomllib
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
-from drivetrain.bondgraph import Element, symbol
-from drivetrain.components.base import Binding, Built
-from drivetrain.components.body import VehicleBody
 from drivetrain.components.clutch import Clutch
 from drivetrain.components.engine import Engine
+from drivetrain.components.final_drive import FinalDrive
 from drivetrain.components.gearbox import Gearbox
 from drivetrain.components.multispeed import ConstantMeshGearbox
 from drivetrain.components.registry import component_type, component_type_names
 from drivetrain.components.shaft import Shaft
 from drivetrain.errors import DrivetrainError, FileFormatError, ModelError, ParameterError
-from drivetrain.models.assembly import assemble_chain
-from drivetrain.models.library import ModelSpec
-from drivetrain.models.model import (
-    ENGINE_TORQUE,
-    DrivelineModel,
-    _add_acceleration,
-    _derive_cached,
-    signal_outputs,
-)
+from drivetrain.models.chain import Chain, ComponentSpec, build_chain
+from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel, _derive_cached
+from drivetrain.models.specs import ModelSpec
 from drivetrain.parameters import VehicleParameters, load_vehicle
 
 __all__ = [
@@ -78,47 +72,6 @@ _RESERVED = ("type", "name")
 
 
 @dataclass(frozen=True)
-class ComponentSpec:
-    """One component of a custom driveline.
-
-    Attributes
-    ----------
-    type : str
-        A registered type name (:func:`drivetrain.components.registry.component_type_names`).
-    parameters : mapping
-        Parameter fields and options of that type, by key.
-    name : str, optional
-        Instance name: element prefix and, for shafts, the signal prefix
-        (default: the type name, or ``driveshaft`` / ``propshaft`` for a shaft;
-        ``_2``, ``_3`` ... are appended to repeated names).
-    """
-
-    type: str
-    parameters: Mapping[str, Any] = field(default_factory=dict)
-    name: str | None = None
-
-    def __post_init__(self) -> None:
-        component_type(self.type)  # raises for an unknown type
-        if self.name is not None and (
-            not isinstance(self.name, str) or not self.name.isidentifier()
-        ):
-            raise ParameterError(
-                f"name = {self.name!r} is not allowed: expected an identifier "
-                "(letters, digits and underscores)"
-            )
-        object.__setattr__(self, "parameters", MappingProxyType(dict(self.parameters)))
-
-    def default_name(self) -> str:
-        """The instance name before de-duplication."""
-        if self.name is not None:
-            return self.name
-        if self.type == "shaft":
-            role = self.parameters.get("role", "drive")
-            return "propshaft" if role == "propeller" else "driveshaft"
-        return self.type
-
-
-@dataclass(frozen=True)
 class CustomChain:
     """The contents of a custom-driveline TOML file."""
 
@@ -128,114 +81,22 @@ class CustomChain:
     components: tuple[ComponentSpec, ...]
 
 
-def _as_spec(item: Any) -> ComponentSpec | Any:
-    if isinstance(item, ComponentSpec):
-        return item
-    if isinstance(item, tuple | list) and len(item) in (2, 3) and isinstance(item[0], str):
-        if not isinstance(item[1], Mapping):
-            raise ParameterError(
-                f"parameters of a {item[0]!r} = {item[1]!r}: expected a dict of parameter values"
-            )
-        return ComponentSpec(item[0], item[1], item[2] if len(item) == 3 else None)
-    if hasattr(item, "build"):
-        return item  # a component object, used as it is
-    raise ParameterError(
-        f"{item!r} is not a component: expected a ComponentSpec, a (type, parameters) "
-        "tuple or a component object with build()"
-    )
-
-
-def _rename_symbols(built: Built, mapping: dict[str, str]) -> None:
-    """Give a built fragment's parameter symbols new names (in values, laws, bindings)."""
-    sub = {symbol(a): symbol(b) for a, b in mapping.items()}
-    graph = built.fragment.graph
-    for name, el in graph.elements.items():
-        value = None if el.value is None else el.value.xreplace(sub)
-        law = None if el.law is None else el.law.xreplace(sub)
-        graph.elements[name] = Element(name, el.kind, value, law)
-    built.bindings = [
-        Binding(mapping.get(b.symbol, b.symbol), b.value, b.dotted, b.scale) for b in built.bindings
-    ]
-
-
 def _vehicle(vehicle: str | os.PathLike | VehicleParameters | None) -> VehicleParameters | None:
     if vehicle is None or isinstance(vehicle, VehicleParameters):
         return vehicle
     return load_vehicle(vehicle)
 
 
-def _parts(
-    components: Iterable[Any], vehicle: VehicleParameters | None
-) -> tuple[list[tuple[str, Built]], list[Any], list[ComponentSpec | Any]]:
-    """Build every component; errors name the component's position and type."""
-    items = list(components)
-    if not items:
-        raise ModelError("a custom driveline needs at least one component")
-    parts: list[tuple[str, Built]] = []
-    objects: list[Any] = []
-    specs: list[ComponentSpec | Any] = []
-    used_names: set[str] = set()
-    bound: set[str] = set()
-    for index, item in enumerate(items, start=1):
-        try:
-            spec = _as_spec(item)
-        except ParameterError as exc:
-            raise _located(exc, index, None) from None
-        if isinstance(spec, ComponentSpec):
-            base = spec.default_name()
-            what = spec.type
-        else:
-            base = type(spec).__name__.lower()
-            what = type(spec).__name__
-        instance, k = base, 2
-        while instance in used_names:
-            instance, k = f"{base}_{k}", k + 1
-        used_names.add(instance)
-        try:
-            obj = (
-                component_type(spec.type).make(spec.parameters, vehicle=vehicle, instance=instance)
-                if isinstance(spec, ComponentSpec)
-                else spec
-            )
-            built = obj.build()
-        except ParameterError as exc:
-            raise _located(exc, index, what) from None
-        clash = {b.symbol for b in built.bindings} & bound
-        if clash:
-            _rename_symbols(built, {s: f"{s}_{instance}" for s in clash})
-        bound |= {b.symbol for b in built.bindings}
-        parts.append((instance, built))
-        objects.append(obj)
-        specs.append(spec)
-    for index, (instance, built) in enumerate(parts, start=1):
-        ports = built.fragment.ports
-        if index > 1 and "in" not in ports:
-            raise ModelError(
-                f"component #{index} ({instance}) has no 'in' port: it can only come first"
-            )
-        if index < len(parts) and "out" not in ports:
-            raise ModelError(
-                f"component #{index} ({instance}) has no 'out' port: it can only come last"
-            )
-    return parts, objects, specs
-
-
-def _located(exc: DrivetrainError, index: int, what: str | None) -> ParameterError:
-    where = f"component #{index}" + (f" ({what})" if what else "")
-    err = ParameterError(f"{where}: {exc}")
-    err.parameter = getattr(exc, "parameter", None)  # type: ignore[attr-defined]
-    err.component = index  # type: ignore[attr-defined]
-    return err
-
-
-def _spec_of(name: str, objects: list[Any], parts: list[tuple[str, Built]]) -> ModelSpec:
+def _spec_of(name: str, chain: Chain) -> ModelSpec:
+    objects = chain.objects
     clutch = any(isinstance(o, Clutch) and not o.rigid for o in objects)
     driveshaft = any(
         isinstance(o, Shaft) and o.stiffness is not None and o.symbols[0].startswith("k_S")
         for o in objects
     )
-    chain = " -> ".join(p for p, _ in parts)
-    return ModelSpec(name, clutch, driveshaft, False, False, "custom", f"custom chain: {chain}")
+    split = any(isinstance(o, FinalDrive) and o.split for o in objects)
+    parts = " -> ".join(chain.assembly.components)
+    return ModelSpec(name, clutch, driveshaft, False, split, "custom", f"custom chain: {parts}")
 
 
 class CustomModel(DrivelineModel):
@@ -250,9 +111,10 @@ class CustomModel(DrivelineModel):
     Attributes
     ----------
     components : tuple
-        The :class:`ComponentSpec` (or component object) of each part, in order.
+        The :class:`ComponentSpec` (or component object) of each part, in the order
+        of ``assembly.components`` (both sides of a split part name the same one).
     component_objects : tuple
-        The components that were built (``Engine``, ``Shaft``, ...).
+        The components that were built (``Engine``, ``Shaft``, ...), in the same order.
     vehicle : VehicleParameters or None
         The parameter set that supplied values left out, with its ``engine`` section
         replaced by the chain's engine; a simulation takes the engine map and the
@@ -261,31 +123,16 @@ class CustomModel(DrivelineModel):
         The engaged gear of the first gearbox, if there is one.
     """
 
-    def __init__(
-        self,
-        name: str,
-        parts: list[tuple[str, Built]],
-        *,
-        objects: list[Any],
-        components: list[Any],
-        vehicle: VehicleParameters | None = None,
-    ):
+    def __init__(self, name: str, chain: Chain, *, vehicle: VehicleParameters | None = None):
         self.name = name
         self.vehicle = vehicle
-        self.components = tuple(components)
-        self.component_objects = tuple(objects)
-        gearboxes = [o for o in objects if isinstance(o, Gearbox | ConstantMeshGearbox)]
+        self.components = chain.specs
+        self.component_objects = chain.objects
+        gearboxes = [o for o in chain.objects if isinstance(o, Gearbox | ConstantMeshGearbox)]
         self.gear = gearboxes[0].gear if gearboxes else None
-        self.spec = _spec_of(name, objects, parts)
-        asm = assemble_chain(parts, name=name)
-        # as in the chapter's models: the vehicle mass carries the state of everything
-        # rigidly tied to it (Eqs 6.6-6.24), then the order of the chain
-        bodies = {p for (p, _), o in zip(parts, objects, strict=True) if isinstance(o, VehicleBody)}
-        prio = asm.graph.state_priority
-        first = [x for x in prio if x.split(".", 1)[0] in bodies]
-        asm.graph.state_priority = first + [x for x in prio if x not in first]
-        self.assembly = asm
-        self.equations = _derive_cached(asm)
+        self.spec = _spec_of(name, chain)
+        self.assembly = chain.assembly
+        self.equations = _derive_cached(self.assembly)
         extra = [u for u in self.equations.inputs if u != ENGINE_TORQUE]
         if extra:
             raise ModelError(
@@ -294,11 +141,6 @@ class CustomModel(DrivelineModel):
                 "directly (model.assembly.graph.equations())"
             )
         self.outputs, self.signals = self._outputs()
-
-    def _outputs(self):
-        out, sigs = signal_outputs(self.equations, self.assembly.signals)
-        _add_acceleration(self.equations, out, sigs)
-        return out, sigs
 
     def equations_text(self) -> str:
         """The state equations as plain text, one per line."""
@@ -338,8 +180,10 @@ def build_custom_model(
     components : iterable
         Each a :class:`ComponentSpec`, a ``(type, parameters)`` or
         ``(type, parameters, name)`` tuple, or a component object with ``build()``
-        (used as it is). The first may lack an ``in`` port (an engine), the last an
-        ``out`` port (a vehicle body).
+        (used as it is; ``(name, component)`` places it under a name). The first may
+        lack an ``in`` port (an engine), the last an ``out`` port (a vehicle body);
+        after a ``final_drive`` with ``split = true`` each component but the last is
+        built once per side (:func:`drivetrain.models.chain.build_chain`).
     vehicle : str, path or VehicleParameters, optional
         Parameter set for values a component leaves out (an ``engine`` takes the
         set's ``[engine]``, a ``shaft`` of role ``drive`` its ``[driveshaft]``).
@@ -369,13 +213,13 @@ def build_custom_model(
     'p_engine.inertia'
     """
     params = _vehicle(vehicle)
-    parts, objects, specs = _parts(components, params)
-    engines = [o for o in objects if isinstance(o, Engine)]
+    chain = build_chain(components, params, name=name)
+    engines = [o for o in chain.objects if isinstance(o, Engine)]
     if params is not None and len(engines) == 1:
         # what reads the model's vehicle set (engine braking in a simulation) must see
         # the chain's engine, not the set's
         params = dataclasses.replace(params, engine=engines[0].params)
-    return CustomModel(name, parts, objects=objects, components=specs, vehicle=params)
+    return CustomModel(name, chain, vehicle=params)
 
 
 def read_custom_chain(text: str, where: str = "<string>") -> CustomChain:

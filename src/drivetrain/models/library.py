@@ -1,6 +1,7 @@
-"""The chapter's driveline models, assembled from components (section 6.4).
+"""The chapter's driveline models as component chains (section 6.4).
 
-* ``full``: Fig 6.17, left and right wheels through the differential's DTF;
+* ``full``: Fig 6.17, left and right wheels through the differential's DTF
+  (a split final drive: :mod:`drivetrain.models.chain`);
 * ``straight-ahead``: Fig 6.18, wheels combined, every compliance the vehicle has
   (clutch, driveshaft, and the crankshaft and tyres when the set gives them);
 * ``rigid``: Figs 6.19-6.20, no compliance, one state;
@@ -8,60 +9,76 @@
 * ``driveshaft``: Fig 6.22, driveshaft compliance only;
 * ``clutch-driveshaft``: Fig 6.23, both.
 
-A rigid compliance is simply left out of the graph: the inertias it separated
-fall into derivative causality and the engine merges them (section 6.4.3).
+Each is the chain engine, clutch, gearbox, final drive, driveshaft, wheel, vehicle
+of registered component types (:func:`model_chain`), built by
+:func:`drivetrain.models.chain.build_chain` as a custom driveline is. A rigid
+compliance is simply left out of the graph (``rigid = true``): the inertias it
+separated fall into derivative causality and the engine merges them (section 6.4.3).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
-from drivetrain.components import (
-    Clutch,
-    Engine,
-    FinalDrive,
-    Gearbox,
-    Shaft,
-    VehicleBody,
-    Wheel,
-)
 from drivetrain.components.backlash import LASH_LOCATIONS, BacklashParameters, resolve_backlash
-from drivetrain.components.base import Built
 from drivetrain.errors import ParameterError
-from drivetrain.models.assembly import Assembly, assemble, assemble_chain
+from drivetrain.models.assembly import Assembly
+from drivetrain.models.chain import ComponentSpec, build_chain
 from drivetrain.models.specs import MODEL_NAMES, MODEL_SPECS, ModelSpec, model_spec
 from drivetrain.parameters import VehicleParameters
 
-__all__ = ["MODEL_NAMES", "ModelSpec", "MODEL_SPECS", "assemble_model"]
+__all__ = ["MODEL_NAMES", "ModelSpec", "MODEL_SPECS", "assemble_model", "model_chain"]
 
 
-def _driveshaft(params: VehicleParameters, compliant: bool, side: str = "") -> Shaft:
-    d = params.driveshaft
-    tag = side[:1].upper()
-    return Shaft(
-        stiffness=d.stiffness if compliant else None,
-        damping=d.damping,
-        output_inertia=d.output_inertia,
-        output_damping=d.output_damping,
-        name="driveshaft" + (f"_{side}" if side else ""),
-        symbols=(f"k_S{tag}", f"R_Sv{tag}", f"I_s{tag}", f"R_s{tag}"),
-        dotted="driveshaft",
-        scale=0.5 if side else 1.0,
-    )
+def model_chain(
+    name: str,
+    params: VehicleParameters,
+    gear: int = 1,
+    *,
+    lash: Mapping[str, BacklashParameters] | None = None,
+    engine_side: Sequence[tuple[str, Any]] = (),
+) -> list:
+    """The component chain of a named model (see :func:`assemble_model`).
 
+    Without lash and engine-side parts every item is a :class:`ComponentSpec` whose
+    values come from the vehicle set, the chain a TOML file of ``docs/drivelines.md``
+    writes with the same types and options. Lash is placed as
+    :class:`~drivetrain.components.backlash.Backlash` objects (a split model's
+    driveshaft lash once per side, like the shafts).
+    """
+    spec = model_spec(name)
+    for location in lash or {}:
+        if location not in LASH_LOCATIONS:
+            raise ParameterError(
+                f"lash location {location!r} is not allowed; expected one of "
+                f"{', '.join(LASH_LOCATIONS)}"
+            )
 
-def _lash_parts(location: str, lash, params: VehicleParameters, side: str = "") -> list:
-    """The backlash part for ``location`` (empty when there is no lash there)."""
-    if not lash or location not in lash:
-        return []
-    comp = resolve_backlash(
-        location,
-        lash[location],
-        shaft_stiffness=params.driveshaft.stiffness,
-        shaft_damping=params.driveshaft.damping,
-        side=side,
-    )
-    return [(comp.name, comp.build())]
+    def lash_at(location: str) -> list:
+        if not lash or location not in lash:
+            return []
+        d = params.driveshaft
+        comp = resolve_backlash(
+            location, lash[location], shaft_stiffness=d.stiffness, shaft_damping=d.damping
+        )
+        return [comp]
+
+    # driveshaft lash takes the place of the shaft's spring and damper
+    shaft_rigid = not spec.driveshaft or bool(lash and "driveshaft" in lash)
+    return [
+        ComponentSpec("engine", {"crank_compliance": spec.extras}),
+        *engine_side,
+        ComponentSpec("clutch", {"rigid": not spec.clutch}),
+        *lash_at("gearbox"),
+        ComponentSpec("gearbox", {"gear": gear}),
+        *lash_at("final_drive"),
+        ComponentSpec("final_drive", {"split": spec.split}),
+        *lash_at("driveshaft"),
+        ComponentSpec("shaft", {"rigid": shaft_rigid}),
+        ComponentSpec("wheel", {"compliant_tyre": spec.extras}),
+        ComponentSpec("vehicle"),
+    ]
 
 
 def assemble_model(
@@ -70,7 +87,7 @@ def assemble_model(
     gear: int = 1,
     *,
     lash: Mapping[str, BacklashParameters] | None = None,
-    engine_side: Sequence[tuple[str, Built]] = (),
+    engine_side: Sequence[tuple[str, Any]] = (),
 ) -> Assembly:
     """Build the bond graph of a named model for a vehicle in a gear.
 
@@ -83,63 +100,12 @@ def assemble_model(
         between the clutch hub and the gearbox input (angle on the input shaft),
         ``"final_drive"`` between the gearbox output and the pinion (angle on the
         pinion shaft), ``"driveshaft"``: the shaft's spring and damper become an
-        elasto-backlash (a rigid driveshaft gets one with the shaft's stiffness).
-    engine_side : sequence of (name, Built)
-        Components placed in order between the engine and the clutch, e.g. a
-        dual-mass flywheel or the clutch's friction interface.
+        elasto-backlash (a rigid driveshaft gets one with the shaft's stiffness; the
+        ``full`` model one per side).
+    engine_side : sequence of (name, component)
+        Components placed in order between the engine and the clutch under their
+        names, e.g. ``("dual_mass", DualMassFlywheel(...))`` or the clutch's
+        friction interface.
     """
-    spec = model_spec(name)
-    for location in lash or {}:
-        if location not in LASH_LOCATIONS:
-            raise ParameterError(
-                f"lash location {location!r} is not allowed; expected one of "
-                f"{', '.join(LASH_LOCATIONS)}"
-            )
-    shaft_compliant = spec.driveshaft and not (lash and "driveshaft" in lash)
-    engine = Engine(params.engine, crank_compliance=spec.extras).build()
-    clutch = Clutch(params.clutch, rigid=not spec.clutch).build()
-    gearbox = Gearbox(params.gearbox, gear=gear).build()
-    final = FinalDrive(params.final_drive, split=spec.split).build()
-    body = VehicleBody(params.vehicle).build()
-    upstream = [
-        ("engine", engine),
-        *engine_side,
-        ("clutch", clutch),
-        *_lash_parts("gearbox", lash, params),
-        ("gearbox", gearbox),
-        *_lash_parts("final_drive", lash, params),
-        ("final_drive", final),
-    ]
-    if not spec.split:
-        parts = [
-            *upstream,
-            *_lash_parts("driveshaft", lash, params),
-            ("driveshaft", _driveshaft(params, shaft_compliant).build()),
-            ("wheel", Wheel(params.wheel, compliant_tyre=spec.extras).build()),
-            ("vehicle", body),
-        ]
-        asm = assemble_chain(parts, name=name)
-    else:
-        parts = list(upstream)
-        links = [
-            (upstream[i][0], "out", upstream[i + 1][0], "in") for i in range(len(upstream) - 1)
-        ]
-        for side in ("left", "right"):
-            tag = side[0].upper()
-            shaft = _driveshaft(params, shaft_compliant, side).build()
-            wheel = Wheel(params.wheel, side=tag, compliant_tyre=spec.extras).build()
-            side_lash = _lash_parts("driveshaft", lash, params, side)
-            chain = [*side_lash, (f"driveshaft_{side}", shaft), (f"wheel_{side}", wheel)]
-            parts += chain
-            links.append(("final_drive", side, chain[0][0], "in"))
-            links += [(chain[i][0], "out", chain[i + 1][0], "in") for i in range(len(chain) - 1)]
-            links.append((f"wheel_{side}", "out", "vehicle", "in"))
-        parts.append(("vehicle", body))
-        asm = assemble(parts, links, name=name)
-    # The vehicle mass carries the state of everything rigidly tied to it (I_eq,
-    # I_CC, I_DC, I_CDC of Eqs 6.6-6.24), then the engine, then the final drive.
-    prio = asm.graph.state_priority
-    asm.graph.state_priority = [p for p in prio if p.startswith("vehicle.")] + [
-        p for p in prio if not p.startswith("vehicle.")
-    ]
-    return asm
+    chain = model_chain(name, params, gear, lash=lash, engine_side=engine_side)
+    return build_chain(chain, params, name=name).assembly

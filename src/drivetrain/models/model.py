@@ -198,22 +198,7 @@ class DrivelineModel:
     def _outputs(self) -> tuple[dict[str, sp.Expr], dict[str, Signal]]:
         out, sigs = signal_outputs(self.equations, self.assembly.signals)
         if self.spec.split:
-            out["driveshaft_twist"] = (
-                out["driveshaft_left_twist"] + out["driveshaft_right_twist"]
-            ) / 2
-            sigs["driveshaft_twist"] = Signal(
-                "driveshaft_twist", ANGLE, "mean twist of the left and right driveshafts"
-            )
-            out["driveshaft_torque"] = (
-                out["driveshaft_left_torque"] + out["driveshaft_right_torque"]
-            )
-            sigs["driveshaft_torque"] = Signal(
-                "driveshaft_torque", TORQUE, "torque of the left and right driveshafts together"
-            )
-            out["wheel_speed"] = (out["wheel_speedL"] + out["wheel_speedR"]) / 2
-            sigs["wheel_speed"] = Signal(
-                "wheel_speed", ANGULAR_SPEED, "mean speed of the left and right wheels"
-            )
+            _add_axle_outputs(out, sigs)
         _add_acceleration(self.equations, out, sigs)
         return out, sigs
 
@@ -401,6 +386,27 @@ def signal_outputs(
         out[key] = expr
         sigs[key] = sig.renamed(key)
     return out, sigs
+
+
+# outputs of a split axle as the straight-ahead models name them: (name, the two
+# side outputs, their mean rather than their sum, quantity, meaning)
+_AXLE_OUTPUTS = (
+    ("driveshaft_twist", ("driveshaft_left_twist", "driveshaft_right_twist"), True, ANGLE,
+     "mean twist of the left and right driveshafts"),
+    ("driveshaft_torque", ("driveshaft_left_torque", "driveshaft_right_torque"), False, TORQUE,
+     "torque of the left and right driveshafts together"),
+    ("wheel_speed", ("wheel_speedL", "wheel_speedR"), True, ANGULAR_SPEED,
+     "mean speed of the left and right wheels"),
+)
+
+
+def _add_axle_outputs(out: dict, sigs: dict) -> None:
+    """Add the axle's driveshaft twist and torque and wheel speed from the two sides'."""
+    for name, (left, right), mean, quantity, meaning in _AXLE_OUTPUTS:
+        if left in out and right in out:
+            total = out[left] + out[right]
+            out[name] = total / 2 if mean else total
+            sigs[name] = Signal(name, quantity, meaning)
 
 
 def _add_acceleration(eq: StateEquations, out: dict, sigs: dict) -> None:

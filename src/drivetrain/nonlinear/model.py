@@ -18,6 +18,7 @@ import sympy as sp
 
 from drivetrain.bondgraph import Element, symbol
 from drivetrain.components.backlash import BacklashParameters, resolve_backlash
+from drivetrain.components.base import SIDES
 from drivetrain.components.clutch_friction import (
     ClutchFriction,
     ClutchFrictionParameters,
@@ -112,15 +113,12 @@ class NonlinearModel:
         out: list[NonlinearElement] = []
         d = self.vehicle.driveshaft
         for location, params in self.lash.items():
-            sides = ("left", "right") if (location == "driveshaft" and spec.split) else ("",)
+            sides = SIDES if (location == "driveshaft" and spec.split) else ("",)
+            axle = resolve_backlash(
+                location, params, shaft_stiffness=d.stiffness, shaft_damping=d.damping
+            )
             for side in sides:
-                comp = resolve_backlash(
-                    location,
-                    params,
-                    shaft_stiffness=d.stiffness,
-                    shaft_damping=d.damping,
-                    side=side,
-                )
+                comp = axle.for_side(side) if side else axle
                 out.append(LashElement(comp.name, location, comp))
         if self.clutch_spring is not None:
             if not spec.clutch:
@@ -173,11 +171,9 @@ class NonlinearModel:
         """
         engine_side = []
         if self.dual_mass is not None:
-            engine_side.append(("dual_mass", DualMassFlywheel(self.dual_mass).build()))
+            engine_side.append(("dual_mass", DualMassFlywheel(self.dual_mass)))
         if self.clutch_friction is not None:
-            engine_side.append(
-                ("clutch_friction", ClutchFriction(self.clutch_friction, phase).build())
-            )
+            engine_side.append(("clutch_friction", ClutchFriction(self.clutch_friction, phase)))
         asm = assemble_model(
             self.name, self.vehicle, self.gear, lash=self.lash or None, engine_side=engine_side
         )

@@ -5,7 +5,7 @@ import pytest
 from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.errors import ModelError
-from drivetrain.models.assembly import assemble_chain
+from drivetrain.models.assembly import assemble
 from drivetrain.signals import ANGLE
 
 
@@ -28,11 +28,11 @@ def test_a_compliance_without_a_signal_is_refused():
     """Guards against a compliance that is simulated but never written out (the
     propeller shaft twist of a custom driveline was missing from the CSV)."""
     with pytest.raises(ModelError, match=r"component 'spring': compliance 'k' has no signal"):
-        assemble_chain([("spring", spring(declare=False))])
+        assemble([("spring", spring(declare=False))], [])
 
 
 def test_a_declared_compliance_is_a_signal_of_the_assembly():
-    asm = assemble_chain([("spring", spring(declare=True))])
+    asm = assemble([("spring", spring(declare=True))], [])
     sig = asm.signals["spring_twist"]
     assert (sig.element, sig.variable, sig.unit, sig.display_unit) == (
         "spring.k", "q", "rad", "deg"

@@ -106,15 +106,12 @@ def test_driveshaft_lash_takes_the_shafts_stiffness_and_damping():
     )
     assert (comp.stiffness, comp.damping) == (10000.0, 200.0)  # Table 6.1 k_S, R_Sv
     assert comp.name == "driveshaft_lash"
-    half = resolve_backlash(
-        "driveshaft",
-        BacklashParameters(width=0.05),
-        shaft_stiffness=10000.0,
-        shaft_damping=200.0,
-        side="left",
-    )
-    bound = {b.symbol: b.value for b in half.build().bindings}
+    half = comp.for_side("left")
+    assert (half.name, half.signal_prefix) == ("driveshaft_left_lash", "driveshaft_left")
+    built = half.build()
+    bound = {b.symbol: b.value for b in built.bindings}
     assert_allclose([bound["k_SL"], bound["R_SvL"], bound["b_SL"]], [5000.0, 100.0, 0.05])
+    assert set(built.signals) == {"driveshaft_left_twist", "driveshaft_left_torque"}
 
 
 def test_gear_lash_defaults_and_explicit_values():
