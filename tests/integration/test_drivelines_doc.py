@@ -51,7 +51,7 @@ def speed_ratio(model) -> float:
 
 def test_every_toml_block_loads(tmp_path):
     assert set(EXAMPLES) == {
-        "rwd-sketch", "clutch-driveshaft-from-parts", "dmf-constant-mesh",
+        "rwd-sketch", "clutch-driveshaft-from-parts", "full-from-parts", "dmf-constant-mesh",
         "planetary-final-drive",
     }
     for name in EXAMPLES:
@@ -67,6 +67,18 @@ def test_chapter_chain_from_parts_is_the_built_in_model(tmp_path):
     got, ref = modes(model.state_space()), modes(reference.state_space())
     assert_allclose(got.natural_frequency, ref.natural_frequency, rtol=1e-10)
     assert_allclose(speed_ratio(model), 2.0 * 4.0, rtol=1e-10)  # n_g n_f
+
+
+def test_split_chain_from_parts_is_the_built_in_full_model(tmp_path):
+    """The doc's split chain is Fig 6.17: the same states, equations, outputs and modes."""
+    model = load(tmp_path, "full-from-parts")
+    reference = build_model("full", "textbook")
+    assert model.state_names == reference.state_names
+    assert model.equations_text() == reference.equations.to_text()
+    assert set(model.outputs) == set(reference.outputs)
+    got, ref = modes(model.state_space()), modes(reference.state_space())
+    assert_allclose(got.natural_frequency, ref.natural_frequency, rtol=1e-10)
+    assert_allclose(speed_ratio(model), 3.0 * 4.0, rtol=1e-10)  # n_g n_f
 
 
 def test_dual_mass_example_has_every_compliance_as_an_output(tmp_path):
