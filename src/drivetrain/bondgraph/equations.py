@@ -567,9 +567,11 @@ class StateEquations:
         names += sorted(self.graph.signals)
         return [symbol(n) for n in names]
 
-    @property
+    @functools.cached_property
     def parameters(self) -> list[sp.Symbol]:
-        """Every other free symbol of the equations and outputs, sorted by name."""
+        """Every other free symbol of the equations and outputs, sorted by name.
+
+        Kept once found: one structure's equations serve every model of it."""
         known = set(self.states) | set(self.inputs) | {_TIME}
         free: set[sp.Symbol] = set()
         with deep_recursion():

@@ -13,6 +13,7 @@ f3 = f4 = 2 Hz and Q4 = 0.63; it has no upward-step stage.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from numbers import Real
@@ -212,7 +213,15 @@ def weighting_digital_sos(
                 f"sampling_rate {sampling_rate!r} Hz is too low for the weighting: "
                 f"{name} = {f!r} Hz must be below the Nyquist frequency; sample faster"
             )
-    zeros, poles, gain = _zpk(tuple(warped), weighting, include_low_pass)
+    return _sos(tuple(warped), weighting, include_low_pass, float(sampling_rate)).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _sos(warped: tuple, weighting: FrequencyWeighting, include_low_pass: bool,
+         sampling_rate: float) -> np.ndarray:
+    # the filter design costs a metrics evaluation a fifth of its time; a study
+    # evaluates one sampling rate over and over
+    zeros, poles, gain = _zpk(warped, weighting, include_low_pass)
     zd, pd, kd = signal.bilinear_zpk(zeros, poles, gain, sampling_rate)
     return signal.zpk2sos(zd, pd, kd)
 

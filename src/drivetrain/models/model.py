@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cached_property
 
 import numpy as np
@@ -58,17 +59,59 @@ def _derive_cached(asm: Assembly) -> StateEquations:
     (:mod:`drivetrain.cache`; sympy objects, so pickled).  A structure whose laws
     cannot be pickled is derived by every process.
     """
-    from drivetrain.cache import discard_entry, entry_key, load_entry, store_entry
+    from drivetrain.cache import discard_entry, entry_key, load_entry, remember, store_entry
 
-    key = entry_key("equations", repr(structure_key(asm)))
-    eq = load_entry("equations", key)
-    if isinstance(eq, StateEquations):
+    def load() -> StateEquations:
+        key = entry_key("equations", repr(structure_key(asm)))
+        eq = load_entry("equations", key)
+        if isinstance(eq, StateEquations):
+            return eq
+        if eq is not None:
+            discard_entry("equations", key, "not state equations")
+        eq = asm.graph.equations()
+        store_entry("equations", key, eq)
         return eq
-    if eq is not None:
-        discard_entry("equations", key, "not state equations")
-    eq = asm.graph.equations()
-    store_entry("equations", key, eq)
-    return eq
+
+    # a process that builds many models of one structure (the app, a study script)
+    # reads the file once
+    return remember("equations", structure_key(asm), load, limit=32)
+
+
+def _named_assembly(name: str, vehicle: VehicleParameters, gear: int) -> Assembly:
+    """The bond graph of a named model for a parameter set, assembled once per structure.
+
+    The structure is what :func:`drivetrain.models.system.parameter_structure` says
+    of the set (which values are absent or zero, the engine map), with the model and
+    the gear; a later set of the same structure only has its values read at the
+    bindings' paths and scales, as a model plan reads them.  An assembly whose paths
+    do not give back its own values exactly is not kept.
+    """
+    from drivetrain.cache import remember
+    from drivetrain.models.system import parameter_structure, value_at
+
+    def rebound(asm: Assembly, params: VehicleParameters) -> dict:
+        return {s: replace(b, value=float(value_at(params, b.path, name)) * b.scale)
+                for s, b in asm.bindings.items()}
+
+    def build() -> tuple[VehicleParameters, Assembly] | None:
+        asm = assemble_model(name, vehicle, gear)
+        try:
+            exact = rebound(asm, vehicle) == asm.bindings
+        except ModelError:
+            exact = False
+        return (vehicle, asm) if exact else None
+
+    kept = remember("named assemblies", (name, gear, parameter_structure(vehicle)), build,
+                    limit=32)
+    if kept is None:
+        return assemble_model(name, vehicle, gear)
+    first, template = kept
+    if first is vehicle:
+        return template
+    asm = Assembly(template.graph, rebound(template, vehicle), template.signals,
+                   template.components, template.links)
+    asm._structure_key = structure_key(template)
+    return asm
 
 
 class DrivelineModel:
@@ -111,7 +154,7 @@ class DrivelineModel:
         self.gear = gear
         # a caller may pass a variant of the named model's graph (lash, a friction
         # interface, a non-linear spring: see drivetrain.nonlinear)
-        self.assembly = assemble_model(name, vehicle, gear) if assembly is None else assembly
+        self.assembly = _named_assembly(name, vehicle, gear) if assembly is None else assembly
         self.equations = _derive_cached(self.assembly)
         self.outputs, self.signals = self._outputs()
 
@@ -198,11 +241,20 @@ class DrivelineModel:
         return values
 
     def _outputs(self) -> tuple[dict[str, sp.Expr], dict[str, Signal]]:
-        out, sigs = signal_outputs(self.equations, self.assembly.signals)
-        if self.spec.split:
-            _add_axle_outputs(out, sigs)
-        _add_acceleration(self.equations, out, sigs)
-        return out, sigs
+        from drivetrain.cache import remember
+
+        def derive():
+            out, sigs = signal_outputs(self.equations, self.assembly.signals)
+            if self.spec.split:
+                _add_axle_outputs(out, sigs)
+            _add_acceleration(self.equations, out, sigs)
+            return out, sigs
+
+        # symbolic, so the same for every model of the structure
+        out, sigs = remember("model outputs", (self.name, structure_key(self.assembly),
+                                               tuple(sorted(self.assembly.signals))),
+                             derive, limit=32)
+        return dict(out), dict(sigs)
 
     @cached_property
     def state_units(self) -> dict[str, str]:

@@ -31,7 +31,8 @@ from drivetrain.models.steady import SteadyState
 from drivetrain.signals import Signal
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model", "parameter_structure"]
+__all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model", "parameter_structure",
+           "value_at"]
 
 # the torque law's mode of a steady segment (T_e = seg_steady_torque)
 _STEADY_MODE = 0.0
@@ -138,15 +139,21 @@ class ModelPlan:
         ModelError
             If a parameter's source is not a number of `vehicle`.
         """
-        return tuple(scale * _read(vehicle, path, self.model)
+        return tuple(scale * value_at(vehicle, path, self.model)
                      for path, scale in self.parameter_sources)
 
 
 _PATH = re.compile(r"(\w+)\.(\w+)(?:\[(\d+)\])?")
 
 
-def _read(vehicle, path: str, model: str) -> float:
-    """The number at an attribute path of a vehicle set (``section.name[i]``, i from 1)."""
+def value_at(vehicle, path: str, model: str) -> float:
+    """The number at an attribute path of a vehicle set (``section.name[i]``, i from 1).
+
+    Raises
+    ------
+    ModelError
+        If `path` is not a number of `vehicle` (`model` names the model asking).
+    """
     from drivetrain.parameters import SECTIONS
 
     match = _PATH.fullmatch(path)
