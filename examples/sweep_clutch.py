@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from drivetrain.cli.common import save_figure
+from drivetrain.figures import save_figure
 from drivetrain.sweep import grid_design, run_sweep
 
 
