@@ -1,0 +1,76 @@
+"""Benchmark: time responses of models with non-linear elements (regime switching).
+
+Rows, each the best of ``--repeat`` runs in this process after one warm-up run (so
+the model, its structures and their generated functions exist already):
+
+* tip-in with driveshaft lash (``clutch-driveshaft`` 3 % downhill, 0.05 rad, 3 s):
+  the lash crosses its gap and rattles, every change a restart of the integration;
+* the same with the anti-jerk controller (feedback and demand shaping);
+* a launch with clutch stick-slip (``clutch-driveshaft``, 2 s): slipping, lock-up,
+  a change of structure.
+
+The baseline, measured in the same run, is the linear model's tip-in over the same
+time (``simulate`` of ``clutch-driveshaft``, scipy's LSODA): the ratio says what the
+regimes cost on top of integrating the driveline.
+
+Run with ``python benchmarks/bench_nonlinear.py [--repeat 5]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from drivetrain.components.clutch_friction import ClutchFrictionParameters
+from drivetrain.control import AntiJerkController
+from drivetrain.models import build_model
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import Launch, TipIn, simulate
+
+
+def best(run, repeat: int) -> tuple[float, object]:
+    """(best wall time [s], last result) of `repeat` calls after a warm-up call."""
+    result = run()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - t0)
+    return min(times), result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+
+    linear = build_model("clutch-driveshaft")
+    # downhill: the steady motion coasts on the lash's rear flank, so the tip-in
+    # crosses the gap
+    lash = build_nonlinear_model(
+        "clutch-driveshaft", overrides={"vehicle.grade": -0.03}, lash={"driveshaft": 0.05}
+    )
+    clutch = build_nonlinear_model(
+        "clutch-driveshaft", clutch_friction=ClutchFrictionParameters()
+    )
+    tip = TipIn(throttle=100.0, t_step=0.5)
+    ctrl = AntiJerkController(gain=20.0, time_constant=0.05)
+    rows = [
+        ("linear tip-in (baseline)", lambda: simulate(linear, tip, t_end=3.0)),
+        ("tip-in with driveshaft lash", lambda: simulate(lash, tip, t_end=3.0)),
+        ("same, anti-jerk controller",
+         lambda: simulate(lash, tip, t_end=3.0, controller=ctrl)),
+        ("launch, clutch stick-slip", lambda: simulate(clutch, Launch(), t_end=2.0)),
+    ]
+    print(f"{'row':<32}{'time [ms]':>12}{'x baseline':>12}{'steps':>8}{'events':>8}")
+    base = None
+    for label, run in rows:
+        seconds, result = best(run, args.repeat)
+        base = base or seconds
+        events = len(getattr(result, "events", []))
+        print(f"{label:<32}{seconds * 1e3:>12.1f}{seconds / base:>12.2f}"
+              f"{result.info.get('steps', 0):>8}{events:>8}")
+
+
+if __name__ == "__main__":
+    main()
