@@ -80,7 +80,7 @@ def test_firing_harmonics_ripple_as_the_state_space_frequency_response():
         dt=2e-4,
         rtol=1e-7,
         atol=1e-8,
-        engine_torque=lambda t, w: te0 + 0.0 * np.asarray(t),  # steady mean torque
+        engine_torque=te0,  # steady mean torque
     )
     assert r.energy.relative_error < 1e-6
     theta, w, t = r["theta_crank"], r["engine_speed"], r.time

@@ -11,7 +11,6 @@ the kinetic energy of the relative motion, whatever the friction torque (the cla
 clutch-engagement loss; e.g. Mashadi and Crolla, Vehicle Powertrain Systems, ch. 4).
 """
 
-import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
@@ -38,7 +37,7 @@ def engagement():
     model = build_nonlinear_model("rigid", overrides=LOSSLESS, clutch_friction=FRICTION)
     launch = Launch(t_step=0.9, clutch_start=0.0, clutch_duration=0.0, idle_speed=OMEGA0)
     r = simulate_nonlinear(
-        model, launch, t_end=1.0, dt=1e-4, engine_torque=lambda t, w: 0.0 * np.asarray(t)
+        model, launch, t_end=1.0, dt=1e-4, engine_torque=0.0
     )
     return r
 

@@ -125,6 +125,12 @@ class SymbolicSystem:
         Caller's names of the internal symbols, written as comments.
     output_names : tuple of str
         Caller's names of the outputs, written as comments.
+    inputs : tuple of sympy.Symbol
+        Internal real symbols standing for ``u[k]``: inputs that the caller sets at
+        every call (a plain module only; none by default).
+    groups : tuple of (str, tuple of sympy.Expr)
+        Further quantities at one point, each group a function
+        ``_group_<name>(t, x, u, p, q, out)`` (a plain module only).
     """
 
     states: tuple[sympy.Symbol, ...]
@@ -135,6 +141,8 @@ class SymbolicSystem:
     monitors: tuple[int, ...]
     labels: dict[sympy.Symbol, str]
     output_names: tuple[str, ...]
+    inputs: tuple[sympy.Symbol, ...] = ()
+    groups: tuple[tuple[str, tuple[sympy.Expr, ...]], ...] = ()
 
 
 class _Hoister:
@@ -372,13 +380,19 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
         True: the numba kernel module.  False: the same functions of the system
         (``derive``, ``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``) as plain
         Python, without numba, monitors or integrators, for scipy's integrators
-        (:class:`drivetrain.compiled.plain.PlainSystem`).
+        (:class:`drivetrain.compiled.plain.PlainSystem`).  A system with inputs
+        has them after the states in every signature (``_rhs(t, x, u, p, q, dx)``,
+        ``_outputs_block(tt, k0, XT, UT, m, p, q, Y)`` with ``UT[k][r]`` the
+        input k at point r) and one function per group; only a plain module has
+        inputs or groups.
 
     Returns
     -------
     str
         Module source; its hash names the cache entry.
     """
+    if compiled and (system.inputs or system.groups):
+        raise ValueError("inputs and groups are written in plain modules only")
     nx = len(system.states)
     nout = len(system.outputs)
     f = sympy.Matrix(system.rhs)
@@ -397,12 +411,14 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
             tgrad,
             list(system.outputs),
             affine[0] if affine else [],
+            *[list(exprs) for _, exprs in system.groups],
         ],
         system.params,
         system.time,
-        memo_groups=(0, 1, 2, 3),
+        memo_groups=(0, 1, 2, 3, *range(5, 5 + len(system.groups))),
     )
-    g_rhs, g_jac, g_tgrad, g_out, g_coeff = groups
+    g_rhs, g_jac, g_tgrad, g_out, g_coeff = groups[:5]
+    g_groups = groups[5:]
     memo = [(sym, func, arg, len(derived) + 2 * k)
             for k, (sym, func, arg) in enumerate(memo_args)]
 
@@ -413,6 +429,9 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
     names.update({sym: f"m_{k}" for k, (sym, _, _, _) in enumerate(memo)})
     x_loads = {s: f"    x_{i} = x[{i}]  # {system.labels[s]}"
                for i, s in enumerate(system.states)}
+    names.update({s: f"u_{k}" for k, s in enumerate(system.inputs)})
+    x_loads.update({s: f"    u_{k} = u[{k}]  # {system.labels[s]}"
+                    for k, s in enumerate(system.inputs)})
     pq_loads = {s: f"    p_{j} = p[{j}]  # {system.labels[s]}"
                 for j, s in enumerate(system.params)}
     pq_loads.update({s: f"    q_{k} = q[{k}]" for k, (s, _) in enumerate(derived)})
@@ -424,6 +443,10 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
     block_loads = {system.time: "    t = tk[r]"}
     block_loads.update({s: f"    x_{i} = {xt.format(i=i)}  # {system.labels[s]}"
                         for i, s in enumerate(system.states)})
+    block_loads.update({s: f"    u_{k} = UT[{k}][r]  # {system.labels[s]}"
+                        for k, s in enumerate(system.inputs)})
+    xu = "x, u" if system.inputs else "x"
+    xtu = "XT, UT" if system.inputs else "XT"
 
     def body(exprs, targets, zero_dirac=False):
         return _body(exprs, targets, names, {**x_loads, **pq_loads}, zero_dirac=zero_dirac,
@@ -478,16 +501,20 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
                   "Parameter-only subexpressions, once per segment.",
                   body([e for _, e in derived], [f"q[{k}]" for k in range(len(derived))])
                   + [f"    q[{slot}] = math.nan" for _, _, _, slot in memo]),
-        _function(leaf, "_rhs(t, x, p, q, dx)", "Right-hand side dx/dt = f(t, x, p).",
+        _function(leaf, f"_rhs(t, {xu}, p, q, dx)", "Right-hand side dx/dt = f(t, x, p).",
                   body(g_rhs, [f"dx[{i}]" for i in range(nx)])),
-        _function(leaf, "_jac(t, x, p, q, J)", "Exact Jacobian J[i, j] = d f_i / d x_j.",
+        _function(leaf, f"_jac(t, {xu}, p, q, J)", "Exact Jacobian J[i, j] = d f_i / d x_j.",
                   body(g_jac, [f"J[{i}, {j}]" for i, j in jac_entries], zero_dirac=True)),
-        _function(leaf, "_tgrad(t, x, p, q, ft)", "Partial derivative d f / d t.",
+        _function(leaf, f"_tgrad(t, {xu}, p, q, ft)", "Partial derivative d f / d t.",
                   body(g_tgrad, [f"ft[{i}]" for i in range(nx)], zero_dirac=True)),
-        _function(leaf, "_outputs_block(tt, k0, XT, m, p, q, Y)",
+        _function(leaf, f"_outputs_block(tt, k0, {xtu}, m, p, q, Y)",
                   "Outputs Y[k0 + r] = g(tt[k0 + r], XT[:, r], p) for r < m.",
                   block_body(g_out, [yk.format(i=i) for i in range(nout)], "Y")),
     ]
+    for (name, _), exprs in zip(system.groups, g_groups, strict=True):
+        parts.append(_function(leaf, f"_group_{name}(t, {xu}, p, q, out)",
+                               f"The quantities of group {name!r} at one point.",
+                               body(exprs, [f"out[{i}]" for i in range(len(exprs))])))
     if not compiled:
         # a plain module has no monitors: they serve the batch kernels' figures
         return "\n".join(parts)

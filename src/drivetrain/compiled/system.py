@@ -214,10 +214,14 @@ def compile_system(
     )
 
 
-def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
+def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, *,
+                    inputs=(), groups=None):
     """The checked equations in internal symbols, ready for the code generator.
 
-    The arguments are those of :func:`compile_system`.
+    The arguments are those of :func:`compile_system`, and for a plain module
+    `inputs` (symbols the caller sets at every call, ``u[k]``) and `groups` (name ->
+    list of expressions: further functions at one point; see
+    :func:`drivetrain.compiled.codegen.generate_source`).
 
     Returns
     -------
@@ -229,21 +233,36 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
 
     from drivetrain.compiled.codegen import SymbolicSystem
 
+    inputs = tuple(inputs)
+    groups = {str(k): list(v) for k, v in (groups or {}).items()}
+    n_in = len(inputs)
+    # inputs are checked as parameters and group entries as outputs
+    checked = dict(outputs)
+    checked.update({f"{g}[{i}]": e for g, exprs in groups.items() for i, e in enumerate(exprs)})
     states, params, rhs, out_names, out_exprs, mon = _check_inputs(
-        states, params, rhs, outputs, time, monitors
+        states, list(params) + list(inputs), rhs, checked, time,
+        monitors if monitors is not None else list(outputs),
     )
+    params, inputs = params[: len(params) - n_in], params[len(params) - n_in:]
+    n_out = len(outputs)
+    group_exprs, out_names, out_exprs = out_exprs[n_out:], out_names[:n_out], out_exprs[:n_out]
     xs = tuple(sympy.Symbol(f"_dtx{i}", real=True) for i in range(len(states)))
     ps = tuple(sympy.Symbol(f"_dtp{j}", real=True) for j in range(len(params)))
+    us = tuple(sympy.Symbol(f"_dtu{k}", real=True) for k in range(n_in))
     ts = sympy.Symbol("_dtt", real=True)
-    if set(xs + ps + (ts,)) & set(states + params + ((time,) if time is not None else ())):
-        raise ModelError("real symbols named _dtx<i>, _dtp<j> and _dtt are reserved")
+    given = set(states + params + inputs + ((time,) if time is not None else ()))
+    if set(xs + ps + us + (ts,)) & given:
+        raise ModelError("real symbols named _dtx<i>, _dtp<j>, _dtu<k> and _dtt are reserved")
     sub = dict(zip(states, xs, strict=True))
     sub.update(zip(params, ps, strict=True))
+    sub.update(zip(inputs, us, strict=True))
     if time is not None:
         sub[time] = ts
     labels = {x: _label(s) for s, x in zip(states, xs, strict=True)}
     labels.update({p: _label(s) for s, p in zip(params, ps, strict=True)})
+    labels.update({u: _label(s) for s, u in zip(inputs, us, strict=True)})
     labels[ts] = _label(time) if time is not None else "t"
+    it = iter(e.xreplace(sub) for e in group_exprs)
     symbolic = SymbolicSystem(
         states=xs,
         params=ps,
@@ -253,6 +272,8 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None):
         monitors=mon,
         labels=labels,
         output_names=tuple(n.encode("unicode_escape").decode("ascii") for n in out_names),
+        inputs=us,
+        groups=tuple((g, tuple(next(it) for _ in exprs)) for g, exprs in groups.items()),
     )
     names = (
         tuple(str(s) for s in states),
@@ -275,6 +296,8 @@ def _cached_source(symbolic: SymbolicSystem, *, compiled: bool) -> str:
         repr(sorted((str(k), v) for k, v in symbolic.labels.items())),
         repr(symbolic.output_names),
         repr((len(symbolic.states), len(symbolic.params))),
+        sympy.srepr(symbolic.groups),
+        repr(len(symbolic.inputs)),
         "kernels" if compiled else "plain",
     )
     entry = load_entry("sources", key)

@@ -29,7 +29,7 @@ import numpy as np
 
 from drivetrain.errors import ParameterError
 
-__all__ = ["AntiJerkController"]
+__all__ = ["AntiJerkController", "CONTROL_PARAMETERS", "FILTER_STATE", "anti_jerk_law"]
 
 
 @dataclass(frozen=True)
@@ -69,25 +69,62 @@ class AntiJerkController:
         """Controller states in steady operation at a torque demand [N m]."""
         return np.full(self.n_states, float(demand))
 
-    def filtered_demand(self, demand, state):
-        """The shaped demand T_f [N m] (the demand itself without shaping)."""
-        return state[0] if self.n_states else demand
+    @property
+    def structure(self) -> tuple[int, bool]:
+        """What the law's expressions depend on: (number of states, saturate).
 
-    def derivative(self, demand, state) -> list:
-        """d(state)/dt for the current demand [N m]."""
-        if not self.n_states:
-            return []
-        return [(demand - state[0]) / self.time_constant]
-
-    def torque(self, demand, state, speed_difference, lower=None, upper=None):
-        """Engine torque [N m] from the demand, the state and ``omega_e - n omega_w``.
-
-        ``lower`` and ``upper`` [N m] bound the result when ``saturate`` is set.
-        Scalars or arrays (for evaluating a recorded run).
+        The gain, time constant and ratio are runtime parameters
+        (:data:`CONTROL_PARAMETERS`, :meth:`parameter_values`).
         """
-        t = self.filtered_demand(demand, state) - self.gain * speed_difference
-        if self.saturate and upper is not None:
-            t = np.minimum(t, upper)
-        if self.saturate and lower is not None:
-            t = np.maximum(t, lower)
-        return t
+        return (self.n_states, bool(self.saturate))
+
+    def parameter_values(self, overall_ratio: float) -> list[float]:
+        """Values of :data:`CONTROL_PARAMETERS` for a driveline of ``overall_ratio``."""
+        rate = 1.0 / self.time_constant if self.n_states else 0.0
+        return [float(self.gain), rate, float(overall_ratio)]
+
+
+#: Runtime parameters of the law: the gain K [N m s/rad], 1/tau [1/s] and the
+#: overall ratio n = n_g n_f [-].
+CONTROL_PARAMETERS = ("ctrl_gain", "ctrl_rate", "ctrl_ratio")
+
+#: The controller's state: the filtered demand T_f [N m].
+FILTER_STATE = "ctrl_filtered_demand"
+
+
+def anti_jerk_law(structure, demand, engine_speed, wheel_speed, lower, upper):
+    """The controller as sympy expressions (the one law the simulation generates).
+
+    Parameters
+    ----------
+    structure : tuple
+        :attr:`AntiJerkController.structure`.
+    demand : sympy.Expr
+        The driver's torque demand T_d [N m].
+    engine_speed, wheel_speed : sympy.Expr
+        omega_e and omega_w [rad/s].
+    lower, upper : sympy.Expr
+        Engine braking and the wide-open-throttle torque at omega_e [N m] (used when
+        the structure saturates).
+
+    Returns
+    -------
+    torque : sympy.Expr
+        T_e = clip(T_f - K (omega_e - n omega_w), T_min, T_max) [N m].
+    states : list of sympy.Symbol
+        ``[T_f]`` when shaping, else empty.
+    derivatives : list of sympy.Expr
+        dT_f/dt = (T_d - T_f) / tau.
+    """
+    import sympy as sp
+
+    from drivetrain.bondgraph import symbol
+
+    n_states, saturate = structure
+    gain, rate, ratio = (symbol(n) for n in CONTROL_PARAMETERS)
+    states = [symbol(FILTER_STATE)] if n_states else []
+    shaped = states[0] if n_states else demand
+    torque = shaped - gain * (engine_speed - ratio * wheel_speed)
+    if saturate:
+        torque = sp.Max(sp.Min(torque, upper), lower)
+    return torque, states, [(demand - s) * rate for s in states]

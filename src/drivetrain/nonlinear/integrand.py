@@ -8,21 +8,15 @@ layout for all phases so that they carry across a change of structure).
 
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np
-import sympy as sp
 
 from drivetrain.components.clutch_friction import ClutchPhase
-from drivetrain.engine import EngineTorqueMap
 from drivetrain.nonlinear.model import NonlinearModel
-from drivetrain.simulation.maneuvers import Launch, Segment, TorqueMode
-from drivetrain.simulation.simulate import engine_torque_law
+from drivetrain.simulation.maneuvers import Launch, Segment
 
-__all__ = ["Integrand", "ScalarMap", "split_segments", "event_functions", "set_directions"]
-
-_U0 = (0.0, 0.0)
+__all__ = ["Integrand", "split_segments", "event_functions", "set_directions"]
 
 
 def split_segments(segments: list[Segment], cuts) -> list[Segment]:
@@ -37,39 +31,12 @@ def split_segments(segments: list[Segment], cuts) -> list[Segment]:
     return out
 
 
-class ScalarMap:
-    """The governed engine torque as a compiled scalar function, checked against the numbers.
-
-    The integrator calls the torque law at every right-hand-side evaluation; the
-    vectorised map costs tens of microseconds a call, the compiled formula well under
-    one. It is :meth:`EngineTorqueMap.governed_torque` (the map, its rev limiter and
-    the fit below the map); speeds below zero are clamped to zero (the formula's
-    power of the speed is not real there) and the throttle to 0-100 %.
-    """
-
-    def __init__(self, torque_map: EngineTorqueMap, braking_coefficient: float):
-        self.map = torque_map
-        self.c_b = float(braking_coefficient)
-        w, thr = sp.symbols("w thr", real=True)
-        fn = sp.lambdify([w, thr], torque_map.governed_sympy_expr(w, thr, self.c_b), "math")
-        omegas = np.linspace(0.0, 1.2 * torque_map.speed_range[1], 25)[1:]
-        ok = True
-        for thr_v in (0.0, 30.0, 100.0):
-            ref = torque_map.governed_torque(omegas, thr_v, self.c_b)
-            got = np.array([fn(float(o), thr_v) for o in omegas])
-            ok &= bool(np.allclose(got, ref, rtol=1e-8, atol=1e-8))
-        self._fn = fn if ok else None
-
-    def __call__(self, omega: float, throttle: float) -> float:
-        omega = max(omega, 0.0)
-        throttle = min(max(throttle, 0.0), 100.0)
-        if self._fn is None:  # pragma: no cover - the shipped maps compile
-            return float(self.map.governed_torque(omega, throttle, self.c_b))
-        return float(self._fn(omega, throttle))
-
-
 class Integrand:
     """Inputs and right-hand sides of one run of a non-linear model.
+
+    The engine torque (the manoeuvre's law, shaped by the controller) is part of each
+    phase's generated system (:class:`~drivetrain.nonlinear.numeric.PhaseSystem`);
+    what is left here is the clutch pedal, which sets the friction amplitude.
 
     Parameters
     ----------
@@ -77,49 +44,40 @@ class Integrand:
     maneuver : Maneuver
         Sets the torque law of each segment and, for a launch, the pedal.
     controller : AntiJerkController or None
-    engine_torque : callable or None
-        Prescribed torque demand ``(t, omega_e) -> T_d`` instead of the manoeuvre's.
     steady_torque : float
         Torque of the manoeuvre's STEADY segments [N m].
     """
 
-    def __init__(self, model: NonlinearModel, maneuver, controller, engine_torque, steady_torque):
+    def __init__(self, model: NonlinearModel, maneuver, controller, steady_torque):
         self.model = model
         self.maneuver = maneuver
         self.controller = controller
-        self.engine_torque = engine_torque
         self.te0 = float(steady_torque)
-        self.law = engine_torque_law(model.phase_model(ClutchPhase.LOCKED), self.te0)
-        self.map = EngineTorqueMap.from_vehicle(model.vehicle)
         self.c_b = model.vehicle.engine.braking_coefficient
-        self.fast_map = ScalarMap(self.map, self.c_b)
-        self.ratio = model.overall_ratio
         self.friction = model.clutch_friction
         self.launch = isinstance(maneuver, Launch)
-        self.inputs: list[str] = []
-        self.losses: list[str] = []
-        for ph in model.phases:
-            c = model.compiled(ph)
-            self.inputs += [g for g in c.input_groups if g not in self.inputs]
-            self.losses += [g for g in c.dissipation_groups if g not in self.losses]
+        self.inputs, self.losses = model.energy_layout
         self.n_w = len(self.inputs) + len(self.losses)
         self.nc = controller.n_states if controller is not None else 0
-        self.fns = {ph: self._phase_functions(ph) for ph in model.phases}
+        control = None if controller is None else controller.structure
+        self.systems = {ph: model.compiled(ph, control) for ph in model.phases}
+        self._control = [] if controller is None else controller.parameter_values(
+            model.overall_ratio)
+        self._pq: dict[tuple, tuple] = {}
 
-    def _phase_functions(self, phase: ClutchPhase) -> dict:
-        c = self.model.compiled(phase)
-        slots = [self.inputs.index(g) for g in c.input_groups]
-        slots += [len(self.inputs) + self.losses.index(g) for g in c.dissipation_groups]
-        fns = {
-            "compiled": c,
-            "slots": slots,
-            "engine_speed": c.scalar_output("engine_speed"),
-            "wheel_speed": c.scalar_output("wheel_speed"),
-        }
-        if self.friction is not None:
-            fns["disc_speed"] = c.scalar_output("clutch_disc_speed")
-            fns["interface"] = c.scalar_output("clutch_interface_torque")
-        return fns
+    def system(self, phase: ClutchPhase):
+        """The generated system of a phase in this run."""
+        return self.systems[phase]
+
+    def parameters(self, phase: ClutchPhase, seg: Segment):
+        """(p, q) of a phase's system in a segment (kept for the run)."""
+        hit = self._pq.get((phase, id(seg)))
+        if hit is None or hit[0] is not seg:  # the segment itself is kept: its id stays
+            c = self.systems[phase]
+            p = c.parameters(seg, self.te0, self.c_b, self._control)
+            hit = (seg, p, c.derived(p))
+            self._pq[(phase, id(seg))] = hit
+        return hit[1], hit[2]
 
     # -- inputs ---------------------------------------------------------------------------
     def clamp_force(self, t):
@@ -133,98 +91,53 @@ class Integrand:
         """Largest torque the locked faces hold at time t [N m]."""
         return float(self.friction.static_capacity(self.clamp_force(t)))
 
-    def demand(self, seg: Segment, t, omega):
-        """Driver's torque demand [N m] over arrays (for the outputs)."""
-        if self.engine_torque is not None:
-            return self.engine_torque(t, omega)
-        return self.law(seg, t, omega)
-
-    def demand_scalar(self, seg: Segment, t: float, omega: float) -> float:
-        """The same at one state, through the compiled map."""
-        if self.engine_torque is not None:
-            return float(self.engine_torque(t, omega))
-        if seg.mode == TorqueMode.STEADY:
-            return self.te0
-        if seg.mode == TorqueMode.BRAKING:
-            return -self.c_b * omega
-        return self.fast_map(omega, float(seg.throttle(t)))
-
-    def torque(self, seg, t, x, c, fns) -> tuple[float, float]:
-        """(engine torque, driver demand) [N m] at one state."""
-        we = fns["engine_speed"](x, _U0)
-        td = self.demand_scalar(seg, t, we)
-        if self.controller is None:
-            return td, td
-        dw = we - self.ratio * fns["wheel_speed"](x, _U0)
-        lower = upper = None
-        if self.controller.saturate:
-            upper = self.fast_map(we, 100.0)
-            lower = -self.c_b * we
-        return float(self.controller.torque(td, c, dw, lower, upper)), td
-
-    def torque_grid(self, seg, t, outputs, c):
-        """(engine torque, demand) over the samples of one piece."""
-        we = outputs["engine_speed"]
-        demand = np.asarray(self.demand(seg, t, we), dtype=float) * np.ones(t.size)
-        if self.controller is None:
-            return demand, demand
-        dw = we - self.ratio * outputs["wheel_speed"]
-        lower = upper = None
-        if self.controller.saturate:
-            upper = self.map.governed_torque(np.maximum(we, 0.0), 100.0, self.c_b)
-            lower = -self.c_b * we
-        torque = np.asarray(self.controller.torque(demand, c, dw, lower, upper), dtype=float)
-        return torque * np.ones(t.size), demand
-
-    def friction_torque(self, phase: ClutchPhase, sign: float, t, slip):
-        """Torque of the slipping faces [N m]: ``sign mu_k F_n r_m N`` (or the tanh law)."""
+    def amplitude(self, phase: ClutchPhase, sign: float, t):
+        """The friction amplitude [N m] of the generated system (see its module)."""
         if self.friction is None or phase is ClutchPhase.LOCKED:
-            return 0.0 * np.asarray(slip, dtype=float)
+            return 0.0 * np.asarray(t, dtype=float)
         tk = self.friction.kinetic_torque(self.clamp_force(t))
-        eps = self.friction.smoothing_speed
-        if eps is not None:
-            return tk * np.tanh(np.asarray(slip, dtype=float) / eps)
-        return sign * tk + 0.0 * np.asarray(slip, dtype=float)
+        return tk if self.friction.smoothing_speed is not None else sign * tk
 
     # -- right-hand side --------------------------------------------------------------------
     def rhs(self, phase: ClutchPhase, sign: float, seg: Segment):
         """``f(t, y)`` of the integrated vector in one phase and segment."""
-        fns = self.fns[phase]
-        c = fns["compiled"]
-        n, nc, nw = c.n, self.nc, self.n_w
-        slots = fns["slots"]
-        ctrl = self.controller
+        c = self.systems[phase]
+        p, q = self.parameters(phase, seg)
+        f_gen = c.module._rhs
+        size = c.n_all
         slipping = self.friction is not None and phase is ClutchPhase.SLIPPING
-        kinetic = self.friction.kinetic_torque if self.friction is not None else None
-        eps = self.friction.smoothing_speed if self.friction is not None else None
+        if slipping and not self.launch:
+            # a constant clamp force: the amplitude of the whole piece
+            u = [float(self.amplitude(phase, sign, seg.t_start))]
 
-        def f(t, y):
-            x = y[:n]
-            cs = y[n : n + nc]
-            te, td = self.torque(seg, t, x, cs, fns)
-            tcl = 0.0
-            if slipping:
-                tk = float(kinetic(self.clamp_force(t)))
-                if eps is None:
-                    tcl = sign * tk
-                else:
-                    slip = fns["engine_speed"](x, _U0) - fns["disc_speed"](x, _U0)
-                    tcl = tk * math.tanh(slip / eps)
-            u = (te, tcl)
-            out = np.zeros(n + nc + nw)
-            out[:n] = c.rhs(x, u)
-            if nc:
-                out[n : n + nc] = ctrl.derivative(td, cs)
-            out[n + nc + np.asarray(slots, dtype=int)] = c.powers(x, u)
-            return out
+            def f(t, y):
+                out = [0.0] * size
+                f_gen(t, y.tolist(), u, p, q, out)
+                return out
+
+        elif slipping:
+
+            def f(t, y):
+                out = [0.0] * size
+                f_gen(t, y.tolist(), [float(self.amplitude(phase, sign, t))], p, q, out)
+                return out
+
+        else:
+            u = [0.0]
+
+            def f(t, y):
+                out = [0.0] * size
+                f_gen(t, y.tolist(), u, p, q, out)
+                return out
 
         return f
 
-    def locked_torque(self, seg, t, x, c) -> float:
-        """Torque the locked faces transmit at a locked-phase state [N m]."""
-        fns = self.fns[ClutchPhase.LOCKED]
-        te, _ = self.torque(seg, t, x, c, fns)
-        return fns["interface"](x, (te, 0.0))
+    def locked_torque(self, seg, t, y) -> float:
+        """Torque the locked faces transmit at a locked-phase vector ``[x, c, ...]`` [N m]."""
+        c = self.systems[ClutchPhase.LOCKED]
+        p, q = self.parameters(ClutchPhase.LOCKED, seg)
+        y = [float(v) for v in y] + [0.0] * (c.n_all - len(y))
+        return c.event_values(t, y, 0.0, p, q)[1]
 
 
 def event_functions(run: Integrand, phase: ClutchPhase, sign: float, seg: Segment):
@@ -235,8 +148,7 @@ def event_functions(run: Integrand, phase: ClutchPhase, sign: float, seg: Segmen
     the static capacity in either direction).
     """
     model = run.model
-    c = model.compiled(phase)
-    n, nc = c.n, run.nc
+    c = run.system(phase)
     events, info = [], []
     for el in model.elements:
         j = c.state_names.index(el.state)
@@ -248,22 +160,22 @@ def event_functions(run: Integrand, phase: ClutchPhase, sign: float, seg: Segmen
             events.append(g)
             info.append(("element", el, beta))
     if run.friction is not None and model.exact_stick_slip:
-        fns = run.fns[phase]
+        p, q = run.parameters(phase, seg)
+        values = c.event_values
         if phase is ClutchPhase.SLIPPING:
 
             def g_stick(t, y):
-                x = y[:n]
-                return sign * (fns["engine_speed"](x, _U0) - fns["disc_speed"](x, _U0))
+                return sign * values(t, y.tolist(), 0.0, p, q)[0]
 
             events.append(g_stick)
             info.append(("stick", None, None))
         else:
 
             def g_hi(t, y):
-                return run.static_capacity(t) - run.locked_torque(seg, t, y[:n], y[n : n + nc])
+                return run.static_capacity(t) - values(t, y.tolist(), 0.0, p, q)[1]
 
             def g_lo(t, y):
-                return run.static_capacity(t) + run.locked_torque(seg, t, y[:n], y[n : n + nc])
+                return run.static_capacity(t) + values(t, y.tolist(), 0.0, p, q)[1]
 
             events += [g_hi, g_lo]
             info += [("slip", None, 1.0), ("slip", None, -1.0)]
@@ -292,5 +204,5 @@ def set_directions(events, info, t0, y0, f, fired: dict[int, float]) -> None:
             g.direction = -1.0 if gv > 0 else 1.0
         else:
             if probe is None:
-                probe = y0 + 1e-9 * f(t0, y0)
+                probe = y0 + 1e-9 * np.asarray(f(t0, y0))
             g.direction = -1.0 if g(t0, probe) >= 0 else 1.0

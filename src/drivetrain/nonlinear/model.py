@@ -29,7 +29,8 @@ from drivetrain.errors import ModelError, ParameterError, SimulationError
 from drivetrain.models import DrivelineModel, SteadyState
 from drivetrain.models.library import assemble_model, model_spec
 from drivetrain.nonlinear.elements import LashElement, NonlinearElement, SpringStagesElement
-from drivetrain.nonlinear.numeric import CompiledPhase
+from drivetrain.nonlinear.energy import energy_expressions
+from drivetrain.nonlinear.numeric import PhaseSystem
 from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE, EnginePulsation, add_pulsation
 from drivetrain.parameters import VehicleParameters, load_vehicle
 
@@ -82,7 +83,7 @@ class NonlinearModel:
         self.pulsation = config.pulsation
         self.elements = self._elements()
         self._phase_models: dict[tuple, DrivelineModel] = {}
-        self._compiled: dict[ClutchPhase, CompiledPhase] = {}
+        self._compiled: dict[tuple, PhaseSystem] = {}
         # structures are derived up front so that errors show at build time
         for phase in self.phases:
             self.phase_model(phase)
@@ -214,13 +215,39 @@ class NonlinearModel:
             self._phase_models[key] = m
         return m
 
-    def compiled(self, phase: ClutchPhase) -> CompiledPhase:
-        """Compiled numeric functions of a phase (cached)."""
-        c = self._compiled.get(phase)
+    def compiled(self, phase: ClutchPhase, control: tuple | None = None) -> PhaseSystem:
+        """The generated numeric system of a phase (cached).
+
+        Parameters
+        ----------
+        phase : ClutchPhase
+        control : tuple, optional
+            :attr:`AntiJerkController.structure` of a controller in the loop.
+        """
+        key = (phase, control)
+        c = self._compiled.get(key)
         if c is None:
-            c = CompiledPhase(self.phase_model(phase), self.nonlinear_energy())
-            self._compiled[phase] = c
+            from drivetrain.engine import EngineTorqueMap
+
+            friction = self.clutch_friction
+            c = PhaseSystem(
+                self.phase_model(phase), self.nonlinear_energy(), self.energy_layout,
+                EngineTorqueMap.from_vehicle(self.vehicle),
+                None if friction is None else friction.smoothing_speed, control,
+            )
+            self._compiled[key] = c
         return c
+
+    @cached_property
+    def energy_layout(self) -> tuple[list[str], list[str]]:
+        """(source groups, dissipating groups) of the quadrature states, over all phases."""
+        inputs: list[str] = []
+        losses: list[str] = []
+        for ph in self.phases:
+            e = energy_expressions(self.phase_model(ph).equations, self.nonlinear_energy())
+            inputs += [g for g in e.groups("input") if g not in inputs]
+            losses += [g for g in e.groups("dissipated") if g not in losses]
+        return inputs, losses
 
     def nonlinear_energy(self) -> dict[str, sp.Expr]:
         """C element name -> stored energy of each non-linear spring."""
@@ -337,18 +364,14 @@ class NonlinearModel:
         c = self.compiled(ClutchPhase.SLIPPING)
         f = self.clutch_friction
         tk = float(f.kinetic_torque(f.clamp_force))
-        eps = f.smoothing_speed
-        speed = c.scalar_output("vehicle_speed")
-        w_e, w_d = c.scalar_output("engine_speed"), c.scalar_output("clutch_disc_speed")
         keep = [j for j, n in enumerate(c.state_names) if n != CRANK_ANGLE_STATE]
 
         def residual(z):
             x = x0.copy()
             x[keep] = z[:-1]
-            u0 = (0.0, 0.0)
-            tcl = tk * np.tanh((w_e(x, u0) - w_d(x, u0)) / eps)
-            r = np.asarray(c.rhs(x, (z[-1], tcl)))[keep]
-            return np.append(r, speed(x, u0) - vehicle_speed)
+            # the generated system holds the tanh law: its input is the kinetic torque
+            r = np.asarray(c.rhs(x, (z[-1], tk)))[keep]
+            return np.append(r, c.output("vehicle_speed", x) - vehicle_speed)
 
         z, _, ok, msg = fsolve(residual, np.append(x0[keep], te0), full_output=True,
                                xtol=1e-13)

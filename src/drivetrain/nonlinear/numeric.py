@@ -1,8 +1,20 @@
-"""Numeric functions of one model structure, compiled once from its symbolic equations.
+"""The numeric system of one structure (clutch phase) of a non-linear model.
 
-Scalar functions for the integrator use the ``math`` module (a ``Piecewise`` becomes
-a plain conditional expression, a hundred times faster than ``numpy.select`` on
-scalars); functions over the output grid use numpy.
+Generated once per structure by the one code generator
+(:func:`drivetrain.compiled.codegen.generate_source`, plain Python) from the
+structure's symbolic equations with the manoeuvre's engine-torque law inside
+(:func:`drivetrain.simulation.compiled.segment_torque_law`, the law of linear
+models), the anti-jerk controller's law when there is one
+(:func:`drivetrain.control.antijerk.anti_jerk_law`) and the friction law of the
+slipping faces; the parameters are a runtime vector.
+
+The integrated vector is ``[x, c, W]``: the structure's states, the controller's
+states and the quadrature states of the energy bookkeeping (the work of every
+source group and the energy absorbed by every dissipating group, in one layout for
+all phases so that they carry across a change of structure).  Its one input is the
+friction amplitude ``u`` [N m]: the faces' kinetic torque at the current clamp force,
+signed by the slip direction for the exact stick-slip law (T_cl = u), unsigned for
+the smooth law (T_cl = u tanh(slip / eps)); zero where the clutch is locked.
 """
 
 from __future__ import annotations
@@ -13,18 +25,29 @@ import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph import symbol
+from drivetrain.cache import load_kernel_module
 from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL
 from drivetrain.errors import ModelError
+from drivetrain.models.model import ENGINE_TORQUE
 from drivetrain.nonlinear.energy import energy_expressions
+from drivetrain.simulation.compiled import TIME, segment_torque_law
+from drivetrain.simulation.maneuvers import Segment, TorqueMode
+from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["CompiledPhase", "INPUT_NAMES"]
+__all__ = ["PhaseSystem", "FRICTION_AMPLITUDE", "SMOOTHING_PARAMETER", "STORED_ENERGY"]
 
-#: Input signals in the order the compiled functions take them.
-INPUT_NAMES = ("T_e", FRICTION_TORQUE_SIGNAL)
+#: The input of the generated functions: the friction amplitude [N m].
+FRICTION_AMPLITUDE = "clutch_friction_amplitude"
+#: Runtime parameter of the smooth friction law: its smoothing speed eps [rad/s].
+SMOOTHING_PARAMETER = "clutch_smoothing_speed"
+#: Output holding the energy in the springs and inertias [J] (not a signal).
+STORED_ENERGY = "stored_energy"
+
+_STEADY = Segment(0.0, 1.0, TorqueMode.STEADY)
 
 
-class CompiledPhase:
-    """Compiled right-hand side, outputs, powers and event quantities of a structure.
+class PhaseSystem:
+    """Generated right-hand side, outputs, powers and event quantities of a structure.
 
     Parameters
     ----------
@@ -33,84 +56,173 @@ class CompiledPhase:
     nonlinear_energy : dict
         C element name -> stored energy expression (see
         :func:`drivetrain.nonlinear.energy.energy_expressions`).
+    layout : tuple of (list of str, list of str)
+        Source groups and dissipating groups of the model's quadrature states.
+    engine_map : EngineTorqueMap
+    smoothing_speed : float or None
+        The smooth friction law's eps [rad/s]; None for the exact law.
+    control : tuple or None
+        :attr:`AntiJerkController.structure` of the controller in the loop.
+
+    Attributes
+    ----------
+    n : int
+        Number of the structure's states (``x``).
+    nc, nw : int
+        Numbers of controller and quadrature states.
+    state_names : list of str
+        The structure's states.
+    input_groups, dissipation_groups : list of str
+        The structure's own source and dissipating groups.
+    output_names : tuple of str
+        Outputs of the generated functions: the structure's outputs, then
+        ``engine_torque``, ``engine_torque_demand``, ``clutch_friction_torque`` and
+        :data:`STORED_ENERGY`.
     """
 
-    def __init__(self, model, nonlinear_energy: dict[str, sp.Expr]):
+    def __init__(self, model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
+                 control=None):
+        from drivetrain.compiled.system import _cached_source, symbolic_system
+        from drivetrain.control.antijerk import CONTROL_PARAMETERS, anti_jerk_law
+
         self.model = model
         eq = model.equations
         self.states = list(eq.states)
         self.state_names = [s.name for s in self.states]
         self.n = len(self.states)
-        known = set(INPUT_NAMES)
-        extra = [u.name for u in eq.inputs if u.name not in known]
+        friction = symbol(FRICTION_TORQUE_SIGNAL)
+        extra = [u.name for u in eq.inputs if u not in (ENGINE_TORQUE, friction)]
         if extra:
             raise ModelError(f"model inputs {extra} are not supplied by the simulation")
-        self.inputs = [symbol(n) for n in INPUT_NAMES]
-        self._values = {k: sp.Float(v) for k, v in model.parameter_values.items()}
         self.energy = energy_expressions(eq, nonlinear_energy)
         self.input_groups = self.energy.groups("input")
         self.dissipation_groups = self.energy.groups("dissipated")
-        args = [self.states, self.inputs]
-        rhs = self._num(eq.rhs)
-        self._rhs = sp.lambdify(args, rhs, "math", cse=True)
-        ins, dis = self.energy.grouped("input"), self.energy.grouped("dissipated")
-        powers = [ins[g] for g in self.input_groups] + [dis[g] for g in self.dissipation_groups]
-        self.n_powers = len(powers)
-        self._powers = sp.lambdify(args, self._num(powers), "math", cse=True)
-        self._powers_np = sp.lambdify(args, self._num(powers), "numpy", cse=True)
-        self._stored_np = sp.lambdify([self.states], self._num([self.energy.stored])[0], "numpy")
-        self._stored = sp.lambdify([self.states], self._num([self.energy.stored])[0], "math")
+        inputs, losses = layout
+        self.slots = [inputs.index(g) for g in self.input_groups]
+        self.slots += [len(inputs) + losses.index(g) for g in self.dissipation_groups]
+
         outs = model.outputs
-        self.output_names = list(outs)
-        self._outputs_np = sp.lambdify(
-            args, self._num([outs[n] for n in self.output_names]), "numpy", cse=True
+        omega = outs["engine_speed"]
+        demand = segment_torque_law(omega, engine_map)
+        cb = symbol(SEGMENT_PARAMETERS[-1])
+        params = sorted(model.parameter_values, key=lambda s: s.name)
+        self._base = [float(model.parameter_values[s]) for s in params]
+        params += [symbol(n) for n in SEGMENT_PARAMETERS]
+        ctrl_states, ctrl_rhs, torque = [], [], demand
+        if control is not None:
+            torque, ctrl_states, ctrl_rhs = anti_jerk_law(
+                control, demand, omega, outs["wheel_speed"], -cb * omega,
+                engine_map.governed_sympy_expr(omega, sp.Integer(100), cb),
+            )
+            params += [symbol(n) for n in CONTROL_PARAMETERS]
+        self._n_control = 0 if control is None else len(CONTROL_PARAMETERS)
+        self.nc = len(ctrl_states)
+        amplitude = symbol(FRICTION_AMPLITUDE)
+        t_cl = amplitude
+        if smoothing_speed is not None:
+            eps = symbol(SMOOTHING_PARAMETER)
+            t_cl = amplitude * sp.tanh((omega - outs["clutch_disc_speed"]) / eps)
+            params.append(eps)
+        self._smoothing = [] if smoothing_speed is None else [float(smoothing_speed)]
+        slipping = friction in eq.inputs
+        sub = {ENGINE_TORQUE: torque, friction: t_cl}
+
+        def num(e):
+            return sp.sympify(e).xreplace(sub)
+
+        ins, dis = self.energy.grouped("input"), self.energy.grouped("dissipated")
+        powers = [ins.get(g, sp.Integer(0)) for g in inputs]
+        powers += [dis.get(g, sp.Integer(0)) for g in losses]
+        self.nw = len(powers)
+        work = [symbol(f"energy_work_{k}") for k in range(self.nw)]
+        rhs = [num(e) for e in eq.rhs] + ctrl_rhs + [num(e) for e in powers]
+        outputs = {name: num(e) for name, e in outs.items()}
+        outputs["engine_torque"] = torque
+        outputs["engine_torque_demand"] = demand
+        outputs["clutch_friction_torque"] = t_cl if slipping else sp.Integer(0)
+        outputs[STORED_ENERGY] = self.energy.stored
+        groups = {}
+        if "clutch_disc_speed" in outs:
+            # the quantities the clutch's events watch: slip speed, interface torque
+            groups["events"] = [omega - outs["clutch_disc_speed"],
+                                num(outs["clutch_interface_torque"])]
+        symbolic, names = symbolic_system(
+            self.states + ctrl_states + work, params, rhs, outputs, time=TIME,
+            inputs=[amplitude], groups=groups,
         )
-        self._scalar: dict[str, object] = {}
+        self.source = _cached_source(symbolic, compiled=False)
+        self.module = load_kernel_module(self.source)
+        self.output_names = names[2]
+        self.n_all = self.n + self.nc + self.nw
+        self._column = {n: i for i, n in enumerate(self.output_names)}
 
-    def _num(self, exprs):
-        return [sp.sympify(e).xreplace(self._values) for e in exprs]
+    # -- parameters ---------------------------------------------------------------------
+    def parameters(self, segment: Segment, steady_torque: float, braking: float,
+                   control_values=()) -> list[float]:
+        """The parameter vector in a manoeuvre segment."""
+        return (self._base + segment_values(segment, steady_torque, braking)
+                + list(control_values) + self._smoothing)
 
-    # -- scalar functions for the integrator ------------------------------------------
+    def derived(self, p) -> list[float]:
+        """The derived parameters q of a parameter vector (once per segment)."""
+        q = [0.0] * self.module.NQ
+        self.module.derive(p, q)
+        return q
+
+    # -- at one point ----------------------------------------------------------------------
+    def derivatives(self, t, y, u, p, q) -> list[float]:
+        """d[x, c, W]/dt at time t [s], integrated vector y and friction amplitude u."""
+        out = [0.0] * self.n_all
+        self.module._rhs(t, y, [u], p, q, out)
+        return out
+
+    def event_values(self, t, y, u, p, q) -> tuple[float, float]:
+        """(slip speed [rad/s], interface torque [N m]) of a model with clutch friction."""
+        out = [0.0, 0.0]
+        self.module._group_events(t, y, [u], p, q, out)
+        return out[0], out[1]
+
+    def outputs(self, t, Y, U, p, q) -> dict[str, np.ndarray]:
+        """Every output at times ``t`` (m), vectors ``Y`` (n_all x m), amplitudes ``U`` (m)."""
+        t = np.asarray(t, dtype=float).reshape(-1)
+        m = t.size
+        Y = np.asarray(Y, dtype=float).reshape(-1, m)
+        if Y.shape[0] < self.n_all:
+            Y = np.vstack([Y, np.zeros((self.n_all - Y.shape[0], m))])
+        U = np.broadcast_to(np.asarray(U, dtype=float), (m,))
+        out = [[0.0] * len(self.output_names) for _ in range(m)]
+        self.module._outputs_block(t.tolist(), 0, Y.tolist(), [U.tolist()], m, p, q, out)
+        values = np.array(out, dtype=float).reshape(m, len(self.output_names))
+        return {n: values[:, i].copy() for i, n in enumerate(self.output_names)}
+
+    # -- at given torques (no controller) -----------------------------------------------
+    def _steady(self, engine_torque: float):
+        p = self.parameters(_STEADY, engine_torque, 0.0, [0.0] * self._n_control)
+        return p, self.derived(p)
+
     def rhs(self, x, u) -> list[float]:
-        """dx/dt at states ``x`` and inputs ``u = (T_e, T_cl)``."""
-        return self._rhs(x, u)
+        """dx/dt at states ``x``, engine torque ``u[0]`` and friction amplitude ``u[1]``."""
+        p, q = self._steady(float(u[0]))
+        y = [float(v) for v in x] + [0.0] * (self.n_all - self.n)
+        return self.derivatives(0.0, y, float(u[1]), p, q)[: self.n]
 
     def powers(self, x, u) -> list[float]:
-        """Input powers by group, then dissipated powers by group [W]."""
-        return self._powers(x, u)
+        """Input powers by group, then dissipated powers by group [W] (as :meth:`rhs`)."""
+        p, q = self._steady(float(u[0]))
+        y = [float(v) for v in x] + [0.0] * (self.n_all - self.n)
+        d = self.derivatives(0.0, y, float(u[1]), p, q)
+        return [d[self.n + self.nc + k] for k in self.slots]
+
+    def output(self, name: str, x, u=(0.0, 0.0)) -> float:
+        """One output at states ``x`` and inputs ``u`` (as :meth:`rhs`)."""
+        if name not in self._column:
+            raise ModelError(f"model has no output {name!r}")
+        p, q = self._steady(float(u[0]))
+        return float(self.outputs([0.0], np.asarray(x, float)[:, None], [u[1]], p, q)[name][0])
 
     def stored(self, x) -> float:
         """Energy in the springs and inertias [J]."""
-        return float(self._stored(x))
-
-    def scalar_output(self, name: str):
-        """A compiled scalar function ``g(x, u)`` of one output."""
-        fn = self._scalar.get(name)
-        if fn is None:
-            if name not in self.model.outputs:
-                raise ModelError(f"model has no output {name!r}")
-            expr = self._num([self.model.outputs[name]])[0]
-            fn = sp.lambdify([self.states, self.inputs], expr, "math")
-            self._scalar[name] = fn
-        return fn
-
-    # -- grid functions ------------------------------------------------------------------
-    def outputs(self, X, U) -> dict[str, np.ndarray]:
-        """Every output over samples: ``X`` (n, N), ``U`` (2, N)."""
-        X = np.asarray(X, dtype=float)
-        U = np.asarray(U, dtype=float)
-        vals = self._outputs_np(list(X), list(U))
-        shape = (X.shape[1],)
-        return {
-            n: np.broadcast_to(np.asarray(v, dtype=float), shape).copy()
-            for n, v in zip(self.output_names, vals, strict=True)
-        }
-
-    def stored_grid(self, X) -> np.ndarray:
-        """Stored energy over samples [J]."""
-        X = np.asarray(X, dtype=float)
-        return np.broadcast_to(np.asarray(self._stored_np(list(X)), dtype=float),
-                               (X.shape[1],)).copy()
+        return self.output(STORED_ENERGY, x)
 
     # -- linear pieces ---------------------------------------------------------------------
     @cached_property
@@ -121,16 +233,16 @@ class CompiledPhase:
         derivatives of inertia ``i``'s flow with respect to each state.
         """
         eq = self.model.equations
+        values = {k: sp.Float(v) for k, v in self.model.parameter_values.items()}
         names, inertias, rows = [], [], []
         for name, el in eq.graph.elements.items():
             if el.kind != "I":
                 continue
             b = eq.graph.bonds_of(name)[0]
-            flow = (1 if b.head == name else -1) * eq.flows[b.index]
-            flow = self._num([flow])[0]
+            flow = sp.sympify((1 if b.head == name else -1) * eq.flows[b.index]).xreplace(values)
             rows.append([float(sp.diff(flow, s)) for s in self.states])
             names.append(name)
-            inertias.append(float(self._num([el.value])[0]))
+            inertias.append(float(sp.sympify(el.value).xreplace(values)))
         return names, np.array(inertias), np.array(rows)
 
     def flows(self, x) -> np.ndarray:

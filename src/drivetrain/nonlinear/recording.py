@@ -18,6 +18,7 @@ from drivetrain.nonlinear.elements import LashElement
 from drivetrain.nonlinear.energy import EnergyBalance
 from drivetrain.nonlinear.integrand import Integrand
 from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
+from drivetrain.nonlinear.numeric import STORED_ENERGY
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.signals import ANGULAR_SPEED, FORCE, TORQUE, Signal
 from drivetrain.simulation.maneuvers import Segment
@@ -77,7 +78,7 @@ def record(
     the metrics take their rigid-body trend from, or None)."""
     model = run.model
     sup = model.superset_phase
-    sup_c = model.compiled(sup)
+    sup_c = run.system(sup)
     N = time.size
     X = np.full((sup_c.n, N), np.nan)
     W = np.zeros((run.n_w, N))
@@ -97,20 +98,19 @@ def record(
         done[idx] = True
         t = time[idx]
         Y = p.sol(t)
-        comp = model.compiled(p.phase)
+        comp = run.system(p.phase)
         n = comp.n
-        Xp, Cs, Wp = Y[:n], Y[n : n + nc], Y[n + nc :]
-        pre = comp.outputs(Xp, np.zeros((2, idx.size)))
-        torque, demand = run.torque_grid(p.segment, t, pre, Cs)
-        slip = pre["engine_speed"] - pre["clutch_disc_speed"] if run.friction else 0.0 * t
-        fr = np.asarray(run.friction_torque(p.phase, p.sign, t, slip), dtype=float) * np.ones(
-            idx.size
-        )
-        te[idx], td[idx], tcl[idx] = torque, demand, fr
+        Xp, Wp = Y[:n], Y[n + nc :]
+        pv, qv = run.parameters(p.phase, p.segment)
+        amplitude = np.asarray(run.amplitude(p.phase, p.sign, t), dtype=float)
+        values = comp.outputs(t, Y, amplitude * np.ones(idx.size), pv, qv)
+        te[idx] = values["engine_torque"]
+        td[idx] = values["engine_torque_demand"]
+        tcl[idx] = values["clutch_friction_torque"]
+        stored[idx] = values[STORED_ENERGY]
         signals.update(comp.model.signals)
-        for name, v in comp.outputs(Xp, np.vstack([torque, fr])).items():
-            outputs.setdefault(name, np.full(N, np.nan))[idx] = v
-        stored[idx] = comp.stored_grid(Xp)
+        for name in comp.model.outputs:
+            outputs.setdefault(name, np.full(N, np.nan))[idx] = values[name]
         W[:, idx] = Wp
         loss[idx] = p.switch_loss
         locked[idx] = p.phase is ClutchPhase.LOCKED

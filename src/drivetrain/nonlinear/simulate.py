@@ -22,7 +22,7 @@ balance of the run is exact to the integrator's tolerance
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -41,7 +41,7 @@ from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.recording import Piece, record
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.simulation.excursions import map_excursions
-from drivetrain.simulation.maneuvers import Launch, Maneuver, TipIn
+from drivetrain.simulation.maneuvers import Launch, Maneuver, TipIn, TorqueMode
 from drivetrain.simulation.simulate import check_steady_start
 
 __all__ = ["simulate_nonlinear", "NONLINEAR_METHODS"]
@@ -95,7 +95,7 @@ class _Driver:
         t = seg.t_start
         fired: dict[int, float] = {}
         while t < seg.t_end:
-            n = self.model.compiled(phase).n
+            n = self.run.system(phase).n
             f = self.run.rhs(phase, sign, seg)
             evs, info = event_functions(self.run, phase, sign, seg)
             set_directions(evs, info, t, y, f, fired)
@@ -140,7 +140,7 @@ class _Driver:
         """Record an event and return the (phase, sign, vector) to go on with."""
         kind, el, extra = info
         model, run = self.model, self.run
-        n = model.compiled(phase).n
+        n = run.system(phase).n
         x, cs, w = y[:n], y[n : n + run.nc], y[n + run.nc :]
         if kind == "element":
             d = g.direction
@@ -151,10 +151,10 @@ class _Driver:
             )
         elif kind == "stick":
             xl = model.map_state(x, phase, ClutchPhase.LOCKED)
-            tl = run.locked_torque(seg, t, xl, cs)
+            tl = run.locked_torque(seg, t, np.concatenate([xl, cs]))
             if abs(tl) <= run.static_capacity(t):
-                locked = model.compiled(ClutchPhase.LOCKED)
-                self.switch_loss += model.compiled(phase).stored(x) - locked.stored(xl)
+                locked = run.system(ClutchPhase.LOCKED)
+                self.switch_loss += run.system(phase).stored(x) - locked.stored(xl)
                 self.events.append(RegimeEvent(t, CLUTCH, "slipping", "locked"))
                 phase, y = ClutchPhase.LOCKED, np.concatenate([xl, cs, w])
             else:
@@ -162,7 +162,7 @@ class _Driver:
                 self.events.append(RegimeEvent(t, CLUTCH, "slipping", "slipping"))
                 sign = float(np.sign(tl)) or -sign
         else:
-            tl = run.locked_torque(seg, t, x, cs)
+            tl = run.locked_torque(seg, t, np.concatenate([x, cs]))
             xs = model.map_state(x, phase, ClutchPhase.SLIPPING)
             self.events.append(RegimeEvent(t, CLUTCH, "locked", "slipping"))
             phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl)) or extra
@@ -186,7 +186,7 @@ def simulate_nonlinear(
     atol: float = 1e-9,
     method: str = "LSODA",
     controller=None,
-    engine_torque: Callable | None = None,
+    engine_torque: float | None = None,
     initial_state=None,
     max_step: float = math.inf,
     max_events: int = 5000,
@@ -214,10 +214,9 @@ def simulate_nonlinear(
         method must cope with stiffness.
     controller : AntiJerkController, optional
         Engine-torque control between the driver's demand and the engine.
-    engine_torque : callable, optional
-        ``engine_torque(t, omega_e) -> T_d`` [N m] instead of the manoeuvre's torque law
-        (the manoeuvre still sets the breakpoints and, for a launch, the pedal). It is
-        called with floats during the integration and with arrays for the outputs.
+    engine_torque : float, optional
+        A constant torque demand [N m] instead of the manoeuvre's torque law (the
+        manoeuvre still sets the breakpoints and, for a launch, the pedal).
     initial_state : array_like, optional
         States of the initial phase (``model.phases[0]``; slipping for a launch)
         instead of the steady state.
@@ -248,6 +247,14 @@ def simulate_nonlinear(
             "a launch needs a clutch that can slip: build the model with clutch_friction"
         )
     segments = maneuver.segments(t_end)
+    if engine_torque is not None:
+        if (isinstance(engine_torque, bool) or not isinstance(engine_torque, int | float)
+                or not math.isfinite(engine_torque)):
+            raise ParameterError(
+                f"engine_torque = {engine_torque!r} must be a finite torque demand [N m]"
+            )
+        # a steady segment holds the demand: the one torque law, in its first mode
+        segments = [replace(s, mode=TorqueMode.STEADY) for s in segments]
     engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
     n_samples = grid_samples(t_end, dt)
     sup = model.compiled(model.superset_phase)
@@ -277,11 +284,11 @@ def simulate_nonlinear(
                 f"initial_state has shape {x0.shape}; the {phase.value} phase has "
                 f"{len(names)} states ({', '.join(names)})"
             )
-    run = Integrand(model, maneuver, controller, engine_torque, te0)
+    run = Integrand(model, maneuver, controller, te0 if engine_torque is None else engine_torque)
     c0 = controller.initial_state(te0) if controller is not None else np.zeros(0)
     sign = 1.0
     if phase is ClutchPhase.LOCKED and model.exact_stick_slip:
-        tl = run.locked_torque(segments[0], 0.0, x0, c0)
+        tl = run.locked_torque(segments[0], 0.0, np.concatenate([x0, c0]))
         if abs(tl) > run.static_capacity(0.0):  # above the capacity from the start
             x0 = model.map_state(x0, phase, ClutchPhase.SLIPPING)
             phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl))

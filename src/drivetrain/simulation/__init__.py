@@ -14,7 +14,7 @@ from drivetrain.simulation.maneuvers import (
     TorqueMode,
 )
 from drivetrain.simulation.result import TimeResult
-from drivetrain.simulation.simulate import SCIPY_METHODS, engine_torque_law, simulate
+from drivetrain.simulation.simulate import SCIPY_METHODS, simulate
 
 __all__ = [
     "ModelComparison",
@@ -31,6 +31,5 @@ __all__ = [
     "TipIn",
     "TipOut",
     "TorqueMode",
-    "engine_torque_law",
     "simulate",
 ]

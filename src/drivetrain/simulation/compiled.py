@@ -19,6 +19,7 @@ from drivetrain.simulation.maneuvers import Segment
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_matrix
 
 __all__ = [
+    "segment_torque_law",
     "CompiledDriveline",
     "compiled_driveline",
     "compiled_system",
@@ -30,13 +31,38 @@ __all__ = [
 TIME = symbol("t")
 
 
+def segment_torque_law(omega, engine_map: EngineTorqueMap | None):
+    """The engine torque of a manoeuvre segment [N m] as one expression.
+
+    A ``Piecewise`` of the per-segment parameters (:data:`SEGMENT_PARAMETERS`): the
+    steady torque T_e0, the governed engine map (MT formula, Fig 6.25, with the rev
+    limiter: :meth:`EngineTorqueMap.governed_sympy_expr`) at a throttle that is
+    constant or ramps linearly, or engine braking -c_b omega_e (Problem 6.9).
+
+    Parameters
+    ----------
+    omega : sympy.Expr
+        Engine speed [rad/s].
+    engine_map : EngineTorqueMap or None
+        None for a driveline without a vehicle set: steady segments only.
+
+    Returns
+    -------
+    sympy.Expr
+        The torque law; its free symbols are `omega`'s, :data:`TIME` and the
+        segment parameters.
+    """
+    mode, thr0, rate, t0, te0, cb = (symbol(n) for n in SEGMENT_PARAMETERS)
+    throttle = sp.Max(0, sp.Min(100, thr0 + rate * (TIME - t0)))
+    governed = (-cb * omega if engine_map is None
+                else engine_map.governed_sympy_expr(omega, throttle, cb))
+    return sp.Piecewise((te0, mode < 0.5), (governed, mode < 1.5), (-cb * omega, True))
+
+
 def maneuver_system(model, engine_map: EngineTorqueMap | None):
     """Parameters, right-hand sides and outputs of a model driven by the segment torque law.
 
-    The engine torque is one ``Piecewise`` of the per-segment parameters: the steady
-    torque T_e0, the governed engine map (MT formula, Fig 6.25, with the rev
-    limiter: :meth:`EngineTorqueMap.governed_sympy_expr`) at a throttle that is
-    constant or ramps linearly, or engine braking -c_b omega_e (Problem 6.9).
+    The engine torque is :func:`segment_torque_law` of the engine speed.
 
     Returns
     -------
@@ -48,13 +74,7 @@ def maneuver_system(model, engine_map: EngineTorqueMap | None):
         Every model output, and ``engine_torque``.
     """
     seg = [symbol(n) for n in SEGMENT_PARAMETERS]
-    mode, thr0, rate, t0, te0, cb = seg
-    omega = model.outputs["engine_speed"]
-    throttle = sp.Max(0, sp.Min(100, thr0 + rate * (TIME - t0)))
-    # a driveline without a vehicle set has no engine map: steady segments only
-    governed = (-cb * omega if engine_map is None
-                else engine_map.governed_sympy_expr(omega, throttle, cb))
-    law = sp.Piecewise((te0, mode < 0.5), (governed, mode < 1.5), (-cb * omega, True))
+    law = segment_torque_law(model.outputs["engine_speed"], engine_map)
     sub = {ENGINE_TORQUE: law}
     rhs = [e.xreplace(sub) for e in model.equations.rhs]
     outputs = {k: sp.sympify(v).xreplace(sub) for k, v in model.outputs.items()}

@@ -24,13 +24,12 @@ from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
 from drivetrain.memory import check_memory, grid_samples
 from drivetrain.simulation.excursions import check_start_in_map, map_excursions
-from drivetrain.simulation.maneuvers import Maneuver, Segment, TipIn, TorqueMode
+from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.simulation.result import TimeResult
 
 __all__ = [
     "simulate",
     "check_steady_start",
-    "engine_torque_law",
     "stiffness_index",
     "SCIPY_METHODS",
     "COMPILED_METHODS",
@@ -56,28 +55,6 @@ def _positive(name: str, value: float) -> float:
     if value <= 0:
         raise ParameterError(f"{name} = {value!r} must be > 0")
     return float(value)
-
-
-class _TorqueLaw:
-    """Engine torque of a segment as a function of time and engine speed [N m]."""
-
-    def __init__(self, model, steady_torque: float):
-        self.map = EngineTorqueMap.from_vehicle(model.vehicle)
-        self.c_b = model.vehicle.engine.braking_coefficient
-        self.te0 = steady_torque
-
-    def __call__(self, seg: Segment, t, omega):
-        if seg.mode == TorqueMode.STEADY:
-            return np.full(np.shape(omega), self.te0) if np.ndim(omega) else self.te0
-        if seg.mode == TorqueMode.BRAKING:
-            return -self.c_b * omega
-        thr = np.clip(seg.throttle(t), 0.0, 100.0)
-        return self.map.governed_torque(np.maximum(omega, 0.0), thr, self.c_b)
-
-
-def engine_torque_law(model, steady_torque: float) -> _TorqueLaw:
-    """The engine-torque law used by :func:`simulate` (map, braking or steady)."""
-    return _TorqueLaw(model, steady_torque)
 
 
 def stiffness_index(model, x, engine_torque: float, t_span: float) -> float:

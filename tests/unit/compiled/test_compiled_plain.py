@@ -43,3 +43,34 @@ def test_the_module_imports_neither_numba_nor_sympy():
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                          check=True).stdout.split()
     assert out == ["False", "False"]
+
+
+def test_inputs_and_groups_are_arguments_and_functions_of_their_own():
+    """An input is read from ``u`` at every call (never folded into the derived
+    parameters), and a group is a function at one point."""
+    from drivetrain.cache import load_kernel_module
+    from drivetrain.compiled.system import _cached_source, symbolic_system
+
+    x, v, k, c, f, t = sp.symbols("x v k c f t")
+    symbolic, names = symbolic_system(
+        [x, v], [k, c], [v, -k * x - c * v + k * f], {"force": k * f, "position": x},
+        time=t, inputs=[f], groups={"energy": [k * x**2 / 2 + v**2 / 2, f * v]},
+    )
+    m = load_kernel_module(_cached_source(symbolic, compiled=False))
+    p = [4.0, 0.1]
+    q = [0.0] * m.NQ
+    m.derive(p, q)
+    for force in (0.0, 3.0):
+        dx = [0.0, 0.0]
+        m._rhs(0.0, [1.0, 2.0], [force], p, q, dx)
+        assert_allclose(dx, [2.0, -4.0 - 0.2 + 4.0 * force])
+    J = np.zeros((2, 2))
+    m._jac(0.0, [1.0, 2.0], [3.0], p, q, J)
+    assert_allclose(J, [[0.0, 1.0], [-4.0, -0.1]])
+    out = [0.0, 0.0]
+    m._group_energy(0.0, [1.0, 2.0], [3.0], p, q, out)
+    assert_allclose(out, [4.0 / 2 + 2.0, 6.0])
+    Y = [[0.0, 0.0], [0.0, 0.0]]
+    m._outputs_block([0.0, 1.0], 0, [[1.0, -1.0], [2.0, 0.0]], [[3.0, 5.0]], 2, p, q, Y)
+    assert_allclose(Y, [[12.0, 1.0], [20.0, -1.0]])
+    assert names[2] == ("force", "position")

@@ -118,11 +118,10 @@ def test_smooth_friction_steady_state_slips_just_enough():
     ss = model.steady_state(5.0)
     c = model.compiled(ClutchPhase.SLIPPING)
     x = ss.state_vector
-    u0 = (0.0, 0.0)
-    slip = c.scalar_output("engine_speed")(x, u0) - c.scalar_output("clutch_disc_speed")(x, u0)
+    slip = c.output("engine_speed", x) - c.output("clutch_disc_speed", x)
     # the faces transmit the locked steady torque through the tanh law
     clutch_torque = build_model("clutch-driveshaft").steady_state(5.0).outputs["clutch_torque"]
     tk = friction.kinetic_torque(friction.clamp_force)
     assert_allclose(tk * np.tanh(slip / 0.2), clutch_torque, rtol=1e-9)
-    tcl = tk * np.tanh(slip / 0.2)
-    assert_allclose(c.rhs(x, (ss.engine_torque, tcl)), 0.0, atol=1e-9)
+    # the generated system holds the tanh law: its friction input is the kinetic torque
+    assert_allclose(c.rhs(x, (ss.engine_torque, tk)), 0.0, atol=1e-9)

@@ -15,7 +15,6 @@ from drivetrain.simulation import (
     TipIn,
     TipOut,
     TorqueMode,
-    engine_torque_law,
     simulate,
 )
 
@@ -38,17 +37,30 @@ def model(name):
     return build_model(name)
 
 
+def torque_law(seg, t, omega, steady_torque=16.5):
+    """The engine torque of the clutch model's generated system in segment `seg` at time
+    `t` [s] and engine speeds `omega` [rad/s] (steady states at those speeds)."""
+    num = model("clutch").numeric
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    X = np.column_stack([num.steady_state(w * 0.3 / 12.0).state_vector for w in omega])
+    p = num.segment_parameters(seg, steady_torque)
+    Y = num.system.outputs(np.full(omega.size, t), X, p, num.system.derived(p))
+    assert_allclose(Y[:, num.output_names.index("engine_speed")], omega, rtol=1e-12)
+    return Y[:, num.output_names.index("engine_torque")]
+
+
 def test_engine_torque_law():
     """STEADY gives T_e0, BRAKING -0.1 omega (Problem 6.9), MAP the MT formula (Fig. 6.25)."""
-    law = engine_torque_law(model("clutch"), 16.5)
     omega = np.array([150.0, 300.0, 450.0])
-    assert law(Segment(0, 1, TorqueMode.STEADY), 0.5, 200.0) == 16.5
-    assert_allclose(law(Segment(0, 1, TorqueMode.STEADY), 0.5, omega), [16.5] * 3)
-    assert_allclose(law(Segment(1, 2, TorqueMode.BRAKING), 1.5, omega), -0.1 * omega)
+    assert_allclose(torque_law(Segment(0, 1, TorqueMode.STEADY), 0.5, omega), [16.5] * 3)
+    assert_allclose(torque_law(Segment(1, 2, TorqueMode.BRAKING), 1.5, omega), -0.1 * omega)
     seg = Segment(1.0, 2.0, TorqueMode.MAP, 20.0, 40.0)
-    assert_allclose(law(seg, 1.5, omega), mt_torque(omega, 40.0), rtol=1e-10)
+    # the generated law raises b = 1 + exp(-11.12 - 0.0888 thr) (1 + 4e-7 at 40 %) to
+    # the power (1.003 N)^1.824 (4e6 at 4300 rpm): the rounding of b alone moves the
+    # torque by up to 5e-10 of itself (the reference takes log1p of the small part)
+    assert_allclose(torque_law(seg, 1.5, omega), mt_torque(omega, 40.0), rtol=1e-9)
     # throttle beyond 100 % in a segment's line is clipped to 100 %
-    assert_allclose(law(seg, 3.0, omega), mt_torque(omega, 100.0), rtol=1e-10)
+    assert_allclose(torque_law(seg, 3.0, omega), mt_torque(omega, 100.0), rtol=1e-9)
 
 
 def test_steady_phase_holds_the_chapter_steady_state():
