@@ -8,8 +8,6 @@ phase with the most states so that one array holds the whole run.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from drivetrain.components.clutch_friction import ClutchPhase
@@ -21,9 +19,9 @@ from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.numeric import STORED_ENERGY
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.signals import ANGULAR_SPEED, FORCE, TORQUE, Signal
-from drivetrain.simulation.maneuvers import Segment
+from drivetrain.simulation.driver import RestartLoop
 
-__all__ = ["Piece", "record", "mapping_matrix"]
+__all__ = ["record", "mapping_matrix"]
 
 # the outputs the recording adds to the structures' own
 _RECORDED = {
@@ -40,19 +38,6 @@ _RECORDED = {
 }
 
 
-@dataclass
-class Piece:
-    """One stretch of integration without a restart."""
-
-    t0: float
-    t1: float
-    sol: object  # dense output: callable of time
-    phase: ClutchPhase
-    sign: float  # slip direction while slipping
-    segment: Segment
-    switch_loss: float  # cumulative structure-change loss before this piece [J]
-
-
 def mapping_matrix(model: NonlinearModel, source: ClutchPhase, target: ClutchPhase) -> np.ndarray:
     """The linear map of :meth:`NonlinearModel.map_state` as a matrix (cached on the model)."""
     cache = model.__dict__.setdefault("_mapping_cache", {})
@@ -67,7 +52,7 @@ def mapping_matrix(model: NonlinearModel, source: ClutchPhase, target: ClutchPha
 
 def record(
     run: Integrand,
-    pieces: list[Piece],
+    loop: RestartLoop,
     events: list[RegimeEvent],
     time: np.ndarray,
     maneuver,
@@ -82,7 +67,6 @@ def record(
     N = time.size
     X = np.full((sup_c.n, N), np.nan)
     W = np.zeros((run.n_w, N))
-    done = np.zeros(N, dtype=bool)
     locked = np.zeros(N, dtype=int)
     loss = np.zeros(N)
     stored = np.zeros(N)
@@ -90,19 +74,15 @@ def record(
     outputs: dict[str, np.ndarray] = {}
     signals: dict[str, Signal] = {}
     nc = run.nc
-    for k, p in enumerate(pieces):
-        upper = time <= p.t1 + 1e-12 if k == len(pieces) - 1 else time < p.t1
-        idx = np.nonzero((time >= p.t0) & upper & ~done)[0]
-        if not idx.size:
-            continue
-        done[idx] = True
+    for p, idx in loop.sample(time):
+        phase, sign = p.regime
         t = time[idx]
         Y = p.sol(t)
-        comp = run.system(p.phase)
+        comp = run.system(phase)
         n = comp.n
         Xp, Wp = Y[:n], Y[n + nc :]
-        pv, qv = run.parameters(p.phase, p.segment)
-        amplitude = np.asarray(run.amplitude(p.phase, p.sign, t), dtype=float)
+        pv, qv = run.parameters(phase, p.segment)
+        amplitude = np.asarray(run.amplitude(phase, sign, t), dtype=float)
         values = comp.outputs(t, Y, amplitude * np.ones(idx.size), pv, qv)
         te[idx] = values["engine_torque"]
         td[idx] = values["engine_torque_demand"]
@@ -113,8 +93,8 @@ def record(
             outputs.setdefault(name, np.full(N, np.nan))[idx] = values[name]
         W[:, idx] = Wp
         loss[idx] = p.switch_loss
-        locked[idx] = p.phase is ClutchPhase.LOCKED
-        X[:, idx] = Xp if p.phase is sup else mapping_matrix(model, p.phase, sup) @ Xp
+        locked[idx] = phase is ClutchPhase.LOCKED
+        X[:, idx] = Xp if phase is sup else mapping_matrix(model, phase, sup) @ Xp
     outputs["engine_torque"] = te
     if run.controller is not None:
         outputs["engine_torque_demand"] = td

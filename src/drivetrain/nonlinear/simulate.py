@@ -12,6 +12,10 @@ The integration restarts wherever a law changes its smooth piece:
   inertia merged into the engine's) and the state is mapped by momentum conservation
   (:meth:`NonlinearModel.map_state`).
 
+The loop itself is the one every time response runs in
+(:class:`drivetrain.simulation.driver.RestartLoop`); this module gives it the model's
+events and regime changes.
+
 There is no regularisation of the dry friction unless the model asks for the tanh
 law (``ClutchFrictionParameters.smoothing_speed``). The engine, damper and friction
 powers are integrated as quadrature states beside the model's, so that the energy
@@ -25,7 +29,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from drivetrain.components.clutch_friction import ClutchPhase
 from drivetrain.engine import EngineTorqueMap
@@ -38,8 +41,9 @@ from drivetrain.nonlinear.integrand import (
     split_segments,
 )
 from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
-from drivetrain.nonlinear.recording import Piece, record
+from drivetrain.nonlinear.recording import record
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
+from drivetrain.simulation.driver import RestartLoop
 from drivetrain.simulation.excursions import map_excursions
 from drivetrain.simulation.maneuvers import Launch, Maneuver, TipIn, TorqueMode
 from drivetrain.simulation.simulate import check_steady_start
@@ -67,77 +71,38 @@ def idle_torque(model: NonlinearModel, x0) -> float:
     return float(-a0 / (a1 - a0))
 
 
-class _Driver:
-    """The restart loop: integrate to the next event, change regime, go on."""
+class _Regimes:
+    """A non-linear model as the restart loop integrates it: its phases, events and
+    regime changes (the regime of a piece is ``(phase, slip sign)``)."""
 
-    def __init__(self, run: Integrand, method, rtol, atol, max_step, max_events):
+    def __init__(self, run: Integrand, method: str, max_events: int):
         self.run = run
         self.model = run.model
-        self.method, self.rtol, self.atol = method, rtol, atol
-        self.max_step, self.max_events = max_step, max_events
-        self.pieces: list[Piece] = []
-        self.events: list[RegimeEvent] = []
+        self.method = method
+        self.max_events = max_events
+        self.events_seen: list[RegimeEvent] = []
         self.switch_loss = 0.0
-        self.steps = 0
-        self._stalls = 0
 
-    def _options(self, n: int) -> dict:
+    def rhs(self, regime, seg):
+        return self.run.rhs(*regime, seg)
+
+    def events(self, regime, seg, t, y, f, fired):
+        evs, info = event_functions(self.run, *regime, seg)
+        set_directions(evs, info, t, y, f, fired)
+        return evs, info
+
+    def options(self, regime, seg) -> dict:
         if self.method not in ("Radau", "BDF"):
             return {}
         # the quadrature states feed nothing back: their Jacobian columns are zero
-        nx = n + self.run.nc
+        nx = self.run.system(regime[0]).n + self.run.nc
         sparsity = np.zeros((nx + self.run.n_w, nx + self.run.n_w))
         sparsity[:, :nx] = 1.0
         return {"jac_sparsity": sparsity}
 
-    def segment(self, seg, phase, sign, y):
-        """Integrate one input segment; returns the phase, slip sign and vector at its end."""
-        t = seg.t_start
-        fired: dict[int, float] = {}
-        while t < seg.t_end:
-            n = self.run.system(phase).n
-            f = self.run.rhs(phase, sign, seg)
-            evs, info = event_functions(self.run, phase, sign, seg)
-            set_directions(evs, info, t, y, f, fired)
-            sol = solve_ivp(
-                f,
-                (t, seg.t_end),
-                y,
-                method=self.method,
-                rtol=self.rtol,
-                atol=self.atol,
-                dense_output=True,
-                events=evs or None,
-                max_step=self.max_step,
-                **self._options(n),
-            )
-            if not sol.success:
-                raise SimulationError(f"integration failed at t = {t:.6g} s: {sol.message}")
-            self.steps += len(sol.t) - 1
-            t_new, y_new, k = float(sol.t[-1]), sol.y[:, -1], None
-            if sol.status == 1:
-                t_new, k = min((float(te[0]), i) for i, te in enumerate(sol.t_events) if len(te))
-                y_new = sol.y_events[k][0]
-            self.pieces.append(Piece(t, t_new, sol.sol, phase, sign, seg, self.switch_loss))
-            self._check_progress(t, t_new)
-            t, y = t_new, np.array(y_new, dtype=float)
-            fired = {}
-            if k is not None:
-                phase, sign, y = self._handle(evs[k], info[k], k, fired, seg, t, phase, sign, y)
-        return phase, sign, y
-
-    def _check_progress(self, t, t_new):
-        if t_new > t + 1e-12 * (1.0 + abs(t)):
-            self._stalls = 0
-            return
-        self._stalls += 1
-        if self._stalls > 50:
-            raise SimulationError(
-                f"the integration makes no progress at t = {t:.6g} s (events keep firing)"
-            )
-
-    def _handle(self, g, info, k, fired, seg, t, phase, sign, y):
-        """Record an event and return the (phase, sign, vector) to go on with."""
+    def change(self, g, info, k, fired, seg, t, regime, y):
+        """Record an event and return the regime and vector to go on with."""
+        phase, sign = regime
         kind, el, extra = info
         model, run = self.model, self.run
         n = run.system(phase).n
@@ -146,7 +111,7 @@ class _Driver:
             d = g.direction
             fired[k] = d
             step = d * (1e-12 + 1e-9 * abs(extra))
-            self.events.append(
+            self.events_seen.append(
                 RegimeEvent(t, el.label, el.regime_of(extra - step), el.regime_of(extra + step))
             )
         elif kind == "stick":
@@ -155,24 +120,24 @@ class _Driver:
             if abs(tl) <= run.static_capacity(t):
                 locked = run.system(ClutchPhase.LOCKED)
                 self.switch_loss += run.system(phase).stored(x) - locked.stored(xl)
-                self.events.append(RegimeEvent(t, CLUTCH, "slipping", "locked"))
+                self.events_seen.append(RegimeEvent(t, CLUTCH, "slipping", "locked"))
                 phase, y = ClutchPhase.LOCKED, np.concatenate([xl, cs, w])
             else:
                 # the faces cannot hold it: slip goes on in the direction of that torque
-                self.events.append(RegimeEvent(t, CLUTCH, "slipping", "slipping"))
+                self.events_seen.append(RegimeEvent(t, CLUTCH, "slipping", "slipping"))
                 sign = float(np.sign(tl)) or -sign
         else:
             tl = run.locked_torque(seg, t, np.concatenate([x, cs]))
             xs = model.map_state(x, phase, ClutchPhase.SLIPPING)
-            self.events.append(RegimeEvent(t, CLUTCH, "locked", "slipping"))
+            self.events_seen.append(RegimeEvent(t, CLUTCH, "locked", "slipping"))
             phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl)) or extra
             y = np.concatenate([xs, cs, w])
-        if len(self.events) > self.max_events:
+        if len(self.events_seen) > self.max_events:
             raise SimulationError(
                 f"more than max_events = {self.max_events} regime changes by t = {t:.6g} s "
                 "(lash chatter?); raise max_events or add contact damping"
             )
-        return phase, sign, y
+        return (phase, sign), y
 
 
 def simulate_nonlinear(
@@ -293,26 +258,28 @@ def simulate_nonlinear(
             x0 = model.map_state(x0, phase, ClutchPhase.SLIPPING)
             phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl))
     y = np.concatenate([x0, c0, np.zeros(run.n_w)])
-    driver = _Driver(run, method, rtol, atol, max_step, max_events)
+    regimes = _Regimes(run, method, max_events)
+    loop = RestartLoop(regimes, method, rtol, atol, max_step=max_step)
+    regime = (phase, sign)
     for seg in segments:
-        phase, sign, y = driver.segment(seg, phase, sign, y)
+        regime, y = loop.segment(seg, regime, y)
     time = np.arange(int(round(t_end / dt)) + 1) * dt
     time[-1] = min(time[-1], t_end)
     info = {
         "method": method,
         "rtol": rtol,
         "atol": atol,
-        "steps": driver.steps,
-        "pieces": len(driver.pieces),
+        "steps": loop.steps,
+        "pieces": len(loop.pieces),
         "steady_state": steady,
         "v0": v0,
         "controller": controller,
         "steady_torque": te0,
-        "switch_loss": driver.switch_loss,
+        "switch_loss": regimes.switch_loss,
     }
     # a torque law of the caller's own has no rigid-body counterpart to measure against
     driveline = model if engine_torque is None else None
-    result = record(run, driver.pieces, driver.events, time, maneuver, info, driveline)
+    result = record(run, loop, regimes.events_seen, time, maneuver, info, driveline)
     if engine_torque is None:  # a prescribed torque does not use the map
         result.map_excursions = map_excursions(
             time, result.outputs["engine_speed"], maneuver.segments(t_end),

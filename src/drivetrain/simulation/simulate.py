@@ -2,7 +2,9 @@
 
 The integration restarts at every input breakpoint (the tip-in step, the end of
 a pulse, the corners of a throttle table): stepping across a torque jump in one
-go costs the integrator its error control right where the response starts.
+go costs the integrator its error control right where the response starts.  A
+linear model runs in the restart loop of every time response
+(:class:`drivetrain.simulation.driver.RestartLoop`) as a model without regimes.
 
 With the scipy backend the default method ``"auto"`` is LSODA, unless the model is
 stiff over the run: then Radau IIA with the model's Jacobian.  A very stiff clutch or
@@ -23,6 +25,7 @@ import numpy as np
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
 from drivetrain.memory import check_memory, grid_samples
+from drivetrain.simulation.driver import RestartLoop, StepLimit, StepWatch
 from drivetrain.simulation.excursions import check_start_in_map, map_excursions
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.simulation.result import TimeResult
@@ -98,36 +101,53 @@ def _numeric(model):
     return getattr(model, "numeric", model)
 
 
-class _StepWatch:
-    """Called by ``solve_ivp`` after every accepted step (as an event that never fires).
+class _Linear:
+    """A model without regimes, as :class:`~drivetrain.simulation.driver.RestartLoop`
+    integrates it: the numeric system in each segment, no events."""
 
-    Counts the steps, reports progress and stops the run after ``max_steps``: an
-    event function sees each accepted (t, y) without changing the integration.
-    """
+    switch_loss = 0.0
 
-    def __init__(self, max_steps: int, progress: Callable[[float], None] | None):
-        self.max_steps = max_steps
-        self.progress = progress
-        self.steps = 0
-        self.t = 0.0
-        self.y = None
-        self.at_start = True
+    def __init__(self, num, steady_torque: float, implicit: bool):
+        self.system = num.system
+        self.num = num
+        self.te0 = steady_torque
+        self.implicit = implicit
+        self._pq: dict[int, tuple] = {}
 
-    def __call__(self, t, y) -> float:
-        self.t, self.y = t, y
-        if self.at_start:  # solve_ivp's first call, at the start of a segment
-            self.at_start = False
-            return 1.0
-        self.steps += 1
-        if self.progress is not None:
-            self.progress(float(t))
-        if self.steps > self.max_steps:
-            raise _StepLimit
-        return 1.0
+    def parameters(self, seg):
+        """(p, q) of a segment (the segment is kept with them: its id stays valid)."""
+        hit = self._pq.get(id(seg))
+        if hit is None or hit[0] is not seg:
+            p = self.num.segment_parameters(seg, self.te0)
+            hit = (seg, p, self.system.derived(p))
+            self._pq[id(seg)] = hit
+        return hit[1], hit[2]
 
+    def rhs(self, regime, seg):
+        system = self.system
+        p, q = self.parameters(seg)
 
-class _StepLimit(Exception):
-    """Internal: the step budget is spent."""
+        def f(t, y):
+            try:
+                return system.rhs(t, y.tolist(), p, q)
+            except (ValueError, TypeError, ZeroDivisionError, OverflowError):
+                # A trial stage outside the engine map's domain (a negative speed: a
+                # complex power or a math domain error in plain Python; e.g.
+                # an explicit method overshooting on a stiff model): NaN makes the step
+                # control reject the step instead of ending the run.
+                return [math.nan] * len(y)
+
+        return f
+
+    def events(self, regime, seg, t, y, f, fired):
+        return [], []
+
+    def options(self, regime, seg) -> dict:
+        if not self.implicit:
+            return {}
+        system = self.system
+        p, q = self.parameters(seg)
+        return {"jac": lambda t, y: system.jac(t, y.tolist(), p, q)}
 
 
 def simulate(
@@ -277,9 +297,6 @@ def simulate(
         return _simulate_compiled(
             model, maneuver, segments, steady, x, t_end, dt, rtol, atol, method, v0, max_steps
         )
-    # imported here: the compiled path and sweeps never need scipy's integrators
-    from scipy.integrate import solve_ivp
-
     num = _numeric(model)
     system = num.system
     index = None
@@ -292,53 +309,27 @@ def simulate(
     time = np.arange(n_out + 1) * dt
     X = np.empty((len(x), n_out + 1))
     Y = np.empty((n_out + 1, len(system.output_names)))
-    watch = _StepWatch(int(max_steps), progress)
-    n_steps = 0
-    for k, seg in enumerate(segments):
-        last = k == len(segments) - 1
-        p = num.segment_parameters(seg, steady.engine_torque)
-        q = system.derived(p)
-
-        def f(t, y, p=p, q=q):
-            try:
-                return system.rhs(t, y.tolist(), p, q)
-            except (ValueError, TypeError, ZeroDivisionError, OverflowError):
-                # A trial stage outside the engine map's domain (a negative speed: a
-                # complex power or a math domain error in plain Python; e.g.
-                # an explicit method overshooting on a stiff model): NaN makes the step
-                # control reject the step instead of ending the run.
-                return [math.nan] * len(y)
-
-        options = {}
-        if implicit:
-            options["jac"] = lambda t, y, p=p, q=q: system.jac(t, y.tolist(), p, q)
-        watch.at_start = True
-        try:
-            sol = solve_ivp(
-                f, (seg.t_start, seg.t_end), x, method=method, rtol=rtol, atol=atol,
-                dense_output=True, events=watch, **options,
-            )
-        except _StepLimit:
-            state = ", ".join(
-                f"{n} = {v:.6g}" for n, v in zip(num.state_names, watch.y, strict=True)
-            )
-            raise SimulationError(
-                f"{method} stopped after max_steps = {max_steps} steps at t = {watch.t:.6g} s "
-                f"of {t_end:g} s ({state}); the model may be stiff: try method='Radau', "
-                "or raise max_steps"
-            ) from None
-        if not sol.success:
-            raise SimulationError(
-                f"integration failed in [{seg.t_start}, {seg.t_end}] s: {sol.message}"
-            )
-        n_steps += len(sol.t) - 1
-        upper = time <= seg.t_end + 1e-12 if last else time < seg.t_end - 1e-12
-        idx = np.nonzero((time >= seg.t_start - 1e-12) & upper)[0]
-        if len(idx):
-            Xs = sol.sol(time[idx])
-            X[:, idx] = Xs
-            Y[idx] = system.outputs(time[idx], Xs, p, q)
-        x = sol.y[:, -1]
+    watch = StepWatch(int(max_steps), progress)
+    linear = _Linear(num, steady.engine_torque, implicit)
+    loop = RestartLoop(linear, method, rtol, atol, watch=watch)
+    try:
+        for seg in segments:
+            _, x = loop.segment(seg, None, x)
+    except StepLimit:
+        state = ", ".join(
+            f"{n} = {v:.6g}" for n, v in zip(num.state_names, watch.y, strict=True)
+        )
+        raise SimulationError(
+            f"{method} stopped after max_steps = {max_steps} steps at t = {watch.t:.6g} s "
+            f"of {t_end:g} s ({state}); the model may be stiff: try method='Radau', "
+            "or raise max_steps"
+        ) from None
+    for piece, idx in loop.sample(time):
+        p, q = linear.parameters(piece.segment)
+        Xs = piece.sol(time[idx])
+        X[:, idx] = Xs
+        Y[idx] = system.outputs(time[idx], Xs, p, q)
+    n_steps = loop.steps
     outputs = {n: Y[:, i].copy() for i, n in enumerate(system.output_names)}
     signals = {n: num.signals[n] for n in outputs}
     return TimeResult(
