@@ -214,11 +214,15 @@ def compile_system(
     )
 
 
-def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, constants=()):
+def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, constants=(), *,
+                    inputs=(), groups=None):
     """The checked equations in internal symbols, ready for the code generator.
 
-    The arguments are those of :func:`compile_system`, and `constants`, expressions
-    of the parameters only (:attr:`SymbolicSystem.constants`).
+    The arguments are those of :func:`compile_system`; `constants`, expressions of
+    the parameters only (:attr:`SymbolicSystem.constants`); and for a plain module
+    `inputs` (symbols the caller sets at every call, ``u[k]``) and `groups` (name ->
+    list of expressions: further functions at one point; see
+    :func:`drivetrain.compiled.codegen.generate_source`).
 
     Returns
     -------
@@ -230,9 +234,19 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, cons
 
     from drivetrain.compiled.codegen import SymbolicSystem
 
+    inputs = tuple(inputs)
+    groups = {str(k): list(v) for k, v in (groups or {}).items()}
+    n_in = len(inputs)
+    # inputs are checked as parameters and group entries as outputs
+    checked = dict(outputs)
+    checked.update({f"{g}[{i}]": e for g, exprs in groups.items() for i, e in enumerate(exprs)})
     states, params, rhs, out_names, out_exprs, mon = _check_inputs(
-        states, params, rhs, outputs, time, monitors
+        states, list(params) + list(inputs), rhs, checked, time,
+        monitors if monitors is not None else list(outputs),
     )
+    params, inputs = params[: len(params) - n_in], params[len(params) - n_in:]
+    n_out = len(outputs)
+    group_exprs, out_names, out_exprs = out_exprs[n_out:], out_names[:n_out], out_exprs[:n_out]
     constants = [sympy.sympify(e) for e in constants]
     for k, e in enumerate(constants):
         stray = e.free_symbols - set(params)
@@ -241,16 +255,21 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, cons
                              "is not a parameter; constants are functions of the params only")
     xs = tuple(sympy.Symbol(f"_dtx{i}", real=True) for i in range(len(states)))
     ps = tuple(sympy.Symbol(f"_dtp{j}", real=True) for j in range(len(params)))
+    us = tuple(sympy.Symbol(f"_dtu{k}", real=True) for k in range(n_in))
     ts = sympy.Symbol("_dtt", real=True)
-    if set(xs + ps + (ts,)) & set(states + params + ((time,) if time is not None else ())):
-        raise ModelError("real symbols named _dtx<i>, _dtp<j> and _dtt are reserved")
+    given = set(states + params + inputs + ((time,) if time is not None else ()))
+    if set(xs + ps + us + (ts,)) & given:
+        raise ModelError("real symbols named _dtx<i>, _dtp<j>, _dtu<k> and _dtt are reserved")
     sub = dict(zip(states, xs, strict=True))
     sub.update(zip(params, ps, strict=True))
+    sub.update(zip(inputs, us, strict=True))
     if time is not None:
         sub[time] = ts
     labels = {x: _label(s) for s, x in zip(states, xs, strict=True)}
     labels.update({p: _label(s) for s, p in zip(params, ps, strict=True)})
+    labels.update({u: _label(s) for s, u in zip(inputs, us, strict=True)})
     labels[ts] = _label(time) if time is not None else "t"
+    it = iter(e.xreplace(sub) for e in group_exprs)
     symbolic = SymbolicSystem(
         states=xs,
         params=ps,
@@ -261,6 +280,8 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, cons
         labels=labels,
         output_names=tuple(n.encode("unicode_escape").decode("ascii") for n in out_names),
         constants=tuple(e.xreplace(sub) for e in constants),
+        inputs=us,
+        groups=tuple((g, tuple(next(it) for _ in exprs)) for g, exprs in groups.items()),
     )
     names = (
         tuple(str(s) for s in states),
@@ -284,6 +305,8 @@ def _cached_source(symbolic: SymbolicSystem, *, compiled: bool) -> str:
         repr(sorted((str(k), v) for k, v in symbolic.labels.items())),
         repr(symbolic.output_names),
         repr((len(symbolic.states), len(symbolic.params))),
+        sympy.srepr(symbolic.groups),
+        repr(len(symbolic.inputs)),
         "kernels" if compiled else "plain",
     )
     entry = load_entry("sources", key)

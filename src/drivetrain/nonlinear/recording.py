@@ -8,8 +8,6 @@ phase with the most states so that one array holds the whole run.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from drivetrain.components.clutch_friction import ClutchPhase
@@ -18,11 +16,12 @@ from drivetrain.nonlinear.elements import LashElement
 from drivetrain.nonlinear.energy import EnergyBalance
 from drivetrain.nonlinear.integrand import Integrand
 from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
+from drivetrain.nonlinear.numeric import STORED_ENERGY
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.signals import ANGULAR_SPEED, FORCE, TORQUE, Signal
-from drivetrain.simulation.maneuvers import Segment
+from drivetrain.simulation.driver import RestartLoop
 
-__all__ = ["Piece", "record", "mapping_matrix"]
+__all__ = ["record", "mapping_matrix"]
 
 # the outputs the recording adds to the structures' own
 _RECORDED = {
@@ -39,19 +38,6 @@ _RECORDED = {
 }
 
 
-@dataclass
-class Piece:
-    """One stretch of integration without a restart."""
-
-    t0: float
-    t1: float
-    sol: object  # dense output: callable of time
-    phase: ClutchPhase
-    sign: float  # slip direction while slipping
-    segment: Segment
-    switch_loss: float  # cumulative structure-change loss before this piece [J]
-
-
 def mapping_matrix(model: NonlinearModel, source: ClutchPhase, target: ClutchPhase) -> np.ndarray:
     """The linear map of :meth:`NonlinearModel.map_state` as a matrix (cached on the model)."""
     cache = model.__dict__.setdefault("_mapping_cache", {})
@@ -66,7 +52,7 @@ def mapping_matrix(model: NonlinearModel, source: ClutchPhase, target: ClutchPha
 
 def record(
     run: Integrand,
-    pieces: list[Piece],
+    loop: RestartLoop,
     events: list[RegimeEvent],
     time: np.ndarray,
     maneuver,
@@ -77,11 +63,10 @@ def record(
     the metrics take their rigid-body trend from, or None)."""
     model = run.model
     sup = model.superset_phase
-    sup_c = model.compiled(sup)
+    sup_c = run.system(sup)
     N = time.size
     X = np.full((sup_c.n, N), np.nan)
     W = np.zeros((run.n_w, N))
-    done = np.zeros(N, dtype=bool)
     locked = np.zeros(N, dtype=int)
     loss = np.zeros(N)
     stored = np.zeros(N)
@@ -89,32 +74,27 @@ def record(
     outputs: dict[str, np.ndarray] = {}
     signals: dict[str, Signal] = {}
     nc = run.nc
-    for k, p in enumerate(pieces):
-        upper = time <= p.t1 + 1e-12 if k == len(pieces) - 1 else time < p.t1
-        idx = np.nonzero((time >= p.t0) & upper & ~done)[0]
-        if not idx.size:
-            continue
-        done[idx] = True
+    for p, idx in loop.sample(time):
+        phase, sign = p.regime
         t = time[idx]
         Y = p.sol(t)
-        comp = model.compiled(p.phase)
+        comp = run.system(phase)
         n = comp.n
-        Xp, Cs, Wp = Y[:n], Y[n : n + nc], Y[n + nc :]
-        pre = comp.outputs(Xp, np.zeros((2, idx.size)))
-        torque, demand = run.torque_grid(p.segment, t, pre, Cs)
-        slip = pre["engine_speed"] - pre["clutch_disc_speed"] if run.friction else 0.0 * t
-        fr = np.asarray(run.friction_torque(p.phase, p.sign, t, slip), dtype=float) * np.ones(
-            idx.size
-        )
-        te[idx], td[idx], tcl[idx] = torque, demand, fr
+        Xp, Wp = Y[:n], Y[n + nc :]
+        pv, qv = run.parameters(phase, p.segment)
+        amplitude = np.asarray(run.amplitude(phase, sign, t), dtype=float)
+        values = comp.outputs(t, Y, amplitude * np.ones(idx.size), pv, qv)
+        te[idx] = values["engine_torque"]
+        td[idx] = values["engine_torque_demand"]
+        tcl[idx] = values["clutch_friction_torque"]
+        stored[idx] = values[STORED_ENERGY]
         signals.update(comp.model.signals)
-        for name, v in comp.outputs(Xp, np.vstack([torque, fr])).items():
-            outputs.setdefault(name, np.full(N, np.nan))[idx] = v
-        stored[idx] = comp.stored_grid(Xp)
+        for name in comp.model.outputs:
+            outputs.setdefault(name, np.full(N, np.nan))[idx] = values[name]
         W[:, idx] = Wp
         loss[idx] = p.switch_loss
-        locked[idx] = p.phase is ClutchPhase.LOCKED
-        X[:, idx] = Xp if p.phase is sup else mapping_matrix(model, p.phase, sup) @ Xp
+        locked[idx] = phase is ClutchPhase.LOCKED
+        X[:, idx] = Xp if phase is sup else mapping_matrix(model, phase, sup) @ Xp
     outputs["engine_torque"] = te
     if run.controller is not None:
         outputs["engine_torque_demand"] = td
