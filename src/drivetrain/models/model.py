@@ -59,7 +59,14 @@ def _derive_cached(asm: Assembly) -> StateEquations:
     (:mod:`drivetrain.cache`; sympy objects, so pickled).  A structure whose laws
     cannot be pickled is derived by every process.
     """
-    from drivetrain.cache import discard_entry, entry_key, load_entry, remember, store_entry
+    from drivetrain.cache import (
+        cache_dir,
+        discard_entry,
+        entry_key,
+        load_entry,
+        remember,
+        store_entry,
+    )
 
     def load() -> StateEquations:
         key = entry_key("equations", repr(structure_key(asm)))
@@ -73,8 +80,8 @@ def _derive_cached(asm: Assembly) -> StateEquations:
         return eq
 
     # a process that builds many models of one structure (the app, a study script)
-    # reads the file once
-    return remember("equations", structure_key(asm), load, limit=32)
+    # reads the file once (per cache directory: another one is read or written)
+    return remember("equations", (str(cache_dir()), structure_key(asm)), load, limit=32)
 
 
 def _named_assembly(name: str, vehicle: VehicleParameters, gear: int) -> Assembly:

@@ -43,6 +43,7 @@ def test_equations_written_then_read_back(cache_dir, monkeypatch):
     from drivetrain.bondgraph import BondGraph
 
     monkeypatch.setattr(BondGraph, "equations", fail)
+    cache.forget()  # as a new process: nothing in memory
     second = build_model("clutch-driveshaft")
     monkeypatch.undo()
     assert second.equations is not first.equations
@@ -55,11 +56,13 @@ def test_damaged_equations_file_is_discarded_and_derived_again(cache_dir, capsys
     (path,) = (cache_dir / "equations").glob("*.pkl")
     data = path.read_bytes()
     path.write_bytes(damage if damage is not None else data[: len(data) // 2])
+    cache.forget()  # as a new process: nothing in memory
     model = build_model("clutch")
     _same_equations(model.equations, _fresh_equations("clutch"))
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "discarded a corrupt cache entry (equations/" in err
     assert path.is_file() and path.read_bytes() != damage  # written again, whole
+    cache.forget()
     build_model("clutch")
     assert capsys.readouterr().err == ""
 
