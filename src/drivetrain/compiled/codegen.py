@@ -69,7 +69,7 @@ __all__ = [
 
 #: Part of every generated module, so that a change of the generator changes the
 #: hash of the source and therefore the cache entry.
-GENERATOR_VERSION = "10"
+GENERATOR_VERSION = "11"
 
 #: Modules of this package that a generated module runs (imports, directly or not).
 INTEGRATOR_MODULES = (
@@ -103,6 +103,7 @@ _PLAIN_IMPORTS = (
     "from drivetrain.compiled.functions import sign as _sign",
 )
 _PUBLIC = '@njit(cache=True, error_model="numpy")'
+_NOGIL = '@njit(cache=True, error_model="numpy", nogil=True)'
 
 
 @dataclass(frozen=True)
@@ -523,7 +524,9 @@ def _bindings() -> list[str]:
         ("outputs", "t, x, p, y", "evaluate_outputs(SYSTEM, t, x, p, y)"),
         ("jac", "t, x, p, J", "evaluate_jac(SYSTEM, t, x, p, J)"),
     ]
-    return [f"{_PUBLIC}\ndef {name}({args}):\n    return _integrators.{call}\n"
+    # batch_<method> releases the GIL: chunks of variants run in threads
+    return [f"{_NOGIL if name.startswith('batch_') else _PUBLIC}\n"
+            f"def {name}({args}):\n    return _integrators.{call}\n"
             for name, args, call in kernels]
 
 

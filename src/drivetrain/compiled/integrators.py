@@ -1,4 +1,4 @@
-"""Drivers of the integrators: one variant, batches in parallel, the stiffness test.
+"""Drivers of the integrators: one variant, batches of variants, the stiffness test.
 
 A generated kernel module binds these to its system (``SYSTEM``) under the names
 that :class:`drivetrain.compiled.system.CompiledSystem` calls: ``run_<method>``
@@ -21,7 +21,7 @@ from __future__ import annotations
 import inspect
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numba.extending import overload
 
 from drivetrain.compiled import dopri5, rosenbrock
@@ -196,7 +196,7 @@ def run(system, method, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, 
         x[i] = x0[i]
     for i in range(NSTATS):
         stats[i] = 0.0
-    k = 0
+    k = np.int64(0)  # not a literal: emit_start is compiled once, for int64
     for s in range(nseg):
         a = tb[s]
         b = tb[s + 1]
@@ -212,15 +212,21 @@ def run(system, method, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, 
     return 0
 
 
-@njit(error_model="numpy", parallel=True)
+# Inlined into the generated kernel that binds it (compiled with nogil=True, so
+# that CompiledSystem.simulate_batch runs chunks of variants in threads): as a
+# function of its own it would be one more layer that numba links the whole
+# integrator into and optimises again.  (numba's parallel=True would add two: its
+# prange body becomes a function of its own, and the driver around it takes the
+# longest of all to optimise.)
+@njit(error_model="numpy", inline="always")
 def batch(system, method, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
           status, stats):
-    """:func:`run` for every variant v of X0 (nv, nx) and P (nv, nseg, np), in parallel.
+    """:func:`run` for every variant v of X0 (nv, nx) and P (nv, nseg, np), in turn.
 
     X, Y and S have a leading axis of nv where `flags` selects them, else of 1 (a
     placeholder); status (nv,) and stats (nv, NSTATS) receive each run's.
     """
-    for v in prange(X0.shape[0]):
+    for v in range(X0.shape[0]):
         # Index 0 of an array that is not filled (a placeholder of length 1).
         ix = v * (flags & FLAG_STATES)
         iy = v * ((flags & FLAG_OUTPUTS) >> 1)

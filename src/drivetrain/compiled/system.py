@@ -44,6 +44,35 @@ if TYPE_CHECKING:
 
 __all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system", "symbolic_system"]
 
+#: Chunks of variants per thread of a batch: many more than one, so that threads
+#: that drew cheap variants take further chunks (variants differ in cost).
+CHUNKS_PER_THREAD = 16
+
+
+def _in_threads(run_chunk, n: int, threads: int) -> None:
+    """``run_chunk(a, b)`` over chunks ``[a, b)`` of ``range(n)``, in `threads` threads.
+
+    A kernel that is compiled (or loaded from the cache) on first use is so once:
+    numba compiles under a lock and the other threads then find the result.
+    """
+    size = max(1, n // (threads * CHUNKS_PER_THREAD))
+    chunks = [(a, min(a + size, n)) for a in range(0, n, size)]
+    if threads == 1 or len(chunks) == 1:
+        for a, b in chunks:
+            run_chunk(a, b)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        futures = [pool.submit(run_chunk, a, b) for a, b in chunks]
+        try:
+            for future in futures:
+                future.result()
+        except BaseException:  # an error or an interrupt: start no further chunk
+            for future in futures:
+                future.cancel()
+            raise
+
 
 def _label(sym: sympy.Symbol) -> str:
     return str(sym).encode("unicode_escape").decode("ascii")
@@ -527,7 +556,7 @@ class CompiledSystem:
         out: np.ndarray | None = None,
         out_states: np.ndarray | None = None,
     ) -> BatchResult:
-        """Integrate many variants in parallel (numba ``prange`` over variants).
+        """Integrate many variants in parallel (chunks of variants in threads).
 
         Parameters
         ----------
@@ -547,8 +576,9 @@ class CompiledSystem:
             Start [s] of the search for the first oscillation cycle (e.g. the tip-in
             time); default ``t_breaks[0]``.
         num_threads : int, optional
-            Number of threads for this call; default numba's current setting
-            (``numba.set_num_threads`` / ``NUMBA_NUM_THREADS``).
+            Number of threads for this call, at most ``NUMBA_NUM_THREADS``; default
+            numba's current setting (``numba.set_num_threads``).  The kernel
+            releases the GIL, so that the threads run chunks of variants at once.
         out, out_states : numpy.ndarray, optional
             With ``full=True``, float64 C-contiguous arrays of shape (nv, nt, nout)
             and (nv, nt, nx) to write ``Y`` and ``X`` into instead of new arrays,
@@ -599,23 +629,28 @@ class CompiledSystem:
         status = np.zeros(nv, dtype=np.int64)
         stats = np.zeros((nv, NSTATS))
 
-        name = f"batch_{method}"
-        previous_threads = numba.get_num_threads()
-        if num_threads is not None:
-            if not 1 <= int(num_threads) <= numba.config.NUMBA_NUM_THREADS:
-                raise ParameterError(
-                    f"num_threads must be in [1, {numba.config.NUMBA_NUM_THREADS}] "
-                    f"(NUMBA_NUM_THREADS); got {num_threads}"
-                )
-            numba.set_num_threads(int(num_threads))
-        try:
+        if num_threads is None:
             threads = numba.get_num_threads()
-            # Chunks much smaller than nv / threads balance variants of unequal cost.
-            with numba.parallel_chunksize(max(1, nv // (threads * 16))):
-                self._kernel(name)(X0, P, tb, to, rtol, atol, max_steps, X, Y, S, flags,
-                                   t_from, status, stats)
+        elif not 1 <= int(num_threads) <= numba.config.NUMBA_NUM_THREADS:
+            raise ParameterError(
+                f"num_threads must be in [1, {numba.config.NUMBA_NUM_THREADS}] "
+                f"(NUMBA_NUM_THREADS); got {num_threads}"
+            )
+        else:
+            threads = int(num_threads)
+        name = f"batch_{method}"
+        kernel = self._kernel(name)
+
+        def run_chunk(a: int, b: int) -> None:
+            # Rows a:b of every per-variant array (placeholders stay whole).
+            kernel(X0[a:b], P[a:b], tb, to, rtol, atol, max_steps,
+                   X[a:b] if flags & FLAG_STATES else X, Y[a:b] if flags & FLAG_OUTPUTS else Y,
+                   S[a:b] if flags & FLAG_SUMMARY else S, flags, t_from, status[a:b],
+                   stats[a:b])
+
+        try:
+            _in_threads(run_chunk, nv, threads)
         finally:
-            numba.set_num_threads(previous_threads)
             self._called(name)
 
         failed = status != 0
