@@ -513,7 +513,7 @@ def _bindings() -> list[str]:
     """Source of the kernels that bind the integrators to the module's SYSTEM."""
     kernels = []
     for method in METHODS:
-        marker = f"_integrators.{method.upper()}"
+        marker = f"_integrators.{method}_segment"
         kernels.append((f"run_{method}", _RUN_ARGS, f"run(SYSTEM, {marker}, {_RUN_ARGS})"))
         kernels.append((f"batch_{method}", _BATCH_ARGS,
                         f"batch(SYSTEM, {marker}, {_BATCH_ARGS})"))

@@ -12,21 +12,22 @@ segment starts with a fresh step-size estimate.  Conventions:
 - return value: a status code (``STATUS_MESSAGES`` in
   :mod:`drivetrain.compiled.results`).
 
-The method is a :class:`Method` value (``DOPRI5``, ``ROSENBROCK``, ``AUTO``): its
-numba type is its name, so a driver is compiled with the one method it is given.
+The method is its segment function (:func:`dopri5_segment`,
+:func:`rosenbrock_segment`, :func:`auto_segment`), which a kernel passes to the
+drivers.  The drivers and the segment functions are inlined into the generated
+kernel that binds them (``inline="always"``), so numba compiles a kernel with the
+one method it is given, and without a layer of calls per driver: every compiled
+function of its own is one more module that numba links its callees into and
+optimises again, the better part of the compile time of a kernel.
 """
 
 from __future__ import annotations
 
-import inspect
-
 import numpy as np
 from numba import njit
-from numba.extending import overload
 
 from drivetrain.compiled import dopri5, rosenbrock
 from drivetrain.compiled.binding import (
-    Static,
     derive,
     jac,
     monitors_affine,
@@ -50,26 +51,16 @@ from drivetrain.compiled.steps import initial_step
 from drivetrain.compiled.summary import min_spacing
 
 __all__ = [
-    "AUTO",
-    "DOPRI5",
-    "ROSENBROCK",
-    "Method",
+    "auto_segment",
     "batch",
+    "dopri5_segment",
     "evaluate_jac",
     "evaluate_outputs",
     "evaluate_rhs",
+    "rosenbrock_segment",
     "run",
     "segment_is_stiff",
 ]
-
-
-class Method(Static):
-    """An integration method, by name (``"dopri5"``, ``"rosenbrock"``, ``"auto"``)."""
-
-
-DOPRI5 = Method("dopri5")
-ROSENBROCK = Method("rosenbrock")
-AUTO = Method("auto")
 
 
 @njit(error_model="numpy", _nrt=False)
@@ -86,27 +77,33 @@ def _stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats):
     return rho * h > STIFFNESS_LIMIT, rho, h
 
 
-# One segment by each method.  Compiled through `integrate_segment`, which picks
-# one of them by the type of its method argument.
+# One segment [a, b] by each method, all with the same arguments; ``(status, k)``
+# as :func:`dopri5.segment`.  The largest step is the segment's length.
 
 
-def _dopri5_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-                    W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
-    return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
+@njit(error_model="numpy", inline="always")
+def dopri5_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
+                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    """One segment by Dormand-Prince 5(4) (J, M, B and piv unused)."""
+    return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a, max_steps,
                           W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
 
 
-def _rosenbrock_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
-                        max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
-                        dtmin, stats):
+@njit(error_model="numpy", inline="always")
+def rosenbrock_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M,
+                       B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    """One segment by RODAS4 (B unused), counted in stats[4]."""
     stats[4] += 1.0
-    return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
+    return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a,
                               max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
                               t_from, dtmin, stats)
 
 
-def _auto_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-                  W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+@njit(error_model="numpy", inline="always")
+def auto_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
+                 piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    """One segment by RODAS4 where the stiffness test at its start says stiff, else DOPRI5."""
+    hmax = b - a
     stiff, _, _ = _stiffness(system, a, x, p, q, hmax, rtol, atol, W, J, M, B, stats)
     if stiff:
         stats[4] += 1.0
@@ -117,36 +114,16 @@ def _auto_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax
                           W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
 
 
-_SEGMENTS = {DOPRI5.key: _dopri5_segment, ROSENBROCK.key: _rosenbrock_segment,
-             AUTO.key: _auto_segment}
-
-
-def integrate_segment(method, system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
-                      max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
-                      dtmin, stats):
-    """One segment [a, b] by `method`; ``(status, k)`` as :func:`dopri5.segment`."""
-    return _SEGMENTS[method.key](method, system, a, b, x, p, q, tout, k, last, rtol, atol,
-                                 hmax, max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW,
-                                 AC, flags, t_from, dtmin, stats)
-
-
-def _integrate_segment(method, *args):
-    return _SEGMENTS[method.key_]
-
-
-# numba wants the typing function's signature to be the implementations'.
-_integrate_segment.__signature__ = inspect.signature(integrate_segment)
-overload(integrate_segment, jit_options={"error_model": "numpy"})(_integrate_segment)
-
-
-@njit(error_model="numpy")
-def run(system, method, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, stats):
+@njit(error_model="numpy", inline="always")
+def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
+        stats):
     """Integrate one variant over all segments.
 
     Parameters
     ----------
     system : SystemHandle
-    method : Method
+    segment : function
+        The method's segment function (:func:`dopri5_segment`, ...).
     x0 : array, shape (nx,)
         Initial state at tb[0].
     P : array, shape (nseg, np)
@@ -203,23 +180,21 @@ def run(system, method, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, 
         p = P[s]
         derive(system, p, q)
         k = emit_start(system, tout, k, a, x, p, q, XT, YM, X, Y, S, SW, flags, t_from)
-        status, k = integrate_segment(method, system, a, b, x, p, q, tout, k, s == nseg - 1,
-                                      rtol, atol, b - a, max_steps, W, J, M, B, piv, XT, TH,
-                                      YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+        status, k = segment(system, a, b, x, p, q, tout, k, s == nseg - 1, rtol, atol,
+                            max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
+                            t_from, dtmin, stats)
         if status != 0:
             stats[6] = s
             return status
     return 0
 
 
-# Inlined into the generated kernel that binds it (compiled with nogil=True, so
-# that CompiledSystem.simulate_batch runs chunks of variants in threads): as a
-# function of its own it would be one more layer that numba links the whole
-# integrator into and optimises again.  (numba's parallel=True would add two: its
-# prange body becomes a function of its own, and the driver around it takes the
-# longest of all to optimise.)
+# The generated kernel that binds it is compiled with nogil=True, so that
+# CompiledSystem.simulate_batch runs chunks of variants in threads.  (numba's
+# parallel=True would add two layers: its prange body becomes a function of its
+# own, and the driver around it takes the longest of all to optimise.)
 @njit(error_model="numpy", inline="always")
-def batch(system, method, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
+def batch(system, segment, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
           status, stats):
     """:func:`run` for every variant v of X0 (nv, nx) and P (nv, nseg, np), in turn.
 
@@ -231,7 +206,7 @@ def batch(system, method, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags
         ix = v * (flags & FLAG_STATES)
         iy = v * ((flags & FLAG_OUTPUTS) >> 1)
         i_s = v * ((flags & FLAG_SUMMARY) >> 2)
-        status[v] = run(system, method, X0[v], P[v], tb, tout, rtol, atol, max_steps, X[ix],
+        status[v] = run(system, segment, X0[v], P[v], tb, tout, rtol, atol, max_steps, X[ix],
                         Y[iy], S[i_s], flags, t_from, stats[v])
 
 
