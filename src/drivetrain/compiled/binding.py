@@ -8,8 +8,10 @@ model-specific functions: ``derive`` (parameter-only subexpressions q of a segme
 take that handle as their first argument and call, for example,
 ``rhs(system, t, x, p, q, dx)``; when numba compiles an integrator for the handle,
 each such call is resolved to a direct call of the module's own function and each
-constant to a literal, so the machine code is that of an integrator written for
-this one system.
+constant to a literal (the handle's attributes are typed from the module), so the
+machine code is that of an integrator written for this one system.  The functions
+here are inlined into the integrators: no layer of calls of their own, which numba
+would compile, link and optimise once more.
 
 Why a handle and not the functions themselves: numba passes a jitted function as
 a value by the address of its Python object, and a compiled function that holds
@@ -18,10 +20,11 @@ the same in two processes.  The numba type of a handle is its key (the module
 name, a hash of the module's source), so the kernels that the generated module
 binds (``run_dopri5 = ...`` calling :func:`drivetrain.compiled.integrators.run`)
 are cached next to the module, and a later process loads them without compiling.
+(A jitted function passed to an inlined function, as the drivers take a method's
+segment function, is no value at run time: inlined, it is a direct call.)
 
 :class:`Static` is the general mechanism (a Python object whose numba type is its
-key); :class:`drivetrain.compiled.integrators.Method` uses it too, so that a driver
-compiles only the method it is given.  Without numba's JIT
+key).  Without numba's JIT
 (``NUMBA_DISABLE_JIT=1``) the same functions run as Python and call the module's
 functions directly.
 """
@@ -30,9 +33,11 @@ from __future__ import annotations
 
 import sys
 
-from numba import types
-from numba.core.imputils import lower_constant
-from numba.extending import models, overload, register_model, typeof_impl
+from numba import njit, types
+from numba.core.dispatcher import Dispatcher
+from numba.core.imputils import lower_constant, lower_getattr_generic
+from numba.core.typing.templates import AttributeTemplate, infer_getattr
+from numba.extending import models, register_model, typeof_impl
 
 __all__ = [
     "Static",
@@ -107,119 +112,122 @@ class SystemHandle(Static):
         """The generated module (imported by ``cache.load_kernel_module``)."""
         return sys.modules[self.key]
 
+    def __getattr__(self, name: str):
+        # The module's functions and constants (how the integrators reach them
+        # when they run as Python, without numba's JIT).
+        if name.startswith("__") or name == "key":
+            raise AttributeError(name)
+        return getattr(self.module, name)
 
-def _module(system_type: StaticType):
-    return sys.modules[system_type.key_]
+
+# Compiled, an attribute of a handle is resolved at compile time: a function of the
+# module to that function (a direct call), an int or bool constant to a literal.
+# The functions below are inlined into their callers (no function of their own to
+# compile); without the JIT they run as Python and reach the module through
+# SystemHandle.__getattr__.
 
 
-# Each function below runs as Python without the JIT; compiled, its overload binds
-# the call to the module's function at compile time (inline: no call of its own).
+def _attribute_type(typ: StaticType, attr: str):
+    value = getattr(sys.modules[typ.key_], attr, None)
+    if isinstance(value, bool | int):
+        return types.literal(value)
+    if isinstance(value, Dispatcher):
+        return types.Dispatcher(value)
+    return None
 
 
+@infer_getattr
+class _SystemAttributes(AttributeTemplate):
+    key = StaticType
+
+    def generic_resolve(self, typ, attr):
+        if typ.kind == SystemHandle.__name__:
+            return _attribute_type(typ, attr)
+        return None
+
+
+@lower_getattr_generic(StaticType)
+def _lower_attribute(context, builder, typ, value, attr):
+    ty = _attribute_type(typ, attr)
+    if isinstance(ty, types.Literal):
+        return context.get_constant(ty.literal_type, ty.literal_value)
+    return context.get_dummy_value()  # a function: called directly, no value
+
+
+@njit(inline="always")
 def derive(system, p, q):
     """Parameter-only subexpressions of the segment's parameters p, into q."""
-    system.module.derive(p, q)
+    system.derive(p, q)
 
 
-@overload(derive, inline="always")
-def _derive(system, p, q):
-    fn = _module(system).derive
-    return lambda system, p, q: fn(p, q)
-
-
+@njit(inline="always")
 def rhs(system, t, x, p, q, dx):
     """Right-hand side dx = f(t, x, p)."""
-    system.module._rhs(t, x, p, q, dx)
+    system._rhs(t, x, p, q, dx)
 
 
-@overload(rhs, inline="always")
-def _rhs(system, t, x, p, q, dx):
-    fn = _module(system)._rhs
-    return lambda system, t, x, p, q, dx: fn(t, x, p, q, dx)
-
-
+@njit(inline="always")
 def jac(system, t, x, p, q, J):
     """Exact Jacobian J[i, j] = d f_i / d x_j."""
-    system.module._jac(t, x, p, q, J)
+    system._jac(t, x, p, q, J)
 
 
-@overload(jac, inline="always")
-def _jac(system, t, x, p, q, J):
-    fn = _module(system)._jac
-    return lambda system, t, x, p, q, J: fn(t, x, p, q, J)
-
-
+@njit(inline="always")
 def tgrad(system, t, x, p, q, ft):
     """Partial derivative ft = d f / d t."""
-    system.module._tgrad(t, x, p, q, ft)
+    system._tgrad(t, x, p, q, ft)
 
 
-@overload(tgrad, inline="always")
-def _tgrad(system, t, x, p, q, ft):
-    fn = _module(system)._tgrad
-    return lambda system, t, x, p, q, ft: fn(t, x, p, q, ft)
-
-
+@njit(inline="always")
 def outputs_block(system, tt, k0, XT, m, p, q, Y):
     """Outputs Y[k0 + r] at the times tt[k0 + r] and states XT[:, r], r < m."""
-    system.module._outputs_block(tt, k0, XT, m, p, q, Y)
+    system._outputs_block(tt, k0, XT, m, p, q, Y)
 
 
-@overload(outputs_block, inline="always")
-def _outputs_block(system, tt, k0, XT, m, p, q, Y):
-    fn = _module(system)._outputs_block
-    return lambda system, tt, k0, XT, m, p, q, Y: fn(tt, k0, XT, m, p, q, Y)
-
-
+@njit(inline="always")
 def monitors_block(system, tt, k0, XT, m, p, q, YM):
     """Monitored outputs YM[j, r] at the times tt[k0 + r] and states XT[:, r], r < m."""
-    system.module._monitors_block(tt, k0, XT, m, p, q, YM)
+    system._monitors_block(tt, k0, XT, m, p, q, YM)
 
 
-@overload(monitors_block, inline="always")
-def _monitors_block(system, tt, k0, XT, m, p, q, YM):
-    fn = _module(system)._monitors_block
-    return lambda system, tt, k0, XT, m, p, q, YM: fn(tt, k0, XT, m, p, q, YM)
-
-
+@njit(inline="always")
 def monitor_coeffs(system, x, c1, c2, c3, c4, mag, p, q, A):
     """Power-basis coefficients A[j, :5] of affine monitors over a step, and A[j, 5].
 
     The step's continuous extension is x + th*(c1 + th*(c2 + th*(c3 + th*c4)));
     A[j, 5] bounds the magnitude of the terms of monitor j (mag bounds the states').
     """
-    system.module._monitor_coeffs(x, c1, c2, c3, c4, mag, p, q, A)
-
-
-@overload(monitor_coeffs, inline="always")
-def _monitor_coeffs(system, x, c1, c2, c3, c4, mag, p, q, A):
-    fn = _module(system)._monitor_coeffs
-    return lambda system, x, c1, c2, c3, c4, mag, p, q, A: fn(x, c1, c2, c3, c4, mag, p, q, A)
+    system._monitor_coeffs(x, c1, c2, c3, c4, mag, p, q, A)
 
 
 # Constants of the system: literals in the compiled integrators.
 
 
-def _constant(name: str):
-    def value(system):
-        return getattr(system.module, name)
-
-    @overload(value, inline="always")
-    def _value(system):
-        literal = getattr(_module(system), name)
-        return lambda system: literal
-
-    value.__name__ = value.__qualname__ = name.lower()
-    return value
+@njit(inline="always")
+def n_states(system):
+    """Number of states."""
+    return system.NX
 
 
-n_states = _constant("NX")
-n_states.__doc__ = "Number of states."
-n_derived = _constant("NQ")
-n_derived.__doc__ = "Length of the vector q of derived parameters and memoised values."
-n_monitors = _constant("NMON")
-n_monitors.__doc__ = "Number of monitored outputs."
-monitors_affine = _constant("MON_AFFINE")
-monitors_affine.__doc__ = "True if every monitored output is affine in the states."
-has_time = _constant("HAS_TIME")
-has_time.__doc__ = "True if the right-hand side depends on time explicitly."
+@njit(inline="always")
+def n_derived(system):
+    """Length of the vector q of derived parameters and memoised values."""
+    return system.NQ
+
+
+@njit(inline="always")
+def n_monitors(system):
+    """Number of monitored outputs."""
+    return system.NMON
+
+
+@njit(inline="always")
+def monitors_affine(system):
+    """True if every monitored output is affine in the states."""
+    return system.MON_AFFINE
+
+
+@njit(inline="always")
+def has_time(system):
+    """True if the right-hand side depends on time explicitly."""
+    return system.HAS_TIME

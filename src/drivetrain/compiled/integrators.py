@@ -237,8 +237,9 @@ def evaluate_outputs(system, t, x, p, y):
     """Outputs y = g(t, x, p), written into y."""
     q = np.empty(max(n_derived(system), 1))
     derive(system, p, q)
-    outputs_block(system, np.full(1, t), 0, x.reshape((n_states(system), 1)), 1, p, q,
-                  y.reshape((1, y.shape[0])))
+    # int64, not literals: the batch kernels' compilation of the outputs serves
+    outputs_block(system, np.full(1, t), np.int64(0), x.reshape((n_states(system), 1)),
+                  np.int64(1), p, q, y.reshape((1, y.shape[0])))
 
 
 @njit(error_model="numpy")

@@ -164,7 +164,7 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
     else:
         interp_points(system, tout, k, one, one, t, hinv, x, c1, c2, c3, c4, XT, TH)
         interp_points(system, tout, k, one, two, t, hinv, x, c1, c2, c3, c4, XT, TH)
-    monitors_block(system, tout, k, XT, 3, p, q, YM)
+    monitors_block(system, tout, k, XT, np.int64(3), p, q, YM)
     t_first = tout[k]
     t_last = tout[kend - 1]
     spacing = dtmin * hinv
