@@ -19,7 +19,9 @@ __all__ = ["CHUNK", "interp_points"]
 CHUNK = 64
 
 
-@njit(error_model="numpy", _nrt=False)
+# Inlined (small, and called at every accepted step): the callers' constant counts
+# and columns (one point, three columns) then shape the machine code.
+@njit(error_model="numpy", inline="always")
 def interp_points(system, tout, k, m, r0, t, hinv, x, c1, c2, c3, c4, XT, TH):
     """States at the grid points k, ..., k + m - 1 of a step into columns r0, ... of XT.
 

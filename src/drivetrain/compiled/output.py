@@ -11,7 +11,6 @@ through :func:`emit_step`, with the coefficients of their step's polynomial
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from drivetrain.compiled.binding import monitors_affine, monitors_block, n_states, outputs_block
@@ -84,8 +83,7 @@ def emit_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, XT, TH
     nt = tout.shape[0]
     while k < nt and tout[k] <= tlim:
         m = _block_length(tout, k, tlim)
-        # column 0 as int64, not a literal: one compilation of interp_points
-        interp_points(system, tout, k, m, np.int64(0), t, hinv, x, c1, c2, c3, c4, XT, TH)
+        interp_points(system, tout, k, m, 0, t, hinv, x, c1, c2, c3, c4, XT, TH)
         _emit_block(system, tout, k, m, XT, p, q, X, Y, YM, S, SW, flags, t_from)
         k += m
     return k

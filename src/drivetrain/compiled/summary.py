@@ -97,7 +97,7 @@ def summarize(system, tout, k0, YM, n, S, SW, t_from):
     """
     tt = tout[k0:k0 + n]  # a view: no index wrap-around arithmetic in the loop
     for j in range(n_monitors(system)):
-        i0 = np.int64(0)  # not a literal: one compilation of summarize_one (see interp_points)
+        i0 = np.int64(0)  # not a literal: one compilation of summarize_one
         if k0 == 0:
             v = YM[j, 0]
             S[j, 0] = v
@@ -155,15 +155,15 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
         mag = max(mag, abs(x[i]) + abs(c1[i]) + abs(c2[i]) + abs(c3[i]) + abs(c4[i]))
     monitor_coeffs(system, x, c1, c2, c3, c4, mag, p, q, A)
     # Columns 0, 1, 2: the first, the second last and the last point of the step.
-    # Counts and columns as int64, not literals: numba would compile interp_points
-    # once more for every distinct constant argument.
-    zero, one, two = np.int64(0), np.int64(1), np.int64(2)
-    interp_points(system, tout, k, one, zero, t, hinv, x, c1, c2, c3, c4, XT, TH)
+    interp_points(system, tout, k, 1, 0, t, hinv, x, c1, c2, c3, c4, XT, TH)
     if n >= 2:
-        interp_points(system, tout, kend - 2, two, one, t, hinv, x, c1, c2, c3, c4, XT, TH)
+        interp_points(system, tout, kend - 2, 2, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
     else:
-        interp_points(system, tout, k, one, one, t, hinv, x, c1, c2, c3, c4, XT, TH)
-        interp_points(system, tout, k, one, two, t, hinv, x, c1, c2, c3, c4, XT, TH)
+        interp_points(system, tout, k, 1, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
+        interp_points(system, tout, k, 1, 2, t, hinv, x, c1, c2, c3, c4, XT, TH)
+    # int64, not literals, for functions that are compiled on their own: numba
+    # would compile them once more for every distinct constant argument.
+    zero = np.int64(0)
     monitors_block(system, tout, k, XT, np.int64(3), p, q, YM)
     t_first = tout[k]
     t_last = tout[kend - 1]
@@ -229,7 +229,7 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
         kk = k
         while kk < kend:
             m = min(CHUNK, kend - kk)
-            interp_points(system, tout, kk, m, zero, t, hinv, x, c1, c2, c3, c4, XT, TH)
+            interp_points(system, tout, kk, m, 0, t, hinv, x, c1, c2, c3, c4, XT, TH)
             monitors_block(system, tout, kk, XT, m, p, q, YM)
             tt = tout[kk:kk + m]
             for j in range(n_monitors(system)):
