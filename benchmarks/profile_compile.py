@@ -52,7 +52,10 @@ def function_name(data: dict) -> str:
         qualname = getattr(func, "__qualname__", "?")
     else:
         module, qualname = data.get("module", "?"), data.get("qualname", "?")
-    return f"{module.rsplit('.', 1)[-1]}.{qualname}"
+    module = module.rsplit(".", 1)[-1]
+    if module.startswith("drivetrain_kernel_"):
+        module = "kernel"  # the generated module of the model
+    return f"{module}.{qualname}"
 
 
 class Recorder:
@@ -87,7 +90,7 @@ class Recorder:
             function = next((f for k, f, _ in reversed(self.stack) if k != "llvm"), "?")
             self.stack.append(("llvm", function, "LLVM"))
         elif event.kind == "numba:run_pass":
-            name = event.data["name"]
+            name = event.data["name"].split(" [", 1)[0]  # "pass [function]"
             self.stack.append(("pass", function_name(event.data), STAGES.get(name, name)))
         else:
             function = function_name(event.data)
