@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from drivetrain.compiled.binding import monitor_coeffs, monitors_block, n_monitors, n_states
@@ -96,7 +97,7 @@ def summarize(system, tout, k0, YM, n, S, SW, t_from):
     """
     tt = tout[k0:k0 + n]  # a view: no index wrap-around arithmetic in the loop
     for j in range(n_monitors(system)):
-        i0 = 0
+        i0 = np.int64(0)  # not a literal: one compilation of summarize_one
         if k0 == 0:
             v = YM[j, 0]
             S[j, 0] = v
@@ -110,7 +111,7 @@ def summarize(system, tout, k0, YM, n, S, SW, t_from):
             SW[j, 1] = math.nan
             SW[j, 2] = tout[0]
             SW[j, 3] = 0.0
-            i0 = 1
+            i0 = np.int64(1)
         summarize_one(tt, YM, j, i0, n, S, SW, t_from)
 
 
@@ -160,7 +161,10 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
     else:
         interp_points(system, tout, k, 1, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
         interp_points(system, tout, k, 1, 2, t, hinv, x, c1, c2, c3, c4, XT, TH)
-    monitors_block(system, tout, k, XT, 3, p, q, YM)
+    # int64, not literals, for functions that are compiled on their own: numba
+    # would compile them once more for every distinct constant argument.
+    zero = np.int64(0)
+    monitors_block(system, tout, k, XT, np.int64(3), p, q, YM)
     t_first = tout[k]
     t_last = tout[kend - 1]
     spacing = dtmin * hinv
@@ -230,6 +234,6 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
             tt = tout[kk:kk + m]
             for j in range(n_monitors(system)):
                 if SW[j, 4] != 0.0:
-                    summarize_one(tt, YM, j, 0, m, S, SW, t_from)
+                    summarize_one(tt, YM, j, zero, m, S, SW, t_from)
             kk += m
     return kend
