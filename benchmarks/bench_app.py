@@ -8,12 +8,12 @@ so that nothing is answered from a result cache:
 * ``GET /api/simulate`` (a 5 s tip-in, 5001 samples of every CSV column, and the
   metrics) and ``GET /api/modes``, over HTTP, warm;
 * a control change in the page, in the system's Chromium driven by Playwright, from
-  pressing Enter in a parameter box until the time plot shows the new design, and
-  until the modes table does (the server's two callbacks, the JSON of three figures
-  and two tables, and the drawing); left out where there is no Chromium or no
-  playwright;
-* the server's share of a control change, in this process: both callbacks' work
-  and the JSON of what they return.
+  pressing Enter in a parameter box until the time plot is redrawn (plotly's
+  ``afterplot``), and until both plots are and the modes table shows the new design
+  (the server's callback, the JSON of two figures and three tables, and the
+  drawing); left out where there is no Chromium or no playwright;
+* the server's share of a control change, in this process: the callback's work
+  and the JSON of what it returns.
 
 Baselines in the same run: a ``drivetrain simulate --json`` process for a new
 ``--set`` value (what answering by the command line costs) and one LSODA run of the
@@ -67,12 +67,19 @@ def api_times(base: str, path: str, repeat: int, offset: float) -> list[float]:
     return [timed_get(f"{base}{path}?clutch.stiffness={offset + k + 1}") for k in range(repeat)]
 
 
-PLOTTED = ("() => document.querySelector('#time-plots .js-plotly-plot').data"
-           ".find(d => d.meta.design === 'current').y[200]")
+# the time at which each graph last finished drawing (plotly's afterplot event)
+HOOK = """() => { window.__drawn = {};
+  for (const id of ['time-plots', 'bode-plot']) {
+    const g = document.querySelector('#' + id + ' .js-plotly-plot');
+    g.on('plotly_afterplot', () => { window.__drawn[id] = performance.now(); });
+  } }"""
+DRAWN = ("t => ['time-plots', 'bode-plot'].every(id => (window.__drawn[id] || 0) > t)"
+         " && document.querySelector('#modes').innerText !== window.__modes")
 
 
 def browser_times(base: str, repeat: int) -> tuple[list[float], list[float]] | str:
-    """(until the time plot shows the new design, until the modes table does) [s]."""
+    """(until the time plot is redrawn, until both plots are redrawn and the modes
+    table shows the new design) [s], from pressing Enter in a parameter box."""
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
         return "no system Chromium"
@@ -80,33 +87,30 @@ def browser_times(base: str, repeat: int) -> tuple[list[float], list[float]] | s
         from playwright.sync_api import sync_playwright
     except ImportError:
         return "no playwright"
-    plots, tables = [], []
+    plots, pages = [], []
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
         page.goto(base)
         page.wait_for_selector("#modes td", timeout=60_000)
-        # the two callbacks answer in either order: wait for the time plot as well
         page.wait_for_function(
-            "() => { const g = document.querySelector('#time-plots .js-plotly-plot');"
-            " return !!(g && g.data && g.data.some(d => d.meta && d.meta.design === 'current')); }",
+            "() => ['time-plots', 'bode-plot'].every(id => { const g = document.querySelector("
+            "'#' + id + ' .js-plotly-plot'); return !!(g && g.data && g.data.length); })",
             timeout=60_000)
+        page.evaluate(HOOK)
         box = page.locator("input[id*='\"clutch.stiffness\"']")
         for k in range(repeat + 1):
-            before, plotted = page.inner_text("#modes"), page.evaluate(PLOTTED)
             box.fill(str(600 + 10 * k))
-            t = time.perf_counter()
+            t0 = page.evaluate("() => { window.__modes = document.querySelector('#modes')"
+                               ".innerText; return performance.now(); }")
             box.press("Enter")
-            page.wait_for_function(f"v => ({PLOTTED})() !== v", arg=plotted, timeout=20_000,
-                                   polling="raf")
-            t_plot = time.perf_counter() - t
-            page.wait_for_function("t => document.querySelector('#modes').innerText !== t",
-                                   arg=before, timeout=20_000, polling="raf")
+            page.wait_for_function(DRAWN, arg=t0, timeout=20_000, polling="raf")
+            drawn = page.evaluate("() => window.__drawn")
             if k:  # the first change warms the page's plotting
-                plots.append(t_plot)
-                tables.append(time.perf_counter() - t)
+                plots.append((drawn["time-plots"] - t0) / 1e3)
+                pages.append((max(drawn.values()) - t0) / 1e3)
         browser.close()
-    return plots, tables
+    return plots, pages
 
 
 def server_times(repeat: int) -> list[float]:
@@ -197,10 +201,10 @@ def main(argv=None) -> int:
     row("GET /api/simulate (warm)", sim, cli_med)
     row("GET /api/modes (warm)", modes, cli_med)
     if isinstance(page, str):
-        row("page: control change until the plot updates", page)
+        row("page: control change until redrawn", page)
     else:
-        row("page: control change until the plot updates", page[0], cli_med)
-        row("page: control change until the modes update", page[1], cli_med)
+        row("page: control change until the time plot is redrawn", page[0], cli_med)
+        row("page: control change until every plot and table is", page[1], cli_med)
     row("server share of a control change (in process)", server_times(args.repeat), cli_med)
     ratio = statistics.median(lsoda) / statistics.median(sim)
     print(f"\nLSODA run / GET /api/simulate: {ratio:.2f}")
