@@ -125,15 +125,12 @@ class FigureProcess:
     interrupt) stops the process, which then removes its temporary file, so nothing
     is written.
 
-    Parameters
-    ----------
-    path : path-like
-        The figure file (its extension gives the format; check it first, e.g. with
-        ``drivetrain.cli.common.check_output``).
+    The process can be started before the figure's file is known (the command line
+    starts it before it parses its options, :func:`drivetrain.cli.main.main`).
     """
 
-    def __init__(self, path: str | os.PathLike[str]):
-        self.path = str(path)
+    def __init__(self):
+        self.path: str | None = None
         # one pipe for the reply and any diagnostics, so neither can fill up unread
         self._proc = subprocess.Popen(
             [sys.executable, "-m", "drivetrain.figures"],
@@ -141,13 +138,16 @@ class FigureProcess:
         )
         self._writer: threading.Thread | None = None
 
-    def send(self, drawing: str, time, panels: Sequence[tuple[str, Sequence[float]]],
-             **options) -> None:
+    def send(self, path: str | os.PathLike[str], drawing: str, time,
+             panels: Sequence[tuple[str, Sequence[float]]], **options) -> None:
         """Send the data of drawing `drawing` (a name in :data:`DRAWINGS`: its time axis
-        [s], its panels as (label, values) and its keyword options) without waiting:
-        the process draws while this one goes on; :meth:`wait` for the file."""
+        [s], its panels as (label, values) and its keyword options) for the figure
+        file `path` (its extension gives the format; check it first, e.g. with
+        ``drivetrain.cli.common.check_output``) without waiting: the process draws
+        while this one goes on; :meth:`wait` for the file."""
         import numpy as np
 
+        self.path = str(path)
         if drawing not in DRAWINGS:
             raise ValueError(f"unknown drawing {drawing!r}; known: {', '.join(DRAWINGS)}")
         data = np.array([np.asarray(time, float)] + [np.asarray(v, float) for _, v in panels])

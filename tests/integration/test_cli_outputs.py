@@ -377,8 +377,8 @@ PLOT_DRIVER = textwrap.dedent("""
 
     ready, pidfile, *argv = sys.argv[1:]
     start = figures.FigureProcess.__init__
-    def init(self, path):
-        start(self, path)
+    def init(self):
+        start(self)
         with open(pidfile, "w") as note:
             note.write(str(self._proc.pid))
     figures.FigureProcess.__init__ = init

@@ -35,8 +35,8 @@ def test_figure_process_writes_the_figure_plot_would(tmp_path):
     """The figure drawn by the second process is the one drawn in-process, pixel for pixel."""
     here, there = tmp_path / "here.png", tmp_path / "there.png"
     save_figure(time_panels(T, PANELS, title="study"), here)
-    with FigureProcess(there) as painter:
-        painter.send("time_panels", T, PANELS, title="study")
+    with FigureProcess() as painter:
+        painter.send(there, "time_panels", T, PANELS, title="study")
         painter.wait()
     assert there.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert_array_equal(_pixels(there.read_bytes()), _pixels(here.read_bytes()))
@@ -44,8 +44,7 @@ def test_figure_process_writes_the_figure_plot_would(tmp_path):
 
 
 def test_leaving_without_data_writes_nothing_and_stops_the_process(tmp_path):
-    target = tmp_path / "f.png"
-    with FigureProcess(target) as painter:
+    with FigureProcess() as painter:
         proc = painter._proc
     assert proc.poll() is not None
     assert os.listdir(tmp_path) == []
@@ -55,8 +54,8 @@ def test_a_write_that_fails_there_raises_oserror_here(tmp_path):
     """Guards against a lost reason: the second process's OSError (here a missing
     folder) comes back as an OSError with its errno and text."""
     target = tmp_path / "gone" / "f.png"
-    with FigureProcess(target) as painter:
-        painter.send("time_panels", T, PANELS, title="x")
+    with FigureProcess() as painter:
+        painter.send(target, "time_panels", T, PANELS, title="x")
         with pytest.raises(OSError) as info:
             painter.wait()
     assert info.value.errno is not None and info.value.strerror
@@ -64,9 +63,9 @@ def test_a_write_that_fails_there_raises_oserror_here(tmp_path):
 
 
 def test_only_the_module_drawings_are_sent(tmp_path):
-    with FigureProcess(tmp_path / "f.png") as painter:
+    with FigureProcess() as painter:
         with pytest.raises(ValueError, match="unknown drawing 'os.system'; known: time_panels"):
-            painter.send("os.system", T, PANELS)
+            painter.send(tmp_path / "f.png", "os.system", T, PANELS)
         with pytest.raises(RuntimeError, match="nothing was sent"):
             painter.wait()
     assert os.listdir(tmp_path) == []

@@ -137,15 +137,35 @@ def _signals_handled():
             signal.signal(s, handler)
 
 
+#: Commands whose ``--plot`` figure is drawn by a second process
+#: (:class:`drivetrain.figures.FigureProcess`), started before the options are parsed.
+DRAWN_APART = ("simulate",)
+
+
+@contextlib.contextmanager
+def _figure_process(command: str | None, argv: list[str]):
+    """The figure process of a command that will draw one, started first: it imports
+    matplotlib while this process imports and computes what the command needs."""
+    if command not in DRAWN_APART or not any(a == "--plot" or a.startswith("--plot=")
+                                             for a in argv):
+        yield None
+        return
+    from drivetrain.figures import FigureProcess
+
+    with FigureProcess() as painter:
+        yield painter
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     prog = f"drivetrain {command}" if command in COMMANDS else "drivetrain"
     try:
-        with _signals_handled():
+        with _signals_handled(), _figure_process(command, argv) as painter:
             parser = build_parser(command if command in COMMANDS else "")
             args = parser.parse_args(argv)
+            args._painter = painter
             try:
                 return int(args._run(args) or 0)
             except DrivetrainError as exc:

@@ -133,17 +133,19 @@ def run(args) -> int:
     check_output(args.plot, "--plot", FIGURE)
     maneuver = maneuver_from_args(args)
     # the figure is drawn by a second process, which imports matplotlib while this
-    # one computes (drivetrain.figures)
+    # one computes (drivetrain.figures); the command line starts it first of all
     with contextlib.ExitStack() as stack:
-        painter = stack.enter_context(FigureProcess(args.plot)) if args.plot else None
+        painter = getattr(args, "_painter", None)
+        if args.plot and painter is None:
+            painter = stack.enter_context(FigureProcess())
         model, result = simulate_from_args(args, maneuver)
-        if painter:
+        if args.plot:
             panels, title = result.figure_panels()
-            painter.send("time_panels", result.time, panels, title=title)
+            painter.send(args.plot, "time_panels", result.time, panels, title=title)
         if args.out:
             with output_error("--out", args.out):
                 result.to_csv(args.out)
-        if painter:
+        if args.plot:
             with output_error("--plot", args.plot):
                 painter.wait()
     shown = [result.signals[n] for n in result.csv_outputs]

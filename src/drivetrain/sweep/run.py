@@ -253,7 +253,7 @@ def run_sweep(
             if notify is not None and kernel.system.needs_compiling(f"batch_{method}"):
                 notify(
                     f"compiling the {method} batch kernel once for this model structure "
-                    "(10-40 s; later sweeps of it load the machine code from the cache)"
+                    "(10-20 s; later sweeps of it load the machine code from the cache)"
                 )
             results = []
             for values, local_keep in parts:
