@@ -47,6 +47,23 @@ __all__ = ["CompiledSystem", "StiffnessEstimate", "compile_system", "symbolic_sy
 #: Chunks of variants per thread of a batch: many more than one, so that threads
 #: that drew cheap variants take further chunks (variants differ in cost).
 CHUNKS_PER_THREAD = 16
+#: Variants per chunk at least: each chunk is one kernel call from Python, whose
+#: overhead a batch of a hundred variants would otherwise feel.
+MIN_CHUNK = 8
+
+_POOL: list = []  # the batch threads, started once per process: [executor, size]
+
+
+def _executor(threads: int):
+    """A pool of at least `threads` threads, kept for the later batches of the process."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    if not _POOL or _POOL[1] < threads:
+        if _POOL:
+            _POOL[0].shutdown(wait=False)
+        _POOL[:] = [ThreadPoolExecutor(max_workers=threads,
+                                       thread_name_prefix="drivetrain-batch"), threads]
+    return _POOL[0]
 
 
 def _in_threads(run_chunk, n: int, threads: int) -> None:
@@ -55,23 +72,21 @@ def _in_threads(run_chunk, n: int, threads: int) -> None:
     A kernel that is compiled (or loaded from the cache) on first use is so once:
     numba compiles under a lock and the other threads then find the result.
     """
-    size = max(1, n // (threads * CHUNKS_PER_THREAD))
+    per = max(1, min(CHUNKS_PER_THREAD, n // (threads * MIN_CHUNK)))
+    size = max(1, -(-n // (threads * per)))
     chunks = [(a, min(a + size, n)) for a in range(0, n, size)]
     if threads == 1 or len(chunks) == 1:
         for a, b in chunks:
             run_chunk(a, b)
         return
-    from concurrent.futures import ThreadPoolExecutor
-
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        futures = [pool.submit(run_chunk, a, b) for a, b in chunks]
-        try:
-            for future in futures:
-                future.result()
-        except BaseException:  # an error or an interrupt: start no further chunk
-            for future in futures:
-                future.cancel()
-            raise
+    futures = [_executor(threads).submit(run_chunk, a, b) for a, b in chunks]
+    try:
+        for future in futures:
+            future.result()
+    except BaseException:  # an error or an interrupt: start no further chunk
+        for future in futures:
+            future.cancel()
+        raise
 
 
 def _label(sym: sympy.Symbol) -> str:
