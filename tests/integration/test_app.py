@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from cli_helpers import run_command
 from drivetrain.cli.main import main
 
 pytest.importorskip("dash", reason="the app needs the app extra (dash)")
@@ -35,15 +36,6 @@ def get(url: str, path: str, query=()) -> tuple[int, dict | str]:
     except urllib.error.HTTPError as exc:
         status, body, kind = exc.code, exc.read().decode(), exc.headers["Content-Type"]
     return status, json.loads(body) if kind.startswith("application/json") else body
-
-
-def cli(capsys, *args) -> tuple[int, str, str]:
-    try:
-        rc = main([str(a) for a in args])
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def read_csv(path: Path) -> dict[str, np.ndarray]:
@@ -63,7 +55,7 @@ def test_api_simulate_has_the_columns_and_metrics_of_the_cli(app_server, tmp_pat
     status, doc = get(app_server, "/api/simulate", query)
     assert status == 200
     out = tmp_path / "run.csv"
-    rc, stdout, _ = cli(capsys, "simulate", *options, "--out", out, "--json")
+    rc, stdout, _ = run_command(capsys, "simulate", *options, "--out", out, "--json")
     assert rc == 0
     expected = read_csv(out)
     assert list(doc["columns"]) == list(expected)
@@ -82,7 +74,8 @@ def test_api_simulate_has_the_columns_and_metrics_of_the_cli(app_server, tmp_pat
 def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys):
     status, doc = get(app_server, "/api/modes", {"clutch.stiffness": 800, "gear": 2})
     assert status == 200
-    rc, out, _ = cli(capsys, "modes", "--json", "--set", "clutch.stiffness=800", "--gear", "2")
+    rc, out, _ = run_command(capsys, "modes", "--json", "--set", "clutch.stiffness=800",
+                             "--gear", "2")
     expected = json.loads(out)
     assert doc["model"] == expected["model"]
     assert [m["name"] for m in doc["modes"]] == [m["name"] for m in expected["modes"]]
@@ -103,7 +96,7 @@ def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys):
 ])
 def test_bad_parameters_are_http_400_with_the_cli_message(app_server, capsys, query, options):
     status, doc = get(app_server, "/api/simulate", query)
-    rc, _, err = cli(capsys, "simulate", *options)
+    rc, _, err = run_command(capsys, "simulate", *options)
     assert status == 400 and rc == 2
     assert err == f"drivetrain simulate: error: {doc['error']}\n"
 
@@ -168,9 +161,9 @@ def test_the_design_toml_loads_as_the_same_design(tmp_path, capsys):
     req = study.request({"clutch.stiffness": "800", "vehicle.mass": "1500"})
     path = tmp_path / "design.toml"
     path.write_text(study.vehicle_toml(req))
-    rc, out, _ = cli(capsys, "modes", "--json", "--vehicle", path)
+    rc, out, _ = run_command(capsys, "modes", "--json", "--vehicle", path)
     assert rc == 0
-    rc, ref, _ = cli(capsys, "modes", "--json", "--set", "clutch.stiffness=800", "--set",
+    rc, ref, _ = run_command(capsys, "modes", "--json", "--set", "clutch.stiffness=800", "--set",
                      "vehicle.mass=1500")
     assert_allclose([m["natural_frequency_hz"] for m in json.loads(out)["modes"]],
                     [m["natural_frequency_hz"] for m in json.loads(ref)["modes"]], rtol=1e-12)
@@ -183,7 +176,7 @@ def test_the_csv_download_is_the_cli_csv(tmp_path, capsys):
     got = tmp_path / "app.csv"
     got.write_text(study.csv_text(study.request({"clutch.damping": "20", "t_end": "2"})))
     want = tmp_path / "cli.csv"
-    rc, _, _ = cli(capsys, "simulate", "--set", "clutch.damping=20", "--t-end", "2",
+    rc, _, _ = run_command(capsys, "simulate", "--set", "clutch.damping=20", "--t-end", "2",
                    "--out", want)
     assert rc == 0
     assert got.read_text().splitlines()[0] == want.read_text().splitlines()[0]
@@ -239,7 +232,7 @@ def _json_run(args):
     (["--model", "chain.toml"], "the app studies a named model"),
 ])
 def test_app_refuses_bad_options_in_one_line(capsys, args, text):
-    rc, out, err = cli(capsys, "app", "--no-open", *args)
+    rc, out, err = run_command(capsys, "app", "--no-open", *args)
     assert rc == 2 and out == ""
     assert err.count("\n") == 1 and text in err and "Traceback" not in err
 

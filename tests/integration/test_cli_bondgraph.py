@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from cli_helpers import run_command
 from drivetrain.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -51,12 +52,6 @@ def run_script(*args):
     )
 
 
-def run_main(capsys, *args):
-    rc = main([*map(str, args)])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
 def write(tmp_path, text, name="model.toml"):
     path = tmp_path / name
     path.write_text(textwrap.dedent(text), encoding="utf-8")
@@ -81,7 +76,7 @@ def read_json_equations(text):
 
 
 def test_text_output_of_example_6_2_1(capsys):
-    rc, out, err = run_main(capsys, "bondgraph", TORSIONAL)
+    rc, out, err = run_command(capsys, "bondgraph", TORSIONAL)
     assert rc == 0 and err == ""
     lines = out.strip().splitlines()
     assert [ln.split(" = ")[0] for ln in lines] == ["dp_J/dt", "dq_K/dt"]
@@ -92,7 +87,7 @@ def test_text_output_of_example_6_2_1(capsys):
 
 
 def test_json_output_of_example_6_2_1(capsys):
-    rc, out, err = run_main(capsys, "bondgraph", "--json", TORSIONAL)
+    rc, out, err = run_command(capsys, "bondgraph", "--json", TORSIONAL)
     assert rc == 0 and err == ""
     data, eqs = read_json_equations(out)
     assert data["states"] == ["p_J", "q_K"]
@@ -105,7 +100,7 @@ def test_json_output_of_example_6_2_1(capsys):
 
 
 def test_json_output_of_the_rigid_gear_pair_reports_the_merge(capsys):
-    rc, out, _ = run_main(capsys, "bondgraph", "--json", GEARS)
+    rc, out, _ = run_command(capsys, "bondgraph", "--json", GEARS)
     assert rc == 0
     data, eqs = read_json_equations(out)
     T, J1, J2, n, p = S("T J_1 J_2 n p_J1")
@@ -120,7 +115,7 @@ def test_json_output_of_the_rigid_gear_pair_reports_the_merge(capsys):
 
 def test_json_output_of_the_open_differential_matches_lagrange(capsys):
     """Wheel speeds (wL, wR), carrier speed (wL + wR)/2, torque T on the carrier."""
-    rc, out, _ = run_main(capsys, "bondgraph", "--json", DIFFERENTIAL)
+    rc, out, _ = run_command(capsys, "bondgraph", "--json", DIFFERENTIAL)
     assert rc == 0
     data, eqs = read_json_equations(out)
     assert data["states"] == ["p_IL", "p_IR"]
@@ -135,7 +130,7 @@ def test_json_output_of_the_open_differential_matches_lagrange(capsys):
 
 
 def test_latex_output(capsys):
-    rc, out, _ = run_main(capsys, "bondgraph", "--latex", TORSIONAL)
+    rc, out, _ = run_command(capsys, "bondgraph", "--latex", TORSIONAL)
     assert rc == 0
     rows = out.strip().splitlines()
     assert rows[0] == "\\begin{align*}" and rows[-1] == "\\end{align*}"
@@ -145,7 +140,7 @@ def test_latex_output(capsys):
 
 
 def test_dot_output_has_a_stroke_on_every_bond(capsys):
-    rc, out, _ = run_main(capsys, "bondgraph", "--dot", TORSIONAL)
+    rc, out, _ = run_command(capsys, "bondgraph", "--dot", TORSIONAL)
     assert rc == 0
     edges = re.findall(r'^\s*"(\w+)" -> "(\w+)" \[(.*)\];$', out, flags=re.M)
     assert [(t, h) for t, h, _ in edges] == [("T", "w"), ("w", "J"), ("w", "K"), ("w", "B")]
@@ -174,7 +169,7 @@ def test_console_script_prints_json_equations():
 @pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.name)
 def test_every_shipped_example_runs(capsys, path):
     for flags in ([], ["--json"], ["--latex"], ["--dot"]):
-        rc, out, err = run_main(capsys, "bondgraph", *flags, path)
+        rc, out, err = run_command(capsys, "bondgraph", *flags, path)
         assert rc == 0, err
         assert out.strip() and err == ""
 
@@ -266,21 +261,21 @@ def _check_one_line_error(rc, err, needles):
 def test_bad_file_exits_2_with_one_line(capsys, tmp_path, case, flags):
     text, needles = BAD_FILES[case]
     path = write(tmp_path, text, f"{case}.toml")
-    rc, out, err = run_main(capsys, "bondgraph", *flags, path)
+    rc, out, err = run_command(capsys, "bondgraph", *flags, path)
     assert out == ""
     _check_one_line_error(rc, err, needles)
 
 
 def test_missing_file_exits_2(capsys, tmp_path):
     path = tmp_path / "does_not_exist.toml"
-    rc, _, err = run_main(capsys, "bondgraph", path)
+    rc, _, err = run_command(capsys, "bondgraph", path)
     _check_one_line_error(rc, err, ["does_not_exist.toml", "cannot read"])
 
 
 def test_binary_file_exits_2(capsys, tmp_path):
     path = tmp_path / "binary.toml"
     path.write_bytes(b"\x89PNG\r\n\x1a\n\xff\x00")
-    rc, _, err = run_main(capsys, "bondgraph", path)
+    rc, _, err = run_command(capsys, "bondgraph", path)
     _check_one_line_error(rc, err, ["binary.toml", "UTF-8"])
 
 
@@ -307,7 +302,7 @@ def _hand_msd(m, k, c):
 
 
 def test_state_space_of_a_mass_spring_damper_is_the_hand_derivation(capsys):
-    rc, out, err = run_main(capsys, "bondgraph", MSD, "--state-space", "--json")
+    rc, out, err = run_command(capsys, "bondgraph", MSD, "--state-space", "--json")
     assert rc == 0, err
     doc = json.loads(out)
     assert doc["states"] == ["p_m", "q_k"]
@@ -327,7 +322,7 @@ def test_state_space_of_a_mass_spring_damper_is_the_hand_derivation(capsys):
 
 
 def test_state_space_text_prints_both_sets_of_matrices(capsys):
-    rc, out, err = run_main(capsys, "bondgraph", MSD, "--state-space")
+    rc, out, err = run_command(capsys, "bondgraph", MSD, "--state-space")
     assert rc == 0, err
     lines = out.splitlines()
     assert lines[:3] == ["states: p_m, q_k", "inputs: F",
@@ -339,21 +334,21 @@ def test_state_space_text_prints_both_sets_of_matrices(capsys):
 
 
 def test_declared_outputs_appear_in_the_equations(capsys):
-    rc, out, _ = run_main(capsys, "bondgraph", MSD)
+    rc, out, _ = run_command(capsys, "bondgraph", MSD)
     assert rc == 0
     assert "velocity = p_m/m" in out.splitlines()
     assert "spring_force = k*q_k" in out.splitlines()
 
 
 def test_state_space_without_parameters_is_symbolic_only(capsys):
-    rc, out, _ = run_main(capsys, "bondgraph", TORSIONAL, "--state-space")
+    rc, out, _ = run_command(capsys, "bondgraph", TORSIONAL, "--state-space")
     assert rc == 0
     assert "A = [[-B_T/J, -K_T], [1/J, 0]]" in out and "# with" not in out
     assert "outputs: (none)" in out and "C = []" in out
 
 
 def test_state_space_does_not_combine_with_dot(capsys):
-    rc, _, err = run_main(capsys, "bondgraph", MSD, "--state-space", "--dot")
+    rc, _, err = run_command(capsys, "bondgraph", MSD, "--state-space", "--dot")
     assert rc == 2 and "does not combine with --dot" in err
 
 
@@ -373,6 +368,6 @@ def test_bad_outputs_and_parameters_name_the_entry(tmp_path, capsys, table, mess
     text = MSD.read_text(encoding="utf-8").split("[outputs]")[0] + table + "\n"
     path = tmp_path / "bad.toml"
     path.write_text(text, encoding="utf-8")
-    rc, out, err = run_main(capsys, "bondgraph", path, "--state-space")
+    rc, out, err = run_command(capsys, "bondgraph", path, "--state-space")
     assert rc == 2 and out == "" and err.count("\n") == 1
     assert message in err, err

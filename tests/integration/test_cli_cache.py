@@ -20,17 +20,12 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 import drivetrain.cache as cache
+from cli_helpers import run_command
 from drivetrain.cli.main import main
 from drivetrain.linear import modes
 from drivetrain.models import build_model
 
 SWEEP = ["sweep", "--quiet", "--t-end", "2", "--vary", "clutch.stiffness=400,600"]
-
-
-def run_main(capsys, *args):
-    rc = main([*map(str, args)])
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def as_new_process(monkeypatch):
@@ -63,37 +58,37 @@ def own_cache(tmp_path, monkeypatch):
 
 
 def test_info_and_clear(own_cache, capsys):
-    assert run_main(capsys, "equations", "--model", "clutch")[0] == 0
-    assert run_main(capsys, "equations", "--model", "driveshaft")[0] == 0
+    assert run_command(capsys, "equations", "--model", "clutch")[0] == 0
+    assert run_command(capsys, "equations", "--model", "driveshaft")[0] == 0
     (own_cache / "mine.txt").write_text("kept")
-    rc, out, err = run_main(capsys, "cache", "info", "--json")
+    rc, out, err = run_command(capsys, "cache", "info", "--json")
     assert rc == 0 and err == ""
     info = json.loads(out)
     assert info["path"] == str(own_cache) and info["state"] == "usable"
     assert info["entries"]["equations"] == 2 and info["other_files"] == 1
     files = [p for p in (own_cache / "equations").iterdir()]
     assert info["bytes"] == sum(p.stat().st_size for p in files)
-    rc, out, _ = run_main(capsys, "cache", "info")
+    rc, out, _ = run_command(capsys, "cache", "info")
     assert rc == 0 and str(own_cache) in out.splitlines()[0] and "usable" in out
     assert "derived equations" in out and "1 files that drivetrain did not write" in out
-    rc, out, _ = run_main(capsys, "cache", "clear")
+    rc, out, _ = run_command(capsys, "cache", "clear")
     assert rc == 0
     assert out.splitlines()[0] == (f"removed 2 files ({info['bytes'] / 1e3:.1f} kB) "
                                    f"from {own_cache}")
     assert sorted(p.name for p in own_cache.iterdir()) == ["mine.txt"]
-    rc, out, _ = run_main(capsys, "cache", "info", "--json")
+    rc, out, _ = run_command(capsys, "cache", "info", "--json")
     assert json.loads(out)["bytes"] == 0
 
 
 def test_info_of_a_cache_others_can_write_says_it_is_not_used(own_cache, capsys):
     own_cache.mkdir(mode=0o700)
     os.chmod(own_cache, 0o777)
-    rc, out, _ = run_main(capsys, "cache", "info")
+    rc, out, _ = run_command(capsys, "cache", "info")
     assert rc == 0 and "not used: it is writable by other users" in out
 
 
 def test_info_of_a_missing_cache(own_cache, capsys):
-    rc, out, _ = run_main(capsys, "cache", "info", "--json")
+    rc, out, _ = run_command(capsys, "cache", "info", "--json")
     assert rc == 0 and json.loads(out)["state"].startswith("not created yet")
     assert not own_cache.exists()
 
@@ -162,7 +157,7 @@ def test_a_sweep_heals_a_damaged_cache_entry(healing_root, reference, capsys, tm
     _damage(target, how)
     as_new_process(monkeypatch)
     out = tmp_path / "s.parquet"
-    rc, _, err = run_main(capsys, *SWEEP, "--out", out)
+    rc, _, err = run_command(capsys, *SWEEP, "--out", out)
     assert rc == 0
     assert err.startswith(f"drivetrain: discarded a corrupt cache entry ({kind}/{target.name}")
     assert err.endswith("; rebuilding\n") and err.count("\n") == 1
@@ -173,20 +168,20 @@ def test_a_sweep_heals_a_damaged_cache_entry(healing_root, reference, capsys, tm
                     [shuffle_hz(400.0), shuffle_hz(600.0)], rtol=1e-9)
     # the next run finds everything in order and says nothing
     as_new_process(monkeypatch)
-    rc, _, err = run_main(capsys, *SWEEP, "--out", tmp_path / "again.parquet")
+    rc, _, err = run_command(capsys, *SWEEP, "--out", tmp_path / "again.parquet")
     assert rc == 0 and err == ""
 
 
 def test_simulate_heals_damaged_equations(healing_root, capsys, tmp_path, monkeypatch):
     monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(healing_root))
     args = ["simulate", "--t-end", "2", "--out"]
-    assert run_main(capsys, *args, tmp_path / "a.csv")[0] == 0
+    assert run_command(capsys, *args, tmp_path / "a.csv")[0] == 0
     for plan in (healing_root / "plans").glob("*.json"):
         plan.unlink()  # the model's plan would spare simulate its equations
     (target,) = (healing_root / "equations").glob("*.pkl")
     _damage(target, "truncate")
     as_new_process(monkeypatch)
-    rc, _, err = run_main(capsys, *args, tmp_path / "b.csv")
+    rc, _, err = run_command(capsys, *args, tmp_path / "b.csv")
     assert rc == 0
     assert err == (f"drivetrain: discarded a corrupt cache entry (equations/{target.name}: "
                    "checksum mismatch); rebuilding\n")
@@ -197,16 +192,16 @@ def test_simulate_heals_a_damaged_model_plan(healing_root, capsys, tmp_path, mon
     """Guards against a damaged model plan failing every later command of that model."""
     monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(healing_root))
     args = ["simulate", "--t-end", "2", "--model", "clutch", "--out"]
-    assert run_main(capsys, *args, tmp_path / "a.csv")[0] == 0
+    assert run_command(capsys, *args, tmp_path / "a.csv")[0] == 0
     # the plan the command just wrote: the newest
     target = max((healing_root / "plans").glob("*.json"), key=lambda p: p.stat().st_mtime_ns)
     _damage(target, "truncate")
     as_new_process(monkeypatch)
-    rc, _, err = run_main(capsys, *args, tmp_path / "b.csv")
+    rc, _, err = run_command(capsys, *args, tmp_path / "b.csv")
     assert rc == 0
     assert err == (f"drivetrain: discarded a corrupt cache entry (plans/{target.name}: "
                    "checksum mismatch); rebuilding\n")
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
     as_new_process(monkeypatch)
-    rc, _, err = run_main(capsys, *args, tmp_path / "c.csv")
+    rc, _, err = run_command(capsys, *args, tmp_path / "c.csv")
     assert rc == 0 and err == ""

@@ -13,21 +13,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 import drivetrain
-from drivetrain.cli.main import build_parser, main
+from cli_helpers import run_command
+from drivetrain.cli.main import build_parser
 from drivetrain.models import build_model
 
 ROOT = Path(__file__).resolve().parents[2]
 RPM = 30.0 / math.pi
-
-
-def run(args, capsys):
-    """(exit status, stdout, stderr) of main(args); argparse exits via SystemExit."""
-    try:
-        rc = main([str(a) for a in args])
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 # --- the engine map --------------------------------------------------------------------
@@ -35,7 +26,7 @@ def run(args, capsys):
 @pytest.mark.parametrize("v0, rpm", [("50", "19099"), ("0", "0")])
 def test_simulate_outside_the_map_exits_2_naming_speed_range_and_remedy(capsys, v0, rpm):
     """Guards against `simulate --v0 50` at 19,099 rpm and -842 N m without a word."""
-    rc, out, err = run(["simulate", "--v0", v0], capsys)
+    rc, out, err = run_command(capsys, "simulate", "--v0", v0)
     assert rc == 2 and out == ""
     (line,) = err.strip().splitlines()
     assert f"at {rpm} rpm, outside its map's 1000-5300 rpm" in line
@@ -43,7 +34,7 @@ def test_simulate_outside_the_map_exits_2_naming_speed_range_and_remedy(capsys, 
 
 
 def test_simulate_says_on_one_stderr_line_when_the_limiter_acts(capsys):
-    rc, out, err = run(["simulate", "--v0", "12", "--json"], capsys)
+    rc, out, err = run_command(capsys, "simulate", "--v0", "12", "--json")
     assert rc == 0
     (line,) = err.strip().splitlines()
     assert line.startswith("drivetrain simulate: warning: the engine left its map (1000-5300 rpm)")
@@ -53,7 +44,7 @@ def test_simulate_says_on_one_stderr_line_when_the_limiter_acts(capsys):
     assert excursion["kind"] == "above" and excursion["limit_rpm"] == pytest.approx(5300.0)
     assert 5300.0 < excursion["extreme_speed_rpm"] < 5400.0
     # the chapter's tip-in stays inside: no warning
-    rc, _, err = run(["simulate"], capsys)
+    rc, _, err = run_command(capsys, "simulate")
     assert rc == 0 and err == ""
 
 
@@ -61,11 +52,11 @@ def test_a_closed_throttle_table_brakes_the_engine_as_a_tip_out(capsys, tmp_path
     """One rule for 0 %: a table held at 0 % gives the tip-out's engine braking."""
     table = tmp_path / "closed.csv"
     table.write_text("time_s,throttle_pct\n1.0,0\n3.0,0\n", encoding="utf-8")
-    rc, out, _ = run(["simulate", "--maneuver", "table", "--table", table, "--v0", "10",
-                      "--json"], capsys)
+    rc, out, _ = run_command(capsys, "simulate", "--maneuver", "table", "--table", table,
+                             "--v0", "10", "--json")
     assert rc == 0
     closed = json.loads(out)["final"]
-    rc, out, _ = run(["simulate", "--maneuver", "tip-out", "--v0", "10", "--json"], capsys)
+    rc, out, _ = run_command(capsys, "simulate", "--maneuver", "tip-out", "--v0", "10", "--json")
     tip_out = json.loads(out)["final"]
     for key, value in tip_out.items():
         assert closed[key] == pytest.approx(value, rel=1e-6, abs=1e-9), key
@@ -79,7 +70,7 @@ def test_a_closed_throttle_table_brakes_the_engine_as_a_tip_out(capsys, tmp_path
 def test_launch_reports_lock_up_time_and_slip_energy(capsys):
     args = ["simulate", "--maneuver", "launch", "--throttle", "40", "--t-step", "0.2",
             "--duration", "1.5", "--t-end", "3"]
-    rc, out, err = run(args, capsys)
+    rc, out, err = run_command(capsys, *args)
     assert rc == 0
     found = re.search(r"clutch lock-up at ([\d.]+) s \((\d+) rpm, ([\d.]+) m/s\); the faces "
                       r"absorbed (\d+) J while slipping", out)
@@ -90,7 +81,7 @@ def test_launch_reports_lock_up_time_and_slip_energy(capsys):
     assert float(found[3]) == pytest.approx(2.25, abs=0.01)
     assert float(found[4]) == pytest.approx(7328.0, rel=1e-3)
     assert "below 1000 rpm from 0.2" in err  # idle at 800 rpm lies below the table
-    rc, out, _ = run([*args, "--json"], capsys)
+    rc, out, _ = run_command(capsys, *args, "--json")
     doc = json.loads(out)
     assert doc["lock_up_time_s"] == pytest.approx(float(found[1]), abs=1e-3)
     assert doc["clutch_slip_energy_j"] == pytest.approx(
@@ -100,7 +91,7 @@ def test_launch_reports_lock_up_time_and_slip_energy(capsys):
 def test_lash_events_are_listed_in_the_text_output(capsys):
     """Guards against lash events shown only with --json."""
     args = ["simulate", "--lash", "driveshaft=0.05", "--set", "vehicle.grade=-0.03"]
-    rc, out, _ = run(args, capsys)
+    rc, out, _ = run_command(capsys, *args)
     assert rc == 0
     assert "2 regime changes (lash, damper stages):" in out
     rows = re.findall(r"([\d.]+) s  driveshaft_lash: (\w+) -> (\w+)", out)
@@ -108,7 +99,7 @@ def test_lash_events_are_listed_in_the_text_output(capsys):
     assert [(b, a) for _, b, a in rows] == [("negative_contact", "gap"),
                                            ("gap", "positive_contact")]
     assert_allclose([float(t) for t, _, _ in rows], [1.030, 1.077], atol=1e-3)
-    rc, out, _ = run([*args, "--json"], capsys)
+    rc, out, _ = run_command(capsys, *args, "--json")
     times = [e["time_s"] for e in json.loads(out)["events"]]
     assert_allclose([float(t) for t, _, _ in rows], times, atol=1e-4)
 
@@ -118,14 +109,14 @@ def test_lash_events_are_listed_in_the_text_output(capsys):
 @pytest.mark.parametrize("points", ["0", "1", "-5"])
 def test_bode_refuses_fewer_than_two_points(capsys, points):
     """Guards against --points 0 quietly giving 2 points."""
-    rc, out, err = run(["bode", "--points", points], capsys)
+    rc, out, err = run_command(capsys, "bode", "--points", points)
     assert rc == 2 and out == ""
     assert f"--points {points}: a frequency grid needs at least 2 points" in err
 
 
 def test_bode_states_its_decibel_reference(capsys, tmp_path):
     csv = tmp_path / "bode.csv"
-    rc, _, _ = run(["bode", "--points", "5", "--csv", csv], capsys)
+    rc, _, _ = run_command(capsys, "bode", "--points", "5", "--csv", csv)
     assert rc == 0
     df = pd.read_csv(csv)
     speed = "vehicle_speed/engine_torque magnitude_db re 1 (m/s)/(N m)"
@@ -153,7 +144,7 @@ def test_bode_plot_labels_each_magnitude_with_its_reference():
 # --- version, app, steady ------------------------------------------------------------------
 
 def test_version_is_the_package_version(capsys):
-    rc, out, _ = run(["--version"], capsys)
+    rc, out, _ = run_command(capsys, "--version")
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
     assert rc == 0 and out.strip() == f"drivetrain {project['version']}"
     assert drivetrain.__version__ == project["version"]
@@ -168,8 +159,8 @@ def test_every_app_option_has_a_description():
 
 
 def test_steady_json_has_the_twists_of_the_text_with_units(capsys):
-    rc, text, _ = run(["steady", "--v0", "5"], capsys)
-    rc, out, _ = run(["steady", "--v0", "5", "--json"], capsys)
+    rc, text, _ = run_command(capsys, "steady", "--v0", "5")
+    rc, out, _ = run_command(capsys, "steady", "--v0", "5", "--json")
     assert rc == 0
     doc = json.loads(out)
     for name in ("clutch_twist", "driveshaft_twist"):
@@ -196,11 +187,11 @@ def test_steady_json_has_the_twists_of_the_text_with_units(capsys):
     ],
 )
 def test_modes_are_named_from_their_energy(capsys, model, names):
-    rc, out, _ = run(["modes", "--model", model, "--json"], capsys)
+    rc, out, _ = run_command(capsys, "modes", "--model", model, "--json")
     assert rc == 0
     doc = json.loads(out)
     assert [m["name"] for m in doc["modes"]] == names
-    rc, text, _ = run(["modes", "--model", model], capsys)
+    rc, text, _ = run_command(capsys, "modes", "--model", model)
     assert [line.split()[-1] for line in text.splitlines()[3:]] == names
     if "shuffle" in names:  # the shuffle is the lowest oscillatory mode
         oscillatory = [m for m in doc["modes"] if m["eigenvalue"][1] != 0.0]
@@ -210,7 +201,7 @@ def test_modes_are_named_from_their_energy(capsys, model, names):
 
 
 def test_campbell_says_why_nothing_crosses_and_shows_both(capsys, tmp_path):
-    rc, out, _ = run(["campbell"], capsys)
+    rc, out, _ = run_command(capsys, "campbell")
     assert rc == 0
     f_mode = float(re.search(r"mode 1:\s+([\d.]+) to", out)[1])
     band_low = 2 * 1000.0 / 60.0  # order 2 at 1000 rpm [Hz]
@@ -246,7 +237,7 @@ def test_report_prints_each_stage_on_stderr(capsys, monkeypatch, tmp_path):
         return Path(out) / "index.html"
 
     monkeypatch.setattr(report_cmd, "build_report", fake_build)
-    rc, out, err = run(["report", "--out", tmp_path / "r"], capsys)
+    rc, out, err = run_command(capsys, "report", "--out", tmp_path / "r")
     assert rc == 0 and out.strip() == f"wrote {tmp_path / 'r' / 'index.html'}"
     assert re.fullmatch(r"drivetrain report: steady states \(\d+ s\)\n"
                         r"drivetrain report: Problem 6.8 \(\d+ s\)\n", err)
@@ -256,15 +247,15 @@ def test_report_prints_each_stage_on_stderr(capsys, monkeypatch, tmp_path):
 
 def test_sweep_warns_when_variants_left_the_map(capsys, tmp_path):
     out = tmp_path / "s.csv"
-    rc, _, err = run(["sweep", "--vary", "clutch.stiffness=400,800", "--v0", "12",
-                      "--t-end", "3", "--out", out], capsys)
+    rc, _, err = run_command(capsys, "sweep", "--vary", "clutch.stiffness=400,800", "--v0", "12",
+                             "--t-end", "3", "--out", out)
     assert rc == 0
     # the first sweep of this worker's cache also says that it compiles the kernel
     lines = [x for x in err.splitlines() if not x.startswith("drivetrain sweep: compiling")]
     assert lines == ["drivetrain sweep: warning: 2 of 2 variants left the engine map's "
                      "speed range (column left_engine_map; docs/parameters.md)"]
     assert list(pd.read_csv(out)["left_engine_map [-]"]) == [1.0, 1.0]
-    rc, _, err = run(["sweep", "--vary", "clutch.stiffness=400,800", "--t-end", "3",
-                      "--out", out], capsys)
+    rc, _, err = run_command(capsys, "sweep", "--vary", "clutch.stiffness=400,800", "--t-end", "3",
+                             "--out", out)
     assert rc == 0 and "left the engine map" not in err
     assert list(pd.read_csv(out)["left_engine_map [-]"]) == [0.0, 0.0]

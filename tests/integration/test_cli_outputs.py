@@ -28,23 +28,13 @@ import drivetrain.nonlinear
 import drivetrain.report.build
 import drivetrain.simulation.result
 import drivetrain.sweep
-from drivetrain.cli.main import main
+from cli_helpers import run_command
 from drivetrain.io import atomic_output, temporaries
 from drivetrain.linear import modes
 from drivetrain.models import build_model
 
 EARLIER = b"an earlier result that took minutes\n\x00\xff"
 SWEEP = ["sweep", "--vary", "vehicle.mass=1000,1300", "--t-end", "2"]
-
-
-def run(capsys, *args):
-    """(exit status, stdout, stderr) of the command run in-process."""
-    try:
-        rc = main([str(a) for a in args])
-    except SystemExit as exc:
-        rc = exc.code
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def listing(folder):
@@ -72,7 +62,7 @@ def test_sweep_with_an_unknown_figure_format_keeps_the_earlier_table(tmp_path, c
     table, failed on the figure with a traceback, then deleted the new table."""
     keep = tmp_path / "keep.parquet"
     keep.write_bytes(EARLIER)
-    rc, out, err = run(capsys, *SWEEP, "--out", keep, "--plot", tmp_path / "fig.xyz")
+    rc, out, err = run_command(capsys, *SWEEP, "--out", keep, "--plot", tmp_path / "fig.xyz")
     assert rc == 2 and out == ""
     assert err.count("\n") == 1 and "Traceback" not in err
     assert err.startswith(f"drivetrain sweep: error: --plot '{tmp_path / 'fig.xyz'}': "
@@ -139,7 +129,7 @@ def test_outputs_are_refused_before_computing(case, tmp_path, capsys, no_computi
         pytest.skip("/proc is Linux's")
     args, message = _cases(tmp_path)[case]
     before = listing(tmp_path)
-    rc, out, err = run(capsys, *args)
+    rc, out, err = run_command(capsys, *args)
     assert rc == 2 and out == ""
     assert err.count("\n") == 1 and "Traceback" not in err, err
     assert err.startswith(f"drivetrain {args[0]}: error: "), err
@@ -156,7 +146,7 @@ def test_read_only_folder_is_refused_before_computing(tmp_path, capsys, no_compu
     folder.mkdir()
     folder.chmod(0o555)
     try:
-        rc, _, err = run(capsys, "simulate", "--out", folder / "o.csv")
+        rc, _, err = run_command(capsys, "simulate", "--out", folder / "o.csv")
     finally:
         folder.chmod(0o755)
     assert rc == 2 and err.count("\n") == 1
@@ -175,7 +165,7 @@ def test_figure_format_matplotlib_cannot_write_here_is_refused(tmp_path, capsys,
     if not missing:
         pytest.skip("every TeX system of the pgf backend is installed")
     monkeypatch.setitem(matplotlib.rcParams, "pgf.texsystem", missing[0])
-    rc, _, err = run(capsys, "simulate", "--plot", tmp_path / "fig.pgf")
+    rc, _, err = run_command(capsys, "simulate", "--plot", tmp_path / "fig.pgf")
     assert rc == 2 and err.count("\n") == 1
     assert f"--plot '{tmp_path / 'fig.pgf'}': cannot write pgf figures here" in err
     assert f"{missing[0]!r} not found" in err
@@ -185,7 +175,7 @@ def test_figure_format_matplotlib_cannot_write_here_is_refused(tmp_path, capsys,
 def test_sweep_out_csv_writes_a_csv_table(tmp_path, capsys):
     """Guards against ``sweep --out s.csv`` writing Parquet under a .csv name."""
     path = tmp_path / "s.csv"
-    rc, _, err = run(capsys, *SWEEP, "--out", path, "--quiet")
+    rc, _, err = run_command(capsys, *SWEEP, "--out", path, "--quiet")
     assert rc == 0, err
     assert path.read_text(encoding="utf-8").startswith("variant,vehicle.mass [kg],")
     df = pd.read_csv(path)
@@ -217,7 +207,7 @@ def test_later_output_that_fails_keeps_the_files_written_before(tmp_path, capsys
     table, figure = tmp_path / "o.csv", tmp_path / "p.png"
     table.write_bytes(EARLIER)
     figure.write_bytes(EARLIER)
-    rc, out, err = run(capsys, *SWEEP, "--quiet", "--out", table, "--plot", figure)
+    rc, out, err = run_command(capsys, *SWEEP, "--quiet", "--out", table, "--plot", figure)
     assert rc == 2 and out == ""
     assert err == (f"drivetrain sweep: error: --plot '{figure}': cannot write the file "
                    "(No space left on device); nothing at that path was changed\n")
@@ -282,7 +272,7 @@ def test_signal_while_writing_removes_the_temporary_in_process(tmp_path, capsys,
     target.write_bytes(EARLIER)
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     start = time.monotonic()
-    got, out, err = run(capsys, "simulate", "--model", "rigid", "--t-end", "1.5",
+    got, out, err = run_command(capsys, "simulate", "--model", "rigid", "--t-end", "1.5",
                         "--out", target)
     assert time.monotonic() - start < 15
     assert got == rc and out == ""

@@ -10,15 +10,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from cli_helpers import run_command
 from drivetrain.cli.main import main
 from drivetrain.linear import modes
 from drivetrain.models import build_model
-
-
-def run_main(capsys, *args):
-    rc = main([*map(str, args)])
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 def read(path):
@@ -35,7 +30,7 @@ def shuffle_hz(overrides):
 
 def test_grid_sweep_writes_one_row_per_variant_and_the_plots(capsys, tmp_path):
     out, png, heat = tmp_path / "s.parquet", tmp_path / "s.png", tmp_path / "h.png"
-    rc, stdout, err = run_main(
+    rc, stdout, err = run_command(
         capsys, "sweep", "--vary", "clutch.stiffness=400:600:3", "--vary",
         "driveshaft.damping=150,250", "--out", out, "--plot", png, "--heatmap", heat,
         "--t-end", "3",
@@ -56,7 +51,7 @@ def test_latin_hypercube_from_the_command_line(capsys, tmp_path):
     from drivetrain.sweep import latin_hypercube
 
     out = tmp_path / "lhs.parquet"
-    rc, stdout, err = run_main(
+    rc, stdout, err = run_command(
         capsys, "sweep", "--design", "lhs", "--samples", "4", "--seed", "7", "--vary",
         "clutch.damping=5:20", "--vary", "vehicle.mass=1000:1400", "--out", out, "--quiet",
         "--t-end", "2",
@@ -93,7 +88,7 @@ def test_latin_hypercube_from_the_command_line(capsys, tmp_path):
 def test_errors_exit_2_with_one_line_and_write_nothing(capsys, tmp_path, args, message):
     out = tmp_path / "s.parquet"
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
-    rc, stdout, err = run_main(capsys, "sweep", *args, "--out", out)
+    rc, stdout, err = run_command(capsys, "sweep", *args, "--out", out)
     assert rc == 2
     assert stdout == ""
     assert err.startswith("drivetrain sweep: error: ") and err.count("\n") == 1

@@ -6,23 +6,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from drivetrain.cli.main import main
+from cli_helpers import run_command
 from drivetrain.models import build_model
 from drivetrain.simulation import TipIn, simulate
 
 
-def run_main(capsys, *args):
-    rc = main([*map(str, args)])
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
 def test_simulate_with_lash_reports_events_energy_and_a_larger_peak(capsys):
     common = ["simulate", "--set", "vehicle.grade=-0.03", "--t-end", "2.5", "--json"]
-    rc, out, _ = run_main(capsys, *common, "--lash", "driveshaft=0.05")
+    rc, out, _ = run_command(capsys, *common, "--lash", "driveshaft=0.05")
     assert rc == 0
     lash = json.loads(out)
-    rc, out, _ = run_main(capsys, *common)
+    rc, out, _ = run_command(capsys, *common)
     plain = json.loads(out)
     assert [e["after"] for e in lash["events"][:2]] == ["gap", "positive_contact"]
     assert lash["energy_balance"]["relative_error"] < 1e-6
@@ -32,7 +26,7 @@ def test_simulate_with_lash_reports_events_energy_and_a_larger_peak(capsys):
 
 
 def test_two_lash_locations(capsys):
-    rc, out, _ = run_main(
+    rc, out, _ = run_command(
         capsys, "simulate", "--lash", "gearbox=0.01", "--lash", "final_drive=0.01",
         "--t-end", "1.5", "--json",
     )
@@ -41,7 +35,7 @@ def test_two_lash_locations(capsys):
 
 
 def test_launch_from_standstill(capsys):
-    rc, out, _ = run_main(
+    rc, out, _ = run_command(
         capsys, "simulate", "--maneuver", "launch", "--throttle", "40", "--t-step", "0.2",
         "--duration", "1.5", "--t-end", "2.5", "--json",
     )
@@ -54,31 +48,31 @@ def test_launch_from_standstill(capsys):
 
 
 def test_clutch_slip_in_the_engaged_phase(capsys):
-    rc, out, _ = run_main(capsys, "simulate", "--clamp-force", "1500", "--t-end", "2", "--json")
+    rc, out, _ = run_command(capsys, "simulate", "--clamp-force", "1500", "--t-end", "2", "--json")
     assert rc == 0
     events = [(e["before"], e["after"]) for e in json.loads(out)["events"]]
     assert events[:2] == [("locked", "slipping"), ("slipping", "locked")]
-    rc, _, err = run_main(capsys, "simulate", "--clamp-force", "-5")
+    rc, _, err = run_command(capsys, "simulate", "--clamp-force", "-5")
     assert rc == 2 and "clutch_friction.clamp_force" in err
 
 
 def test_metrics_command_equals_the_api(capsys):
-    rc, out, _ = run_main(capsys, "metrics", "--model", "driveshaft", "--t-end", "3", "--json")
+    rc, out, _ = run_command(capsys, "metrics", "--model", "driveshaft", "--t-end", "3", "--json")
     assert rc == 0
     doc = json.loads(out)["metrics"]
     ref = simulate(build_model("driveshaft"), TipIn(), t_end=3.0).metrics
     assert_allclose(doc["first_peak_acceleration"], ref.first_peak_acceleration, rtol=1e-6)
     assert_allclose(doc["settling_time"], ref.settling_time, rtol=1e-6)
-    rc, out, _ = run_main(capsys, "metrics", "--model", "driveshaft", "--t-end", "3")
+    rc, out, _ = run_command(capsys, "metrics", "--model", "driveshaft", "--t-end", "3")
     assert rc == 0
     assert "first_peak_acceleration_m_s2" in out and "vdv_m_s1_75" in out
 
 
 def test_metrics_with_the_anti_jerk_controller(capsys):
     base = ["metrics", "--t-end", "2.5", "--json"]
-    rc, out, _ = run_main(capsys, *base)
+    rc, out, _ = run_command(capsys, *base)
     plain = json.loads(out)["metrics"]
-    rc, out, _ = run_main(capsys, *base, "--antijerk-gain", "2")
+    rc, out, _ = run_command(capsys, *base, "--antijerk-gain", "2")
     ctrl = json.loads(out)
     assert rc == 0 and "energy_balance" in ctrl
     ctrl = ctrl["metrics"]
@@ -88,7 +82,7 @@ def test_metrics_with_the_anti_jerk_controller(capsys):
 
 def test_campbell_json_plot_and_text(tmp_path, capsys):
     png = tmp_path / "campbell.png"
-    rc, out, _ = run_main(
+    rc, out, _ = run_command(
         capsys, "campbell", "--lash", "gearbox=0.01",
         "--rpm-min", "1000", "--rpm-max", "6000", "--points", "11", "--json", "--plot", png,
     )
@@ -102,7 +96,7 @@ def test_campbell_json_plot_and_text(tmp_path, capsys):
         assert_allclose(c["frequency_hz"], c["order"] * c["speed_rpm"] / 60.0, rtol=1e-12)
     assert max(freqs) > 100  # the gear mesh mode in contact
     assert png.read_bytes()[:4] == b"\x89PNG"
-    rc, out, _ = run_main(capsys, "campbell", "--cylinders", "6", "--points", "5")
+    rc, out, _ = run_command(capsys, "campbell", "--cylinders", "6", "--points", "5")
     assert rc == 0 and "orders 3, 6, 9" in out
 
 
@@ -116,7 +110,7 @@ def test_campbell_json_plot_and_text(tmp_path, capsys):
     ],
 )
 def test_user_errors(args, message, capsys):
-    rc, _, err = run_main(capsys, *args)
+    rc, _, err = run_command(capsys, *args)
     assert rc == 2
     assert message in err
     assert len(err.strip().splitlines()) == 1
