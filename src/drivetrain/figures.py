@@ -218,17 +218,12 @@ class FigureProcess:
         self.close()
 
 
-def _stop(signum: int, frame) -> None:
-    from drivetrain.io.atomic import remove_temporaries
-
-    remove_temporaries()
-    os._exit(128 + signum)
-
-
 def _serve() -> int:
     """The second process of :class:`FigureProcess`: read, draw, save, reply."""
+    from drivetrain.io.atomic import exit_at_once
+
     for s in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(s, _stop)
+        signal.signal(s, exit_at_once)
     # the imports are this process's head start on the command's computing
     import matplotlib.backends.backend_agg  # noqa: F401
     import matplotlib.figure  # noqa: F401

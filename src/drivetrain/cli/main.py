@@ -12,13 +12,12 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
-import os
 import signal
 import sys
 import threading
 
 from drivetrain.errors import DrivetrainError
-from drivetrain.io import remove_temporaries
+from drivetrain.io import exit_at_once, remove_temporaries
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -110,13 +109,9 @@ _STOPPED = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated"}
 def _on_signal(signum: int, frame) -> None:
     """Remove the temporary outputs, then unwind (a second signal ends the process at once)."""
     remove_temporaries()
-    signal.signal(signum, _at_once)
+    signal.signal(signum, exit_at_once)
     raise _Interrupted(signum)
 
-
-def _at_once(signum: int, frame) -> None:
-    remove_temporaries()
-    os._exit(128 + signum)
 
 
 @contextlib.contextmanager

@@ -4,6 +4,7 @@ from drivetrain._lazy import lazy_names
 from drivetrain.io.atomic import (
     atomic_output,
     check_writable_folder,
+    exit_at_once,
     remove_temporaries,
     temporaries,
     write_bytes,
@@ -18,6 +19,7 @@ __all__ = [
     "atomic_output",
     "csv_text",
     "check_writable_folder",
+    "exit_at_once",
     "remove_temporaries",
     "temporaries",
     "write_bytes",

@@ -28,6 +28,7 @@ __all__ = [
     "write_text",
     "temporaries",
     "remove_temporaries",
+    "exit_at_once",
     "check_writable_folder",
 ]
 
@@ -147,6 +148,13 @@ def remove_temporaries() -> None:
     for name in list(_IN_FLIGHT):
         with contextlib.suppress(OSError):
             os.unlink(name)
+
+
+def exit_at_once(signum: int, frame) -> None:
+    """A signal handler that removes the temporary files in flight and ends the process
+    with status 128 + `signum`, unwinding nothing."""
+    remove_temporaries()
+    os._exit(128 + signum)
 
 
 def check_writable_folder(folder: str | os.PathLike[str], what: str) -> Path:
