@@ -10,10 +10,10 @@ so that nothing is answered from a result cache:
 * a control change in the page, in the system's Chromium driven by Playwright, from
   pressing Enter in a parameter box until the time plot is redrawn (plotly's
   ``afterplot``), and until both plots are and the modes table shows the new design
-  (the server's callback, the JSON of two figures and three tables, and the
+  (the page's two requests, the JSON of two figures and three tables, and the
   drawing); left out where there is no Chromium or no playwright;
-* the server's share of a control change, in this process: the callback's work
-  and the JSON of what it returns.
+* the server's share of a control change, in this process: both parts' work
+  (``/api/page/response`` and ``/api/page/analysis``) and their JSON.
 
 Baselines in the same run: a ``drivetrain simulate --json`` process for a new
 ``--set`` value (what answering by the command line costs) and one LSODA run of the
@@ -70,7 +70,7 @@ def api_times(base: str, path: str, repeat: int, offset: float) -> list[float]:
 # the time at which each graph last finished drawing (plotly's afterplot event)
 HOOK = """() => { window.__drawn = {};
   for (const id of ['time-plots', 'bode-plot']) {
-    const g = document.querySelector('#' + id + ' .js-plotly-plot');
+    const g = document.getElementById(id);
     g.on('plotly_afterplot', () => { window.__drawn[id] = performance.now(); });
   } }"""
 DRAWN = ("t => ['time-plots', 'bode-plot'].every(id => (window.__drawn[id] || 0) > t)"
@@ -94,11 +94,11 @@ def browser_times(base: str, repeat: int) -> tuple[list[float], list[float]] | s
         page.goto(base)
         page.wait_for_selector("#modes td", timeout=60_000)
         page.wait_for_function(
-            "() => ['time-plots', 'bode-plot'].every(id => { const g = document.querySelector("
-            "'#' + id + ' .js-plotly-plot'); return !!(g && g.data && g.data.length); })",
+            "() => ['time-plots', 'bode-plot'].every(id => { const g = document.getElementById("
+            "id); return !!(g.data && g.data.length); })",
             timeout=60_000)
         page.evaluate(HOOK)
-        box = page.locator("input[id*='\"clutch.stiffness\"']")
+        box = page.locator("input[name='clutch.stiffness']")
         for k in range(repeat + 1):
             box.fill(str(600 + 10 * k))
             t0 = page.evaluate("() => { window.__modes = document.querySelector('#modes')"
@@ -114,11 +114,9 @@ def browser_times(base: str, repeat: int) -> tuple[list[float], list[float]] | s
 
 
 def server_times(repeat: int) -> list[float]:
-    """The server's share of a control change: both callbacks' work and their JSON."""
-    import plotly.io.json
-
+    """The server's share of a control change: both parts' work and their JSON."""
     from drivetrain.app import Study, create_app
-    from drivetrain.app.page import page_update
+    from drivetrain.app.page import _json_safe, page_update
 
     study = Study()
     create_app(study)  # warms the kernels as the server does
@@ -134,7 +132,7 @@ def server_times(repeat: int) -> list[float]:
         query = [("clutch.stiffness", 610.0 + 10 * k)]
         t = time.perf_counter()
         for part in ("response", "analysis"):
-            plotly.io.json.to_json_plotly(page_update(study, query, baseline_of, part))
+            json.dumps(_json_safe(page_update(study, query, baseline_of, part)))
         if k:
             out.append(time.perf_counter() - t)
     return out

@@ -14,7 +14,7 @@ import pytest
 @pytest.fixture(scope="module")
 def app_server():
     """URL of ``drivetrain app --no-open --port 0`` (the default host, 127.0.0.1)."""
-    pytest.importorskip("dash", reason="the app needs the app extra (dash)")
+    pytest.importorskip("flask", reason="the app needs the app extra (flask, plotly)")
     proc = subprocess.Popen(
         [sys.executable, "-m", "drivetrain.cli.main", "app", "--no-open", "--port", "0"],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=dict(os.environ),

@@ -24,7 +24,7 @@ from numpy.testing import assert_allclose
 from cli_helpers import run_command
 from drivetrain.cli.main import main
 
-pytest.importorskip("dash", reason="the app needs the app extra (dash)")
+pytest.importorskip("flask", reason="the app needs the app extra (flask, plotly)")
 
 
 def get(url: str, path: str, query=()) -> tuple[int, dict | str]:
@@ -133,7 +133,7 @@ def test_twenty_concurrent_requests_all_succeed(app_server):
 
 def test_the_page_loads_nothing_from_outside(app_server):
     status, page = get(app_server, "/")
-    assert status == 200 and "react-entry-point" in page
+    assert status == 200 and 'id="time-plots"' in page
     assert not re.search(r"https?://", page), "the page names an external URL"
     sources = re.findall(r'<(?:script|link)[^>]*(?:src|href)="([^"]+)"', page)
     assert sources, "the page loads its scripts"
@@ -216,6 +216,67 @@ def test_the_page_update_compares_with_the_baseline():
     assert_allclose(float(shuffle[6]), base["damping_ratio"], rtol=1e-3)
 
 
+def test_the_page_parts_plot_what_the_api_simulates(app_server):
+    """The page's own requests: the plotted current design is the run of
+    /api/simulate (every k-th sample), the modes table that of /api/modes."""
+    query = {"driveshaft.damping": 400, "t_end": 2.0}
+    status, doc = get(app_server, "/api/page/response", query)
+    assert status == 200 and doc["error"] == ""
+    trace = next(t for t in doc["time"]["data"]
+                 if t["meta"] == {"output": "vehicle_acceleration", "design": "current"})
+    _, sim = get(app_server, "/api/simulate", query)
+    time = np.array(sim["columns"]["time_s"])
+    k = round(trace["x"][1] / (time[1] - time[0]))
+    assert_allclose(trace["x"], time[::k], rtol=1e-12)
+    assert_allclose(trace["y"], sim["columns"]["vehicle_acceleration_m_s2"][::k], rtol=1e-9)
+    assert any(t["meta"]["design"] == "baseline" for t in doc["time"]["data"])
+    status, doc = get(app_server, "/api/page/analysis", query)
+    _, modes = get(app_server, "/api/modes", query)
+    assert status == 200
+    assert [row[1] for row in doc["modes"]] == [m["name"] for m in modes["modes"]]
+    assert_allclose([float(row[3]) for row in doc["modes"]],
+                    [m["natural_frequency_hz"] for m in modes["modes"]], rtol=1e-3)
+
+
+@pytest.mark.parametrize("path", ["/api/page/response", "/api/page/analysis", "/api/csv",
+                                  "/api/toml"])
+def test_the_page_requests_refuse_a_bad_design_with_the_cli_message(app_server, capsys, path):
+    status, doc = get(app_server, path, {"clutch.stiffness": -1})
+    rc, _, err = run_command(capsys, "simulate", "--set", "clutch.stiffness=-1")
+    assert status == 400 and rc == 2
+    assert err == f"drivetrain simulate: error: {doc['error']}\n"
+
+
+def test_an_unknown_page_part_is_not_found(app_server):
+    status, doc = get(app_server, "/api/page/everything")
+    assert status == 404 and "expected response or analysis" in doc["error"]
+
+
+def test_the_downloads_are_the_cli_csv_and_a_loadable_toml(app_server, tmp_path, capsys):
+    query = {"clutch.damping": 20, "t_end": 2.0}
+    url = app_server.rstrip("/") + "/api/csv?" + urllib.parse.urlencode(query)
+    with urllib.request.urlopen(url, timeout=60) as reply:
+        assert reply.headers["Content-Disposition"] == (
+            'attachment; filename="clutch-driveshaft_tip-in.csv"')
+        (tmp_path / "app.csv").write_bytes(reply.read())
+    want = tmp_path / "cli.csv"
+    rc, _, _ = run_command(capsys, "simulate", "--set", "clutch.damping=20", "--t-end", "2",
+                           "--out", want)
+    assert rc == 0
+    a, b = read_csv(tmp_path / "app.csv"), read_csv(want)
+    assert list(a) == list(b)
+    for name in b:
+        assert_allclose(a[name], b[name], rtol=1e-5, atol=1e-5 * np.max(np.abs(b[name])))
+    status, text = get(app_server, "/api/toml", query)
+    assert status == 200
+    (tmp_path / "design.toml").write_text(text)
+    rc, out, _ = run_command(capsys, "modes", "--json", "--vehicle", tmp_path / "design.toml")
+    _, ref, _ = run_command(capsys, "modes", "--json", "--set", "clutch.damping=20")
+    assert rc == 0
+    assert_allclose([m["damping_ratio"] for m in json.loads(out)["modes"]],
+                    [m["damping_ratio"] for m in json.loads(ref)["modes"]], rtol=1e-12)
+
+
 def _json_run(args):
     import contextlib
     import io
@@ -245,17 +306,17 @@ needs_chromium = pytest.mark.skipif(
 # the current design's vehicle acceleration as plotted (each trace names its output and
 # design in its meta)
 CURRENT_ACCELERATION = (
-    "() => { const g = document.querySelector('#time-plots .js-plotly-plot');"
+    "() => { const g = document.getElementById('time-plots');"
     " const t = g.data.find(d => d.meta.output === 'vehicle_acceleration'"
     " && d.meta.design === 'current'); return t.y; }"
 )
 
 
-# true once the time plot holds the current design (the two callbacks answer in either
-# order: the modes table may be there first)
+# true once the time plot holds the current design (the page's two requests answer in
+# either order: the modes table may be there first)
 PLOTTED = (
-    "() => { const g = document.querySelector('#time-plots .js-plotly-plot');"
-    " return !!(g && g.data && g.data.some(d => d.meta && d.meta.design === 'current')); }"
+    "() => { const g = document.getElementById('time-plots');"
+    " return !!(g.data && g.data.some(d => d.meta && d.meta.design === 'current')); }"
 )
 
 
@@ -265,9 +326,9 @@ def modes_text(page) -> str:
 
 def set_parameter(page, name: str, value: float) -> None:
     """Type a value into a parameter's box and wait for the modes table and the time plot
-    (two callbacks) to change."""
+    (two requests) to change."""
     before, plotted = modes_text(page), page.evaluate(CURRENT_ACCELERATION)
-    box = page.locator(f"input[id*='\"{name}\"']")
+    box = page.locator(f"input[name='{name}']")
     box.fill(str(value))
     box.press("Enter")
     page.wait_for_function("t => document.querySelector('#modes').innerText !== t",
@@ -314,25 +375,44 @@ def test_in_a_browser_moving_a_parameter_changes_the_plots_and_the_modes(app_ser
                             [m["natural_frequency_hz"] for m in expected["modes"]], rtol=1e-3)
             assert modes_text(first) != before_modes
 
+            # the download button saves the current design's run
+            with first.expect_download() as download:
+                first.click("#download-csv")
+            assert download.value.suggested_filename == "clutch-driveshaft_tip-in.csv"
+            saved = read_csv(Path(download.value.path()))
+            _, run = get(app_server, "/api/simulate", {"clutch.stiffness": 800})
+            assert_allclose(saved["vehicle_acceleration_m_s2"],
+                            run["columns"]["vehicle_acceleration_m_s2"], rtol=1e-6, atol=1e-8)
+
             # a second session changes its own design only
             first_modes = modes_text(first)
             set_parameter(other, "driveshaft.damping", 400)
             assert modes_text(other) != before_modes
             assert modes_text(first) == first_modes
-            assert first.locator("input[id*='\"driveshaft.damping\"']").input_value() == "200"
-            assert other.locator("input[id*='\"clutch.stiffness\"']").input_value() == "500"
+            assert first.locator("input[name='driveshaft.damping']").input_value() == "200"
+            assert other.locator("input[name='clutch.stiffness']").input_value() == "500"
             assert first.evaluate(CURRENT_ACCELERATION) == after_plot
 
             shot = Path(os.environ.get("DRIVETRAIN_APP_SCREENSHOT", tmp_path / "app.png"))
             first.screenshot(path=str(shot))
             assert shot.read_bytes()[:4] == b"\x89PNG"
 
+            # lash on and a tip-out: the run crosses the free play
+            first.check("#lash_on")
+            first.select_option("#maneuver", "tip-out")
+            first.wait_for_function(
+                "() => /tip-out.*lash at driveshaft 0.05 rad, [1-9]\\d* regime changes/"
+                ".test(document.getElementById('summary').innerText)", timeout=60_000)
+
             first.click("#reset")
             first.wait_for_function("t => document.querySelector('#modes').innerText === t",
                                     arg=before_modes, timeout=20_000)
             first.wait_for_function(f"y => ({CURRENT_ACCELERATION})()[200] === y",
                                     arg=before_plot[200], timeout=20_000)
-            assert first.locator("input[id*='\"clutch.stiffness\"']").input_value() == "500"
+            assert first.locator("input[name='clutch.stiffness']").input_value() == "500"
+            assert not first.is_checked("#lash_on")
+            assert first.input_value("#maneuver") == "tip-in"
+            assert "regime changes" not in first.inner_text("#summary")
             assert hosts == {host}, f"the page fetched from {hosts - {host}}"
         finally:
             browser.close()

@@ -1,8 +1,8 @@
 """The study app: a local web page to move a design's parameters and see its response.
 
 :class:`Study` computes (time response, modes, Bode, metrics) for one design and
-manoeuvre at a time; :func:`create_app` serves it as a Dash page with a JSON API
-(``drivetrain app``, docs/app.md). Dash is in the ``app`` extra.
+manoeuvre at a time; :func:`create_app` serves it as a page with a JSON API
+(``drivetrain app``, docs/app.md). Flask and plotly are in the ``app`` extra.
 """
 
 from drivetrain.app.study import Request, Study
@@ -11,7 +11,7 @@ __all__ = ["Request", "Study", "create_app"]
 
 
 def create_app(study):
-    """The Dash application of a study (:func:`drivetrain.app.page.create_app`)."""
+    """The Flask application of a study (:func:`drivetrain.app.page.create_app`)."""
     from drivetrain.app.page import create_app as create
 
     return create(study)

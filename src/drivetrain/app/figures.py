@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from drivetrain.app.study import finite_list
+
 __all__ = [
     "MAX_PLOT_POINTS",
     "TIME_PANELS",
@@ -45,7 +47,7 @@ def _series(result, name: str):
     sig = result.signals[name]
     k = _stride(len(result.time))
     y = np.asarray(sig.to_display(result.outputs[name]), dtype=float)[::k]
-    return np.asarray(result.time, dtype=float)[::k].tolist(), y.tolist(), sig
+    return finite_list(np.asarray(result.time, dtype=float)[::k]), finite_list(y), sig
 
 
 def time_figure(current, baseline) -> dict:

@@ -32,13 +32,13 @@ def run(args) -> int:
 
     if not 0 <= args.port <= 65535:
         raise ParameterError(f"--port {args.port}: expected a port number from 0 to 65535")
-    try:
-        from drivetrain.app import create_app
-    except ImportError:  # pragma: no cover - dash is in the app extra
+    from importlib.util import find_spec
+
+    if find_spec("flask") is None or find_spec("plotly") is None:  # pragma: no cover
         raise ParameterError(
-            "drivetrain app needs dash: pip install 'drivetrain[app]'"
-        ) from None
-    from drivetrain.app import Study
+            "drivetrain app needs flask and plotly: pip install 'drivetrain[app]'"
+        )
+    from drivetrain.app import Study, create_app
     from drivetrain.cli.common import parse_sets
 
     study = Study(args.model, args.vehicle, args.gear, parse_sets(args.set))
@@ -48,11 +48,12 @@ def run(args) -> int:
 
 
 def serve(app, host: str, port: int, *, open_browser: bool = False, ready=None) -> None:
-    """Serve a Dash app on ``host:port`` until interrupted (threads: one per request).
+    """Serve the app on ``host:port`` until interrupted (threads: one per request).
 
     Parameters
     ----------
-    app : dash.Dash
+    app : flask.Flask
+        A WSGI application (:func:`drivetrain.app.create_app`).
     host : str
         The one address listened on.
     port : int
@@ -69,7 +70,7 @@ def serve(app, host: str, port: int, *, open_browser: bool = False, ready=None) 
     from drivetrain.errors import DrivetrainError
 
     try:
-        server = make_server(host, port, app.server, threaded=True)
+        server = make_server(host, port, app, threaded=True)
     except (OSError, SystemExit) as exc:
         reason = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
         raise DrivetrainError(f"--host {host} --port {port}: cannot listen there ({reason})") \
