@@ -305,29 +305,24 @@ class Study:
 
     # -- computations ---------------------------------------------------------------
     def simulate(self, req: Request):
-        """(model, TimeResult) of a request, as ``drivetrain simulate`` runs it."""
-        from drivetrain.cli.metrics_cmd import (
-            controller_from_args,
-            nonlinear_model_from_args,
-            uses_nonlinear,
-        )
+        """(model, TimeResult) of a request, as ``drivetrain simulate`` runs it: with
+        lash a model with non-linear elements; otherwise the linear model on its
+        compiled kernel, except where the manoeuvre needs a slipping clutch (a launch,
+        which :func:`~drivetrain.simulation.simulate` runs with regime switching)."""
         from drivetrain.cli.simulate_cmd import maneuver_from_args
-
-        args = req.args()
-        maneuver = maneuver_from_args(args)
         from drivetrain.simulation import simulate
 
-        if uses_nonlinear(args, maneuver):
-            args.vehicle = self.parameters(req)
-            args.set = []
-            model = nonlinear_model_from_args(args, clutch=maneuver.name == "launch")
-            result = simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
-                              controller=controller_from_args(args))
-            return model, result
+        maneuver = maneuver_from_args(req.args())
+        if req.lash:
+            from drivetrain.nonlinear import build_nonlinear_model
+
+            model = build_nonlinear_model(req.model, self.parameters(req), req.gear,
+                                          lash=req.lash)
+            return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL)
         model = self.model_of(req)
-        result = simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
-                          backend=_backend())
-        return model, result
+        backend = "scipy" if maneuver.needs_clutch_slip else _backend()
+        return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
+                               backend=backend)
 
     def simulation_document(self, req: Request) -> dict:
         """``{"columns": {...}, "metrics": {...}, "units": {...}}`` of a request.

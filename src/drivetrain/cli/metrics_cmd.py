@@ -18,9 +18,9 @@ __all__ = [
     "add_parser",
     "run",
     "add_nonlinear_options",
+    "has_nonlinear_elements",
     "parse_lash",
     "nonlinear_model_from_args",
-    "uses_nonlinear",
     "simulate_from_args",
     "json_number",
 ]
@@ -88,24 +88,18 @@ def add_nonlinear_options(p) -> None:
     )
 
 
-def uses_nonlinear(args, maneuver) -> bool:
-    """True when the options need the non-linear simulation."""
-    return bool(
-        args.lash
-        or maneuver.name == "launch"
-        or args.clutch_slip
-        or args.clamp_force is not None
-        or args.antijerk_gain
-        or args.antijerk_tau
-    )
+def has_nonlinear_elements(args) -> bool:
+    """True when the options name non-linear elements of the model (lash, clutch
+    friction); a launch and the anti-jerk controller are the simulation's to handle."""
+    return bool(args.lash or args.clutch_slip or args.clamp_force is not None)
 
 
-def nonlinear_model_from_args(args, *, clutch: bool = False):
+def nonlinear_model_from_args(args):
     """The non-linear model the options describe."""
     from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model
 
     friction = None
-    if clutch or args.clutch_slip or args.clamp_force is not None:
+    if args.clutch_slip or args.clamp_force is not None:
         force = {} if args.clamp_force is None else {"clamp_force": args.clamp_force}
         friction = ClutchFrictionParameters(**force)
     return build_nonlinear_model(
@@ -150,17 +144,13 @@ def _simulate(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    if uses_nonlinear(args, maneuver):
-        model = nonlinear_model_from_args(args, clutch=maneuver.name == "launch")
-        controller, progress = controller_from_args(args), None
-    else:
-        model, controller = numeric_model_from_args(args), None
-        progress = SimulationProgress(
-            f"drivetrain {getattr(args, 'command', 'simulate')}", args.t_end
-        )
+    model = (nonlinear_model_from_args(args) if has_nonlinear_elements(args)
+             else numeric_model_from_args(args))
+    progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}",
+                                  args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
-                          progress=progress, controller=controller)
+                          progress=progress, controller=controller_from_args(args))
     finally:
         if progress is not None:
             progress.close()

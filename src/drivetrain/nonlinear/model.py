@@ -10,7 +10,7 @@ smooth; :mod:`drivetrain.nonlinear.elements` describes their regimes.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -35,7 +35,7 @@ from drivetrain.nonlinear.numeric import PhaseSystem
 from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE, EnginePulsation, add_pulsation
 from drivetrain.parameters import VehicleParameters, load_vehicle
 
-__all__ = ["NonlinearModel", "build_nonlinear_model", "CLUTCH"]
+__all__ = ["NonlinearModel", "build_nonlinear_model", "with_clutch_friction", "CLUTCH"]
 
 #: Key of the clutch in regime reports.
 CLUTCH = "clutch"
@@ -429,6 +429,15 @@ class NonlinearModel:
         if self.pulsation is not None:
             parts.append(f"pulsation({self.pulsation.cylinders} cyl)")
         return f"NonlinearModel({', '.join(parts)})"
+
+
+def with_clutch_friction(model: NonlinearModel) -> NonlinearModel:
+    """The model itself if its clutch can slip, else the same model with the clutch
+    faces of :class:`ClutchFrictionParameters` (what a launch needs)."""
+    if model.clutch_friction is not None:
+        return model
+    config = replace(model._config, clutch_friction=ClutchFrictionParameters())
+    return NonlinearModel(model.name, model.vehicle, model.gear, config)
 
 
 def _first_guess(el: NonlinearElement) -> str:

@@ -276,8 +276,9 @@ class Launch(Maneuver):
     rises linearly from 0 to ``throttle`` [%] over ``throttle_duration`` [s]. The
     clutch's clamp force rises from zero to full over ``clutch_duration`` [s] from
     ``clutch_start`` [s], as the smooth pedal release ``3 s^2 - 2 s^3`` (a step when
-    the duration is zero). Simulate it with
-    :func:`drivetrain.nonlinear.simulate_nonlinear` on a model whose clutch can slip.
+    the duration is zero). :func:`drivetrain.simulation.simulate` runs it on a model
+    whose clutch can slip, giving a model without one the faces of
+    :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`.
     """
 
     needs_clutch_slip = True

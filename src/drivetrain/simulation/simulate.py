@@ -96,6 +96,36 @@ def _is_nonlinear(model) -> bool:
     return module is not None and isinstance(model, module.NonlinearModel)
 
 
+def _with_regimes(model, maneuver: Maneuver):
+    """The model a run needs: a clutch that can slip for a manoeuvre that needs one
+    (a launch), and the regime-switching loop for an engine-torque controller.
+
+    A linear named model becomes the same design with non-linear elements (the clutch
+    faces of :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`
+    where the manoeuvre needs them); a non-linear model without clutch friction gets
+    those faces. Any other model is returned as it is.
+    """
+    from drivetrain.nonlinear import build_nonlinear_model
+    from drivetrain.nonlinear.model import with_clutch_friction
+
+    if _is_nonlinear(model):
+        return with_clutch_friction(model) if maneuver.needs_clutch_slip else model
+    from drivetrain.models import MODEL_NAMES
+
+    if model.name not in MODEL_NAMES:
+        need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
+                if maneuver.needs_clutch_slip else "an engine-torque controller needs regimes")
+        raise ParameterError(
+            f"model {model.name!r}: {need}, which drivetrain adds to the named models "
+            f"({', '.join(MODEL_NAMES)}) only"
+        )
+    from drivetrain.components.clutch_friction import ClutchFrictionParameters
+
+    friction = ClutchFrictionParameters() if maneuver.needs_clutch_slip else None
+    return build_nonlinear_model(model.name, model.vehicle, model.gear,
+                                 clutch_friction=friction)
+
+
 def _numeric(model):
     """The numeric system of a model (a NumericModel is its own)."""
     return getattr(model, "numeric", model)
@@ -171,7 +201,10 @@ def simulate(
     The one entry point for every model: a model with non-linear elements (lash, a
     slipping clutch; :func:`drivetrain.nonlinear.build_nonlinear_model`) runs with
     regime switching (:func:`drivetrain.nonlinear.simulate_nonlinear`), every other
-    on the model's numeric system.
+    on the model's numeric system. What the run needs is decided here: a manoeuvre
+    that needs a slipping clutch (a launch) runs the model with the clutch faces of
+    :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`, and a
+    controller runs it with regime switching.
 
     Parameters
     ----------
@@ -203,10 +236,11 @@ def simulate(
         Largest number of integrator steps of the whole run (accepted steps with
         scipy, accepted and rejected with the compiled backend).
     progress : callable, optional
-        Scipy backend: called with the time reached [s] after every step.
+        Scipy backend, model without regimes: called with the time reached [s] after
+        every step.
     controller : AntiJerkController, optional
-        Engine-torque control between the driver's demand and the engine; a
-        non-linear model's option (:func:`drivetrain.nonlinear.simulate_nonlinear`).
+        Engine-torque control between the driver's demand and the engine
+        (:func:`drivetrain.nonlinear.simulate_nonlinear`).
 
     Returns
     -------
@@ -224,6 +258,8 @@ def simulate(
         gives the time reached and the state there).
     """
     maneuver = maneuver or TipIn()
+    if maneuver.needs_clutch_slip or controller is not None:
+        model = _with_regimes(model, maneuver)
     if _is_nonlinear(model):
         if backend != "scipy":
             raise ParameterError(
@@ -237,11 +273,6 @@ def simulate(
             rtol=1e-9 if rtol is None else rtol, atol=1e-9 if atol is None else atol,
             method="LSODA" if method in (None, "auto") else method,
             controller=controller, initial_state=initial_state,
-        )
-    if controller is not None:
-        raise ParameterError(
-            "controller: the anti-jerk controller acts on a model with non-linear "
-            "elements; build it with drivetrain.nonlinear.build_nonlinear_model"
         )
     t_end = _positive("t_end", t_end)
     dt = _positive("dt", dt)
@@ -259,12 +290,6 @@ def simulate(
         raise ParameterError(f"max_steps = {max_steps!r} must be an integer >= 1")
     if dt > t_end:
         raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
-    if maneuver.needs_clutch_slip:
-        raise ParameterError(
-            f"the {maneuver.name} manoeuvre needs a slipping clutch: simulate a model with "
-            "clutch friction (drivetrain.nonlinear.build_nonlinear_model(..., "
-            "clutch_friction=ClutchFrictionParameters()); the command line does so by itself)"
-        )
     segments = maneuver.segments(t_end)
     if isinstance(v0, bool) or not isinstance(v0, int | float) or not math.isfinite(v0) or v0 < 0:
         raise ParameterError(

@@ -1,18 +1,12 @@
-"""The linear paths refuse a standing start, which needs a slipping clutch."""
+"""The sweep refuses a standing start, which needs a slipping clutch (simulate gives a
+linear model one: tests/unit/simulation/test_simulation_one_entry.py)."""
 
 import numpy as np
 import pytest
 
 from drivetrain.errors import ParameterError
-from drivetrain.models import build_model
-from drivetrain.simulation import Launch, simulate
+from drivetrain.simulation import Launch
 from drivetrain.sweep import make_design, parse_vary, run_sweep
-
-
-def test_linear_simulate_rejects_a_launch():
-    """Guards against a silent, meaningless launch through a locked clutch."""
-    with pytest.raises(ParameterError, match="slipping clutch"):
-        simulate(build_model(), Launch(), v0=0.0, t_end=3.0)
 
 
 def test_sweep_rejects_a_launch():

@@ -26,13 +26,52 @@ def test_a_nonlinear_model_gives_the_result_of_simulate_nonlinear(lash_model):
 def test_options_that_a_model_kind_has_not_are_refused(lash_model):
     with pytest.raises(ParameterError, match="backend = 'compiled'"):
         simulate(lash_model, TipIn(), t_end=1.5, backend="compiled")
+    with pytest.raises(ParameterError, match="backend = 'compiled'"):
+        simulate(build_model("clutch"), Launch(), t_end=1.5, backend="compiled")
+
+
+def test_simulate_gives_a_launch_the_slipping_clutch_it_needs():
+    """The library, not its caller, decides that a launch needs clutch friction: a
+    linear model's launch is that of the same design with the default clutch faces."""
+    from drivetrain.nonlinear import ClutchFrictionParameters
+
+    one = simulate(build_model("clutch"), Launch(), v0=0.0, t_end=2.0)
+    other = simulate(build_nonlinear_model("clutch", clutch_friction=ClutchFrictionParameters()),
+                     Launch(), v0=0.0, t_end=2.0)
+    np.testing.assert_array_equal(one.outputs["vehicle_acceleration"],
+                                  other.outputs["vehicle_acceleration"])
+    assert np.isfinite(one.lock_up_time)
+    # a lash model gets the faces too, and keeps its lash
+    lash = build_nonlinear_model("clutch", lash={"driveshaft": 0.02})
+    both = build_nonlinear_model("clutch", lash={"driveshaft": 0.02},
+                                 clutch_friction=ClutchFrictionParameters())
+    np.testing.assert_array_equal(
+        simulate(lash, Launch(), v0=0.0, t_end=2.0).outputs["driveshaft_twist"],
+        simulate(both, Launch(), v0=0.0, t_end=2.0).outputs["driveshaft_twist"])
+
+
+def test_a_controller_on_a_linear_model_runs_with_regime_switching():
     from drivetrain.control import AntiJerkController
 
-    with pytest.raises(ParameterError, match="controller"):
-        simulate(build_model("clutch"), TipIn(), t_end=1.5,
-                 controller=AntiJerkController(gain=1.0, time_constant=0.05))
-    with pytest.raises(ParameterError, match="clutch_friction"):
-        simulate(build_model("clutch"), Launch(), t_end=1.5)
+    control = AntiJerkController(gain=1.0, time_constant=0.05)
+    one = simulate(build_model("clutch"), TipIn(), t_end=1.5, controller=control)
+    other = simulate(build_nonlinear_model("clutch"), TipIn(), t_end=1.5, controller=control)
+    np.testing.assert_array_equal(one.outputs["vehicle_acceleration"],
+                                  other.outputs["vehicle_acceleration"])
+    plain = simulate(build_model("clutch"), TipIn(), t_end=1.5)
+    assert np.max(np.abs(one.outputs["vehicle_acceleration"]
+                         - plain.outputs["vehicle_acceleration"])) > 1e-3
+
+
+def test_a_custom_driveline_launch_is_refused_with_the_reason():
+    from drivetrain.models.custom import build_custom_model
+
+    chain = build_custom_model(
+        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 1}), ("final_drive", {}),
+         ("shaft", {"role": "drive"}), ("wheel", {}), ("vehicle", {})],
+        vehicle="textbook", name="my-chain")
+    with pytest.raises(ParameterError, match="'my-chain'.*clutch that can slip.*named models"):
+        simulate(chain, Launch(), v0=0.0, t_end=2.0)
 
 
 def test_a_constant_demand_is_the_steady_mode_of_the_torque_law(lash_model):
