@@ -71,6 +71,20 @@ def test_api_simulate_has_the_columns_and_metrics_of_the_cli(app_server, tmp_pat
         assert_allclose(doc["metrics"][key], metrics[key], rtol=1e-4, err_msg=key)
 
 
+def test_api_launch_is_the_cli_launch(app_server, tmp_path, capsys):
+    """A launch runs with a slipping clutch in the app as on the command line."""
+    query = {"maneuver": "launch", "v0": 0, "t_end": 3.0}
+    status, doc = get(app_server, "/api/simulate", query)
+    assert status == 200 and doc["metrics"] is None
+    out = tmp_path / "launch.csv"
+    rc, _, _ = run_command(capsys, "simulate", "--maneuver", "launch", "--v0", "0", "--t-end",
+                           "3", "--out", out)
+    assert rc == 0
+    for name, values in read_csv(out).items():
+        assert_allclose(doc["columns"][name], values, rtol=1e-6,
+                        atol=1e-6 * np.max(np.abs(values)), err_msg=name)
+
+
 def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys):
     status, doc = get(app_server, "/api/modes", {"clutch.stiffness": 800, "gear": 2})
     assert status == 200
