@@ -85,14 +85,16 @@ const SHOW = {
 let asked = 0;  // number of the latest change
 const shown = {response: 0, analysis: 0};  // number of the change each part shows
 
-async function fetchPart(part, number, query) {
-  let doc;
+async function fetchPart(part, query) {
   try {
     const reply = await fetch(`/api/page/${part}?${query}`);
-    doc = await reply.json();
+    return await reply.json();
   } catch (err) {
-    doc = {error: `the server did not answer (${err})`};
+    return {error: `the server did not answer (${err})`};
   }
+}
+
+function showPart(part, number, doc) {
   if (number < shown[part]) return;  // a later change is shown already
   shown[part] = number;
   // both parts refuse a bad design with the same message: the response shows it
@@ -100,10 +102,14 @@ async function fetchPart(part, number, query) {
   if (!doc.error) SHOW[part](doc);
 }
 
-function update() {
+// Both parts are asked at once; the time plots are drawn first (what the change is
+// about), then the analysis: the browser draws one plot at a time.
+async function update() {
   const number = ++asked;
   const query = designQuery();
-  return Promise.all([fetchPart("response", number, query), fetchPart("analysis", number, query)]);
+  const analysis = fetchPart("analysis", query);
+  showPart("response", number, await fetchPart("response", query));
+  showPart("analysis", number, await analysis);
 }
 
 function reset() {
