@@ -4,14 +4,16 @@ The generated module holds only what is specific to the system:
 
 - ``derive(p, q)``: parameter-only subexpressions q of a segment's parameters p;
 - ``_rhs``, ``_jac``, ``_tgrad`` (all ``(t, x, p, q, out)``): the right-hand side,
-  its exact Jacobian and its partial derivative in time;
+  its exact Jacobian and its partial derivative in time (a plain module: no
+  ``_tgrad``, which only the compiled Rosenbrock method uses, and ``_jac`` only
+  where its caller asks for it);
 - ``_outputs_block`` and ``_monitors_block``: the outputs (all, or the monitored
   ones) at a block of grid points, and ``_monitor_coeffs``: the power-basis
   coefficients of affine monitored outputs over a step;
 - in a plain module, ``_constants(p, c)``: the system's parameter-only
   expressions (a model's energy weights), ``NCONST`` of them;
-- the constants ``NX``, ``NP``, ``NQ``, ``NOUT``, ``NMON``, ``MON_AFFINE``,
-  ``HAS_TIME`` and ``SYSTEM``, the module's handle
+- the constants ``NX``, ``NP``, ``NQ``, ``NOUT``, ``NMON``, ``MON_AFFINE``, and in a
+  kernel module ``HAS_TIME`` and ``SYSTEM``, the module's handle
   (:class:`drivetrain.compiled.binding.SystemHandle`);
 - the kernels callers use, each one line that binds an integrator of
   :mod:`drivetrain.compiled.integrators` to ``SYSTEM``: ``run_<method>``,
@@ -71,7 +73,7 @@ __all__ = [
 
 #: Part of every generated module, so that a change of the generator changes the
 #: hash of the source and therefore the cache entry.
-GENERATOR_VERSION = "11"
+GENERATOR_VERSION = "12"
 
 #: Modules of this package that a generated module runs (imports, directly or not).
 INTEGRATOR_MODULES = (
@@ -376,7 +378,8 @@ def _function(decorator: str, signature: str, doc: str, lines: list[str]) -> str
     return "\n".join(head + [f"def {signature}:", f'    """{doc}"""'] + lines) + "\n"
 
 
-def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
+def generate_source(system: SymbolicSystem, *, compiled: bool = True,
+                    jacobian: bool = True) -> str:
     """Python source of the kernel module of `system`.
 
     Parameters
@@ -384,17 +387,21 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
     system : SymbolicSystem
         Equations in internal symbols.
     compiled : bool
-        True: the numba kernel module.  False: the same functions of the system
-        (``derive``, ``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``) and
-        ``_constants`` as plain Python, without numba, monitors or integrators, for
-        scipy's integrators (:class:`drivetrain.compiled.plain.PlainSystem`).
-        (``derive``, ``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``) as plain
-        Python, without numba, monitors or integrators, for scipy's integrators
+        True: the numba kernel module.  False: the functions of the system that
+        scipy's integrators call (``derive``, ``_rhs``, ``_jac``,
+        ``_outputs_block``) and ``_constants`` as plain Python, without numba,
+        monitors, integrators or the time derivative
         (:class:`drivetrain.compiled.plain.PlainSystem`).  A system with inputs
         has them after the states in every signature (``_rhs(t, x, u, p, q, dx)``,
         ``_outputs_block(tt, k0, XT, UT, m, p, q, Y)`` with ``UT[k][r]`` the
         input k at point r) and one function per group; only a plain module has
         inputs or groups.
+    jacobian : bool
+        Whether a plain module has ``_jac``.  Deriving the Jacobian and its
+        common subexpressions is most of the generation time; a module whose
+        callers never evaluate it (the phases of a non-linear model: scipy's
+        methods run as fast on their own difference quotients) goes without.  A
+        kernel module always has it (the Rosenbrock method).
 
     Returns
     -------
@@ -403,12 +410,14 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
     """
     if compiled and (system.inputs or system.groups):
         raise ValueError("inputs and groups are written in plain modules only")
+    if compiled and not jacobian:
+        raise ValueError("a kernel module has the Jacobian: its Rosenbrock method needs it")
     nx = len(system.states)
     nout = len(system.outputs)
     f = sympy.Matrix(system.rhs)
-    jac = f.jacobian(sympy.Matrix(system.states))
-    tgrad = list(f.diff(system.time))
-    jac_entries = [(i, j) for i in range(nx) for j in range(nx)]
+    jac_entries = [(i, j) for i in range(nx) for j in range(nx)] if jacobian else []
+    jac = f.jacobian(sympy.Matrix(system.states)) if jacobian else None
+    tgrad = list(f.diff(system.time)) if compiled else []
     affine = _monitor_coefficients(system) if compiled else None
     nmon = len(system.monitors)
     # The functions called at every stage or grid point memoise exponentials and
@@ -504,9 +513,8 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
         f"NOUT = {nout}",
         f"NMON = {nmon}",
         f"MON_AFFINE = {bool(affine)}",
-        f"HAS_TIME = {any(e != 0 for e in tgrad)}",
-        *(["SYSTEM = SystemHandle(__name__)"] if compiled
-          else [f"NCONST = {len(system.constants)}"]),
+        *([f"HAS_TIME = {any(e != 0 for e in tgrad)}", "SYSTEM = SystemHandle(__name__)"]
+          if compiled else [f"NCONST = {len(system.constants)}"]),
         "",
         _function(leaf, "derive(p, q)",
                   "Parameter-only subexpressions, once per segment.",
@@ -514,14 +522,18 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True) -> str:
                   + [f"    q[{slot}] = math.nan" for _, _, _, slot in memo]),
         _function(leaf, f"_rhs(t, {xu}, p, q, dx)", "Right-hand side dx/dt = f(t, x, p).",
                   body(g_rhs, [f"dx[{i}]" for i in range(nx)])),
-        _function(leaf, f"_jac(t, {xu}, p, q, J)", "Exact Jacobian J[i, j] = d f_i / d x_j.",
-                  body(g_jac, [f"J[{i}, {j}]" for i, j in jac_entries], zero_dirac=True)),
-        _function(leaf, f"_tgrad(t, {xu}, p, q, ft)", "Partial derivative d f / d t.",
-                  body(g_tgrad, [f"ft[{i}]" for i in range(nx)], zero_dirac=True)),
-        _function(leaf, f"_outputs_block(tt, k0, {xtu}, m, p, q, Y)",
-                  "Outputs Y[k0 + r] = g(tt[k0 + r], XT[:, r], p) for r < m.",
-                  block_body(g_out, [yk.format(i=i) for i in range(nout)], "Y")),
     ]
+    if jacobian:
+        parts.append(_function(
+            leaf, f"_jac(t, {xu}, p, q, J)", "Exact Jacobian J[i, j] = d f_i / d x_j.",
+            body(g_jac, [f"J[{i}, {j}]" for i, j in jac_entries], zero_dirac=True)))
+    if compiled:
+        parts.append(_function(
+            leaf, f"_tgrad(t, {xu}, p, q, ft)", "Partial derivative d f / d t.",
+            body(g_tgrad, [f"ft[{i}]" for i in range(nx)], zero_dirac=True)))
+    parts.append(_function(leaf, f"_outputs_block(tt, k0, {xtu}, m, p, q, Y)",
+                           "Outputs Y[k0 + r] = g(tt[k0 + r], XT[:, r], p) for r < m.",
+                           block_body(g_out, [yk.format(i=i) for i in range(nout)], "Y")))
     for (name, _), exprs in zip(system.groups, g_groups, strict=True):
         parts.append(_function(leaf, f"_group_{name}(t, {xu}, p, q, out)",
                                f"The quantities of group {name!r} at one point.",

@@ -98,11 +98,12 @@ def _label(sym: sympy.Symbol) -> str:
 # plan) needs neither, and importing sympy costs about a third of a second.
 
 
-def generate_source(symbolic: SymbolicSystem, *, compiled: bool = True) -> str:
+def generate_source(symbolic: SymbolicSystem, *, compiled: bool = True,
+                    jacobian: bool = True) -> str:
     """:func:`drivetrain.compiled.codegen.generate_source`, imported on first use."""
     from drivetrain.compiled.codegen import generate_source as generate
 
-    return generate(symbolic, compiled=compiled)
+    return generate(symbolic, compiled=compiled, jacobian=jacobian)
 
 
 def _check_symbols(seq, what: str) -> tuple[sympy.Symbol, ...]:
@@ -336,8 +337,11 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, cons
     return symbolic, names
 
 
-def _cached_source(symbolic: SymbolicSystem, *, compiled: bool) -> str:
-    """The generated module of `symbolic`, from the cache when generated before."""
+def _cached_source(symbolic: SymbolicSystem, *, compiled: bool, jacobian: bool = True) -> str:
+    """The generated module of `symbolic`, from the cache when generated before.
+
+    `compiled` and `jacobian` are those of :func:`generate_source`.
+    """
     import sympy
 
     key = entry_key(
@@ -352,13 +356,14 @@ def _cached_source(symbolic: SymbolicSystem, *, compiled: bool) -> str:
         sympy.srepr(symbolic.groups),
         repr(len(symbolic.inputs)),
         "kernels" if compiled else "plain",
+        "jacobian" if jacobian else "no jacobian",
     )
     entry = load_entry("sources", key)
     source = entry.get("source") if isinstance(entry, dict) else None
     if not isinstance(source, str):
         if entry is not None:
             discard_entry("sources", key, "not a generated module")
-        source = generate_source(symbolic, compiled=compiled)
+        source = generate_source(symbolic, compiled=compiled, jacobian=jacobian)
         store_entry("sources", key, {"source": source})
     return source
 

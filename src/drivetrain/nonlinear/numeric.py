@@ -150,7 +150,10 @@ class PhaseSystem:
             self.states + ctrl_states + work, params, rhs, outputs, time=TIME,
             inputs=[amplitude], groups=groups,
         )
-        self.source = _cached_source(symbolic, compiled=False)
+        # no Jacobian: LSODA, Radau and BDF run as fast on their own difference
+        # quotients (benchmarks/bench_nonlinear.py), and deriving it was four fifths
+        # of the generation (docs/architecture.md)
+        self.source = _cached_source(symbolic, compiled=False, jacobian=False)
         self.module = load_kernel_module(self.source)
         self.output_names = names[2]
         self.n_all = self.n + self.nc + self.nw

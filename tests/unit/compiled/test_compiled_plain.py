@@ -74,3 +74,38 @@ def test_inputs_and_groups_are_arguments_and_functions_of_their_own():
     m._outputs_block([0.0, 1.0], 0, [[1.0, -1.0], [2.0, 0.0]], [[3.0, 5.0]], 2, p, q, Y)
     assert_allclose(Y, [[12.0, 1.0], [20.0, -1.0]])
     assert names[2] == ("force", "position")
+
+
+def test_a_module_without_the_jacobian_has_the_same_other_functions():
+    """Guards the option that spares a Jacobian no caller evaluates: the module leaves
+    out ``_jac`` (and, being plain, ``_tgrad``) and its other functions are the
+    formulas still; a kernel module cannot go without it."""
+    import pytest
+
+    from drivetrain.cache import load_kernel_module
+    from drivetrain.compiled.codegen import generate_source
+    from drivetrain.compiled.system import _cached_source, symbolic_system
+
+    x, v, k, c, f, t = sp.symbols("x v k c f t")
+    symbolic, _ = symbolic_system(
+        [x, v], [k, c], [v, -k * x - c * sp.sin(v) + k * f * sp.exp(-t)], {"position": x},
+        time=t, inputs=[f],
+    )
+    with_jac = load_kernel_module(_cached_source(symbolic, compiled=False))
+    without = load_kernel_module(_cached_source(symbolic, compiled=False, jacobian=False))
+    assert hasattr(with_jac, "_jac") and not hasattr(without, "_jac")
+    assert not hasattr(with_jac, "_tgrad") and not hasattr(without, "_tgrad")
+    p = [4.0, 0.1]
+    for m in (with_jac, without):
+        q = [0.0] * m.NQ
+        m.derive(p, q)
+        dx = [0.0, 0.0]
+        m._rhs(0.5, [1.0, 2.0], [3.0], p, q, dx)
+        assert_allclose(dx, [2.0, -4.0 - 0.1 * math.sin(2.0) + 12.0 * math.exp(-0.5)],
+                        rtol=1e-14)
+        Y = [[0.0]]
+        m._outputs_block([0.0], 0, [[1.5], [2.0]], [[3.0]], 1, p, q, Y)
+        assert Y == [[1.5]]
+    kernel, _ = symbolic_system([x, v], [k, c], [v, -k * x - c * v], {"position": x})
+    with pytest.raises(ValueError, match="Jacobian"):
+        generate_source(kernel, compiled=True, jacobian=False)

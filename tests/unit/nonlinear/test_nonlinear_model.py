@@ -73,6 +73,17 @@ def test_release_gives_each_side_its_momentum_at_the_common_speed(clutch):
     assert_allclose(e_slip, e_locked, rtol=1e-12)
 
 
+def test_phase_systems_generate_no_jacobian(clutch, lash_level):
+    """Guards against generating a Jacobian for the clutch phases again: the runs
+    never evaluate it (scipy's methods take their own difference quotients as fast),
+    and deriving it was most of the phases' generation time."""
+    for model in (clutch, lash_level):
+        for phase in model.phases:
+            module = model.compiled(phase).module
+            assert hasattr(module, "_rhs")
+            assert not hasattr(module, "_jac") and not hasattr(module, "_tgrad")
+
+
 def test_standstill_state_has_only_the_engine_turning(clutch):
     x = clutch.standstill_state(80.0)
     c = clutch.compiled(ClutchPhase.SLIPPING)
