@@ -87,14 +87,14 @@ def _derive_cached(asm: Assembly) -> StateEquations:
 def _named_assembly(name: str, vehicle: VehicleParameters, gear: int) -> Assembly:
     """The bond graph of a named model for a parameter set, assembled once per structure.
 
-    The structure is what :func:`drivetrain.models.system.parameter_structure` says
+    The structure is what :func:`drivetrain.models.plans.parameter_structure` says
     of the set (which values are absent or zero, the engine map), with the model and
     the gear; a later set of the same structure only has its values read at the
     bindings' paths and scales, as a model plan reads them.  An assembly whose paths
     do not give back its own values exactly is not kept.
     """
     from drivetrain.cache import remember
-    from drivetrain.models.system import parameter_structure, value_at
+    from drivetrain.models.plans import parameter_structure, value_at
 
     def rebound(asm: Assembly, params: VehicleParameters) -> dict:
         return {s: replace(b, value=float(value_at(params, b.path, name)) * b.scale)

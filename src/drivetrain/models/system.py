@@ -13,33 +13,32 @@ parameter set, the module source): the structure, without the values.
 
 :func:`numeric_model` is how a command gets a model's numeric system: from the
 plan stored in the cache directory by an earlier process with the same model,
-gear and structure of the parameter set (:func:`parameter_structure`; no sympy,
-no bond graph: a warm command starts in well under a second, also with new
-``--set`` values), or else by building the model and storing its plan.
+gear and structure of the parameter set (:mod:`drivetrain.models.plans`; no
+sympy, no bond graph: a warm command starts in well under a second, also with
+new ``--set`` values), or else by building the model and storing its plan.
 """
 
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from drivetrain.errors import ModelError, ParameterError, SimulationError
+from drivetrain.models.plans import PlanData, read_values
 from drivetrain.models.steady import SteadyState
 from drivetrain.signals import Signal
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["MAX_MODEL_PLANS", "ModelPlan", "NumericModel", "numeric_model", "parameter_structure",
-           "value_at"]
+__all__ = ["ModelPlan", "NumericModel", "numeric_model"]
 
 # the torque law's mode of a steady segment (T_e = seg_steady_torque)
 _STEADY_MODE = 0.0
 
 
 @dataclass(frozen=True)
-class ModelPlan:
+class ModelPlan(PlanData):
     """A model's numeric system as plain data (no sympy objects).
 
     Attributes
@@ -85,47 +84,15 @@ class ModelPlan:
     parameter_sources: tuple[tuple[str, float], ...]
     source: str
 
-    def data(self) -> dict:
-        """The plan as JSON data (:meth:`from_data` reads it back)."""
-        data = {f.name: getattr(self, f.name) for f in fields(self)}
-        data["signals"] = {n: s.data() for n, s in self.signals.items()}
-        return data
+    WHAT = "model plan"
 
-    @classmethod
-    def from_data(cls, data) -> ModelPlan:
-        """The plan of :meth:`data`.
-
-        Raises
-        ------
-        ValueError
-            If `data` is not a plan's (a damaged cache entry).
-        """
-        names = [f.name for f in fields(cls)]
-        if not isinstance(data, dict) or sorted(data) != sorted(names):
-            raise ValueError("not a model plan")
-        try:
-            plan = cls(
-                model=str(data["model"]),
-                gear=int(data["gear"]),
-                state_names=tuple(map(str, data["state_names"])),
-                state_units={str(k): str(v) for k, v in data["state_units"].items()},
-                state_components={str(k): str(v) for k, v in data["state_components"].items()},
-                outputs=tuple(map(str, data["outputs"])),
-                signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
-                params=tuple(map(str, data["params"])),
-                parameter_sources=tuple((str(path), float(scale))
-                                        for path, scale in data["parameter_sources"]),
-                source=data["source"],
-            )
-        except (AttributeError, KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"not a model plan: {exc}") from exc
-        if not isinstance(plan.source, str):
-            raise ValueError("not a model plan: no module source")
-        if len(plan.parameter_sources) + len(SEGMENT_PARAMETERS) != len(plan.params):
-            raise ValueError("not a model plan: a source for each parameter is missing")
-        if set(plan.outputs) - set(plan.signals) or set(plan.state_units) != set(plan.state_names):
-            raise ValueError("not a model plan: an output without a signal or a state without unit")
-        return plan
+    def check(self) -> str | None:
+        """What is inconsistent in the plan (:meth:`PlanData.check`)."""
+        if len(self.parameter_sources) + len(SEGMENT_PARAMETERS) != len(self.params):
+            return "a source for each parameter is missing"
+        if set(self.outputs) - set(self.signals) or set(self.state_units) != set(self.state_names):
+            return "an output without a signal or a state without unit"
+        return None
 
     def parameter_values(self, vehicle) -> tuple[float, ...]:
         """The value [SI] of each of the model's parameters in a vehicle parameter set.
@@ -139,34 +106,7 @@ class ModelPlan:
         ModelError
             If a parameter's source is not a number of `vehicle`.
         """
-        return tuple(scale * value_at(vehicle, path, self.model)
-                     for path, scale in self.parameter_sources)
-
-
-_PATH = re.compile(r"(\w+)\.(\w+)(?:\[(\d+)\])?")
-
-
-def value_at(vehicle, path: str, model: str) -> float:
-    """The number at an attribute path of a vehicle set (``section.name[i]``, i from 1).
-
-    Raises
-    ------
-    ModelError
-        If `path` is not a number of `vehicle` (`model` names the model asking).
-    """
-    from drivetrain.parameters import SECTIONS
-
-    match = _PATH.fullmatch(path)
-    value = None
-    if match is not None and match[1] in SECTIONS and vehicle is not None:
-        value = getattr(getattr(vehicle, match[1]), match[2], None)
-        if match[3] is not None:
-            i = int(match[3])
-            value = value[i - 1] if isinstance(value, tuple) and 1 <= i <= len(value) else None
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ModelError(f"model {model!r}: parameter source {path!r} is not a number of the "
-                         "vehicle parameter set; the plan serves only the sets of a named model")
-    return float(value)
+        return read_values(vehicle, self.parameter_sources, self.model)
 
 
 class NumericModel:
@@ -413,60 +353,27 @@ class NumericModel:
                 f"states={self.state_names})")
 
 
-#: Model plans kept in the cache; storing one more removes the least recently written.
-MAX_MODEL_PLANS = 64
-
-
-def parameter_structure(vehicle) -> tuple:
-    """What of a vehicle parameter set decides a model's structure, not its values.
-
-    For every number of the set: whether it is absent (None), zero, positive or
-    negative (a list: its length and the same of each entry), since components
-    leave out what is absent or zero (no crankshaft or tyre spring without a
-    stiffness, no damper without a damping, no wheel mass of 0 kg, no road load
-    that is off); a choice or an integer by value; and the whole engine map, whose
-    fitted torque law is written into the generated source.  Being conservative,
-    it splits more than the components do (a zero engine damping gets its own
-    plan), never less.
-    """
-    from drivetrain.parameters import parameter_names
-
-    def sign(v):
-        if v is None:
-            return "none"
-        if isinstance(v, float):
-            return "0" if v == 0 else ("+" if v > 0 else "-")
-        return repr(v)  # an integer or a choice
-
-    out = []
-    for dotted in parameter_names():
-        if dotted.startswith("engine_map."):
-            continue
-        v = vehicle.get(dotted)
-        out.append((dotted, tuple(map(sign, v)) if isinstance(v, tuple) else sign(v)))
-    return tuple(out), repr(vehicle.engine_map)
-
-
 def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int = 1,
                   overrides: dict | None = None) -> NumericModel:
     """The numeric system of a named model, from its stored plan when there is one.
 
     Parameters are those of :func:`drivetrain.models.build_model`.
 
-    A plan is stored per structure, not per parameter set: its key covers the model
-    name, the gear (the plan names the gear's ratio, ``gearbox.ratios[<gear>]``),
-    :func:`parameter_structure` of the set (which numbers are absent, zero or of
-    which sign, and the engine map, which the generated torque law holds as
-    numbers) and, as every cache key, the package's source and the library
-    versions.  The plan's values are read from the parameter set at load
-    (:meth:`ModelPlan.parameter_values`: attribute paths and scales) and its
-    energy weights are generated functions of them, so a new ``--set`` value of a
-    stiffness, damping, inertia, mass or ratio is served by the stored plan,
-    without sympy.  A missing plan is made by building the model (and its
-    equations, themselves cached per structure) and stored when the plan's
-    sources reproduce the built model's values exactly.
+    A plan is stored per structure, not per parameter set: its key
+    (:func:`drivetrain.models.plans.plan_key`) covers the model name, the gear (the
+    plan names the gear's ratio, ``gearbox.ratios[<gear>]``), the structure of the
+    set (which numbers are absent, zero or of which sign, and the engine map, which
+    the generated torque law holds as numbers) and, as every cache key, the
+    package's source and the library versions.  The plan's values are read from
+    the parameter set at load (:meth:`ModelPlan.parameter_values`: attribute paths
+    and scales) and its energy weights are generated functions of them, so a new
+    ``--set`` value of a stiffness, damping, inertia, mass or ratio is served by
+    the stored plan, without sympy.  A missing plan is made by building the model
+    (and its equations, themselves cached per structure) and stored when the
+    plan's sources reproduce the built model's values exactly.
     """
-    from drivetrain.cache import discard_entry, entry_key, load_entry, prune_entries, store_entry
+    from drivetrain.cache import discard_entry
+    from drivetrain.models.plans import load_plan, plan_key, store_plan
     from drivetrain.models.specs import MODEL_SPECS, model_spec
     from drivetrain.parameters import load_vehicle
 
@@ -476,12 +383,11 @@ def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int
     if overrides:
         params = params.with_overrides(overrides)
     params.gear_ratio(gear)  # validates the gear before anything is read or built
-    key = entry_key("plans", "model plan", repr(name), repr(gear),
-                    repr(parameter_structure(params)))
-    data = load_entry("plans", key)
-    if data is not None:
+    key = plan_key("model plan", name, gear, params)
+    plan = load_plan(ModelPlan, key)
+    if plan is not None:
         try:
-            return NumericModel(ModelPlan.from_data(data), params)
+            return NumericModel(plan, params)
         except (ValueError, SyntaxError, AttributeError, ImportError, ModelError) as exc:
             discard_entry("plans", key, str(exc))
     from drivetrain.models.model import DrivelineModel
@@ -492,6 +398,6 @@ def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int
         reproduces = numeric.plan.parameter_values(params) == numeric.values
     except ModelError:
         reproduces = False
-    if reproduces and store_entry("plans", key, numeric.plan.data()):
-        prune_entries("plans", MAX_MODEL_PLANS)
+    if reproduces:
+        store_plan(key, numeric.plan)
     return numeric

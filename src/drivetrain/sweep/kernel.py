@@ -11,11 +11,12 @@ The kernel is the model's right-hand side with the manoeuvre's engine-torque law
 summary figures ("monitors") for only the outputs a sweep reports: every monitored
 output costs work at every step of every variant.
 
-A kernel runs from its :class:`~drivetrain.sweep.plan.SweepPlan`, the model reduced
-to plain data.  The first kernel of a named model stores its plan in the kernel
-cache; :func:`kernel_from_plan` reads it back in a later process, which then starts
-without sympy and without building the model (the same data, so the same results
-to the last bit).
+A kernel runs from its :class:`~drivetrain.sweep.plan.SweepPlan`, the model's
+structure reduced to plain data, with the values of one parameter set.  The first
+kernel of a named model stores its plan in the cache; :func:`kernel_from_plan`
+reads it back for any parameter set of the same structure, in a later process too,
+which then starts without sympy and without building the model (the same data, so
+the same results to the last bit).
 """
 
 from __future__ import annotations
@@ -26,12 +27,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivetrain.cache import discard_entry, remember
-from drivetrain.errors import ParameterError
+from drivetrain.errors import ModelError, ParameterError
 from drivetrain.memory import grid_samples
+from drivetrain.models.plans import load_plan, store_plan
 from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import DIMENSIONLESS, FREQUENCY, TIME, Quantity, Signal
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
-from drivetrain.sweep.plan import SweepPlan, load_plan, plan_key, store_plan
+from drivetrain.sweep.plan import SweepPlan, sweep_plan_key
 
 __all__ = [
     "LEFT_ENGINE_MAP",
@@ -397,13 +399,24 @@ class SweepKernel:
 
     Create with :func:`sweep_kernel` from a built model (compiled once per model
     structure and engine map, loaded from the cache directory in later processes),
-    or with :func:`kernel_from_plan` from a model name and parameter set
-    whose plan an earlier process stored.
+    or with :func:`kernel_from_plan` from a model name and a parameter set of a
+    structure whose plan an earlier process stored.
+
+    Parameters
+    ----------
+    plan : SweepPlan
+    vehicle : VehicleParameters
+    system : drivetrain.compiled.CompiledSystem
+    model : DrivelineModel, optional
+    values : sequence of float, optional
+        The value [SI] of each of the plan's columns; default
+        :meth:`SweepPlan.column_values` of `vehicle` (a custom chain's are its
+        built model's).
 
     Attributes
     ----------
     plan : SweepPlan
-        The model as plain data.
+        The model's structure as plain data.
     vehicle : VehicleParameters
         The parameter set of the model.
     model : DrivelineModel or None
@@ -415,12 +428,13 @@ class SweepKernel:
         Outputs with summary figures.
     """
 
-    def __init__(self, plan: SweepPlan, vehicle: VehicleParameters, system, model=None):
+    def __init__(self, plan: SweepPlan, vehicle: VehicleParameters, system, model=None,
+                 values=None):
         self.plan = plan
         self.vehicle = vehicle
         self.model = model
         self.system = system
-        self.batch = plan.numerics()
+        self.batch = plan.numerics(plan.column_values(vehicle) if values is None else values)
         self.monitors = plan.monitors
         self.figures = tuple(f for f in RESPONSE_FIGURES if f.output in self.monitors)
         self.modes = mode_columns(len(plan.state_names))
@@ -608,14 +622,18 @@ def _is_named(model) -> bool:
 def _store_plan_of(model, requested, plan: SweepPlan) -> None:
     """Store the plan of a named model for later processes (best effort).
 
-    Written once, and again only if the stored one cannot be read (a corrupt file
-    would otherwise send every later process down this slow path).
+    Written once per structure, and again only if the stored one cannot be read (a
+    corrupt file would otherwise send every later process down this slow path); kept
+    only if its column sources give this model's values from the parameter set alone,
+    exactly.
     """
     try:
         if not _is_named(model):
             return
-        key = plan_key(model.name, model.vehicle, model.gear, requested)
-        if load_plan(key) is None:
+        if plan.column_values(model.vehicle) != tuple(model.batch.numerics.base.tolist()):
+            return
+        key = sweep_plan_key(model.name, model.vehicle, model.gear, requested)
+        if load_plan(SweepPlan, key) is None:
             store_plan(key, plan)
     except Exception:  # noqa: BLE001 - the plan only saves a later process time
         pass
@@ -654,7 +672,7 @@ def sweep_kernel(model, monitors: tuple[str, ...] | None = None) -> SweepKernel:
         system = compiled_system(model, watched)
         plan = SweepPlan.of(model, model.batch, system, watched)
         _store_plan_of(model, requested, plan)
-        return SweepKernel(plan, model.vehicle, system, model)
+        return SweepKernel(plan, model.vehicle, system, model, model.batch.numerics.base)
 
     # A new kernel of the same model evaluates its matrices and checks its plan
     # again (a few hundredths of a second per sweep); the table holds the model,
@@ -670,7 +688,8 @@ def kernel_from_plan(
     overrides: dict | None = None,
     monitors: tuple[str, ...] | None = None,
 ) -> SweepKernel | None:
-    """The sweep kernel of a named model from its stored plan, without building the model.
+    """The sweep kernel of a named model from the stored plan of its structure, without
+    building the model.
 
     Parameters
     ----------
@@ -691,6 +710,14 @@ def kernel_from_plan(
         None when no usable plan is stored (none yet, unreadable, or for other
         code): build the model and call :func:`sweep_kernel` then, which also
         reports any error in the arguments.
+
+    Notes
+    -----
+    The plan is the one of the model, gear, monitors and
+    :func:`~drivetrain.models.plans.parameter_structure` of the parameter set; the
+    kernel's values are read from the set (:meth:`SweepPlan.column_values`).  A
+    process keeps the plan and its compiled system, so a later call with other
+    values of the same structure only reads the values.
     """
     if not isinstance(model, str):
         return None
@@ -702,12 +729,12 @@ def kernel_from_plan(
             return None
         if overrides:
             params = params.with_overrides(overrides)
-        key = plan_key(model, params, gear, monitors)
+        key = sweep_plan_key(model, params, gear, monitors)
     except Exception:  # noqa: BLE001 - the model's builder reports bad arguments
         return None
 
     def build():
-        plan = load_plan(key)
+        plan = load_plan(SweepPlan, key)
         if plan is None or plan.model != model or plan.gear != gear:
             return None
         try:
@@ -716,7 +743,13 @@ def kernel_from_plan(
             discard_entry("plans", key, f"unusable: {type(exc).__name__}")
             return None
 
-    return remember(_TABLE, ("plan", key), build, limit=4)
+    kernel = remember(_TABLE, ("plan", key), build, limit=4)
+    if kernel is None or kernel.vehicle is params:
+        return kernel
+    try:
+        return SweepKernel(kernel.plan, params, kernel.system)
+    except ModelError:  # pragma: no cover - a plan of the set's structure reads its values
+        return None
 
 
 def evaluate_spec_chunk(

@@ -2,40 +2,40 @@
 
 Building a sweep kernel the first time imports sympy, builds the model's bond graph
 and prints its expressions (about half a second of every sweep process).  What the
-kernel then uses is plain data: parameter columns and values, the bindings of the
-dotted names, the source of the lambdified matrix entries, and the source of the
-generated kernel module with its state, parameter and output names.  The first
-process stores that data as a :class:`SweepPlan` (plain JSON data) in the cache
-directory (:mod:`drivetrain.cache`); a later process with the same model, vehicle,
-gear and code reads it back and starts without sympy.
+kernel then uses is plain data: parameter columns, where each column's value is in
+a vehicle parameter set, the bindings of the dotted names, the source of the
+lambdified matrix entries, and the source of the generated kernel module with its
+state, parameter and output names.  The first process stores that data as a
+:class:`SweepPlan` (plain JSON data, :class:`drivetrain.models.plans.PlanData`) in
+the cache directory (:mod:`drivetrain.cache`); a later process with the same model,
+gear and structure of the parameter set reads it back and starts without sympy.
 
-The key of a plan covers everything that determines it: the model name, the
-complete parameter set, the gear and the monitored outputs (and, as every cache
-key, the source of the ``drivetrain`` package and the versions of Python, numba,
-sympy and numpy).  A missing or stale plan is simply not used (the kernel is built
-from the model instead); a damaged one is deleted first.
+A plan is a structure without values, as a model plan is
+(:mod:`drivetrain.models.plans`): its key covers the model name, the gear, the
+monitored outputs and :func:`~drivetrain.models.plans.parameter_structure` of the
+parameter set (which numbers are absent, zero or of which sign, and the engine map
+the kernel's torque law holds as numbers), so a new ``--set`` value or another
+vehicle file of the same structure reads its values into the stored plan.  A
+missing or stale plan is simply not used (the kernel is built from the model
+instead); a damaged one is deleted first.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from drivetrain.models.numeric import BatchNumerics, MatrixEntries
+from drivetrain.models.plans import PlanData, plan_key, read_values
 from drivetrain.signals import Signal
 
-__all__ = [
-    "MAX_PLANS",
-    "SweepPlan",
-    "load_plan",
-    "plan_key",
-    "store_plan",
-]
+__all__ = ["SweepPlan", "sweep_plan_key"]
 
 
 @dataclass(frozen=True)
-class SweepPlan:
+class SweepPlan(PlanData):
     """What a sweep kernel needs of its model, as plain data (no sympy objects).
 
     Attributes
@@ -54,8 +54,10 @@ class SweepPlan:
         Outputs with summary figures in the kernel.
     columns : tuple of str
         Parameter columns of the model (the first ``len(columns)`` kernel parameters).
-    base : tuple of float
-        Value of each column for the model's parameter set [SI].
+    column_sources : tuple of (str, float)
+        Where each column's value is in a vehicle parameter set: (attribute path,
+        scale) with value = scale * the value at the path
+        (:attr:`drivetrain.components.base.Binding.path`; :meth:`column_values`).
     sources : dict of str to tuple of (int, float)
         Dotted parameter name -> (column, scale) pairs it writes.
     matrices : dict
@@ -77,12 +79,14 @@ class SweepPlan:
     signals: dict[str, Signal]
     monitors: tuple[str, ...]
     columns: tuple[str, ...]
-    base: tuple[float, ...]
+    column_sources: tuple[tuple[str, float], ...]
     sources: dict[str, tuple[tuple[int, float], ...]]
     matrices: dict
     segment_parameters: tuple[str, ...]
     kernel_source: str
     system_names: tuple[tuple[str, ...], ...]
+
+    WHAT = "sweep plan"
 
     @classmethod
     def of(cls, model, batch, system, monitors) -> SweepPlan:
@@ -90,6 +94,7 @@ class SweepPlan:
         from drivetrain.simulation.compiled import SEGMENT_PARAMETERS
 
         numerics = batch.numerics
+        bindings = model.assembly.bindings
         return cls(
             model=model.name,
             gear=model.gear,
@@ -98,7 +103,7 @@ class SweepPlan:
             signals={n: model.signals[n] for n in system.output_names},
             monitors=tuple(monitors),
             columns=numerics.columns,
-            base=tuple(float(v) for v in numerics.base),
+            column_sources=tuple((bindings[c].path, bindings[c].scale) for c in numerics.columns),
             sources=dict(numerics.sources),
             matrices=numerics.matrices.data(),
             segment_parameters=tuple(SEGMENT_PARAMETERS),
@@ -111,57 +116,35 @@ class SweepPlan:
             ),
         )
 
-    def data(self) -> dict:
-        """The plan as JSON data (:meth:`from_data` reads it back)."""
-        data = {f.name: getattr(self, f.name) for f in fields(self)}
-        data["signals"] = {n: s.data() for n, s in self.signals.items()}
-        return data
+    def check(self) -> str | None:
+        """What is inconsistent in the plan (:meth:`PlanData.check`)."""
+        if len(self.system_names) != 4:
+            return "no kernel module"
+        if len(self.column_sources) != len(self.columns):
+            return "a source for each column is missing"
+        return None
 
-    @classmethod
-    def from_data(cls, data) -> SweepPlan:
-        """The plan of :meth:`data`.
+    def column_values(self, vehicle) -> tuple[float, ...]:
+        """The value [SI] of each column in a vehicle parameter set.
 
         Raises
         ------
-        ValueError
-            If `data` is not a plan's (a damaged cache entry).
+        ModelError
+            If a column's source is not a number of `vehicle` (only a named model's
+            plan is read this way; a custom chain's kernel is given its values).
         """
-        names = [f.name for f in fields(cls)]
-        if not isinstance(data, dict) or sorted(data) != sorted(names):
-            raise ValueError("not a sweep plan")
-        try:
-            plan = cls(
-                model=str(data["model"]),
-                gear=int(data["gear"]),
-                state_names=tuple(map(str, data["state_names"])),
-                outputs=tuple(map(str, data["outputs"])),
-                signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
-                monitors=tuple(map(str, data["monitors"])),
-                columns=tuple(map(str, data["columns"])),
-                base=tuple(float(v) for v in data["base"]),
-                sources={
-                    str(k): tuple((int(c), float(s)) for c, s in v)
-                    for k, v in data["sources"].items()
-                },
-                matrices=dict(data["matrices"]),
-                segment_parameters=tuple(map(str, data["segment_parameters"])),
-                kernel_source=data["kernel_source"],
-                system_names=tuple(tuple(map(str, names)) for names in data["system_names"]),
-            )
-        except (AttributeError, KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"not a sweep plan: {exc}") from exc
-        if not isinstance(plan.kernel_source, str) or len(plan.system_names) != 4:
-            raise ValueError("not a sweep plan: no kernel module")
-        if len(plan.base) != len(plan.columns):
-            raise ValueError("not a sweep plan: a value for each column is missing")
-        return plan
+        return read_values(vehicle, self.column_sources, self.model)
 
-    def numerics(self) -> BatchNumerics:
-        """Parameter matrices, state matrices and steady states of variants."""
-        return BatchNumerics(
-            self.model, self.columns, np.array(self.base), self.sources,
-            MatrixEntries.from_data(self.matrices),
-        )
+    @cached_property
+    def matrix_entries(self) -> MatrixEntries:
+        """The matrix entries' functions (compiled once per plan object)."""
+        return MatrixEntries.from_data(self.matrices)
+
+    def numerics(self, values) -> BatchNumerics:
+        """Parameter matrices, state matrices and steady states of variants of the
+        parameter set whose column values [SI] are `values`."""
+        return BatchNumerics(self.model, self.columns, np.array(values, dtype=float),
+                             self.sources, self.matrix_entries)
 
     def load_system(self):
         """The compiled system (:class:`drivetrain.compiled.CompiledSystem`) of the plan.
@@ -177,15 +160,16 @@ class SweepPlan:
         return CompiledSystem(module, states, params, outputs, monitors, self.kernel_source)
 
 
-def plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
-    """Key of the plan of a named model.
+def sweep_plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
+    """Key of the sweep plan of a named model.
 
     Parameters
     ----------
     model : str
         Model name.
     vehicle : VehicleParameters
-        The complete parameter set (its ``repr`` holds every value exactly).
+        The parameter set; only its structure enters the key
+        (:func:`drivetrain.models.plans.parameter_structure`).
     gear : int
         Selected gear.
     monitors : tuple of str, optional
@@ -194,46 +178,7 @@ def plan_key(model: str, vehicle, gear: int, monitors=None) -> str:
     Returns
     -------
     str
-        A hex digest (:func:`drivetrain.cache.entry_key`).
+        A hex digest (:func:`drivetrain.models.plans.plan_key`).
     """
-    from drivetrain.cache import entry_key
-
-    return entry_key(
-        "plans",
-        repr(model),
-        repr(vehicle),
-        repr(gear),
-        repr(None if monitors is None else tuple(monitors)),
-    )
-
-
-def load_plan(key: str) -> SweepPlan | None:
-    """The stored plan `key`, or None if there is none that checks out."""
-    from drivetrain.cache import discard_entry, load_entry
-
-    data = load_entry("plans", key)
-    if data is None:
-        return None
-    try:
-        return SweepPlan.from_data(data)
-    except ValueError as exc:
-        discard_entry("plans", key, str(exc))
-        return None
-
-
-#: Plans kept in the cache; storing one more removes the least recently written.
-MAX_PLANS = 64
-
-
-def store_plan(key: str, plan: SweepPlan) -> None:
-    """Write a plan (best effort: a failure only costs a later process time).
-
-    Every parameter set (``--set`` values included) and gear has its own plan, so
-    the oldest beyond :data:`MAX_PLANS` are removed: a removed plan only makes the
-    next sweep of its model build the model again.
-    """
-    from drivetrain.cache import prune_entries, store_entry
-
-    if store_entry("plans", key, plan.data()):
-        prune_entries("plans", MAX_PLANS)
-
+    return plan_key("sweep plan", model, gear, vehicle,
+                    None if monitors is None else tuple(monitors))

@@ -13,7 +13,8 @@ from numpy.testing import assert_allclose
 
 from drivetrain.models import MODEL_NAMES
 from drivetrain.models.model import DrivelineModel
-from drivetrain.models.system import NumericModel, numeric_model, parameter_structure
+from drivetrain.models.plans import parameter_structure
+from drivetrain.models.system import NumericModel, numeric_model
 from drivetrain.parameters import load_vehicle
 
 #: Every compliance and road load on: the extras of ``straight-ahead`` and ``full``

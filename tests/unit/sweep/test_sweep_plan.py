@@ -1,7 +1,8 @@
 """Stored sweep plans: a later sweep starts from plain data, without sympy, with the same results.
 
-The first sweep of a named model stores its plan in the cache; a later one
-reads it back instead of building the model.  The two paths must give the same
+The first sweep of a named model stores the plan of its structure in the cache; a
+later one of the same structure (other values too) reads it back instead of
+building the model.  The two paths must give the same
 numbers to the last bit, a process that starts from the plan must not import sympy,
 and a plan that cannot be used must only cost the time of building the model.
 """
@@ -27,10 +28,11 @@ from drivetrain.cache import entry_path
 from drivetrain.cli.main import main
 from drivetrain.models import DrivelineModel, build_model, load_custom_model
 from drivetrain.models.library import assemble_model
+from drivetrain.models.plans import load_plan, store_plan
 from drivetrain.parameters import load_vehicle
 from drivetrain.sweep import list_design, run_sweep
 from drivetrain.sweep.kernel import kernel_from_plan
-from drivetrain.sweep.plan import load_plan, plan_key, store_plan
+from drivetrain.sweep.plan import SweepPlan, sweep_plan_key
 
 MODEL = "clutch-driveshaft"
 VARIANTS = {"clutch.stiffness": [350.0, 650.0], "driveshaft.damping": [150.0, 260.0]}
@@ -80,7 +82,7 @@ def _assert_same(a, b):
 def test_the_stored_plan_gives_the_results_of_the_built_model_bit_for_bit(cache_dir, monkeypatch):
     design = list_design(VARIANTS)
     cold = run_sweep(design, MODEL, keep_histories=[1], progress=False, **SHORT)
-    key = plan_key(MODEL, load_vehicle("textbook"), 1)
+    key = sweep_plan_key(MODEL, load_vehicle("textbook"), 1)
     assert plan_path(key).is_file()
     _forbid_building(monkeypatch)
     kernel = kernel_from_plan(MODEL)
@@ -89,39 +91,41 @@ def test_the_stored_plan_gives_the_results_of_the_built_model_bit_for_bit(cache_
     _assert_same(warm, cold)
     assert warm.info["model"] == MODEL and warm.info["vehicle"] == "textbook"
     assert warm.history(1).units == cold.history(1).units
-    # the plan's base values are the parameter set's: the clutch column holds k_C
+    # the kernel's base values are the parameter set's: the clutch column holds k_C
     (col, scale), = kernel.plan.sources["clutch.stiffness"]
-    assert_allclose(kernel.plan.base[col], scale * load_vehicle("textbook").clutch.stiffness,
+    assert_allclose(kernel.batch.base[col], scale * load_vehicle("textbook").clutch.stiffness,
                     rtol=0)
 
 
-def test_other_values_or_gear_have_another_plan(cache_dir):
+def test_other_values_share_the_plan_and_another_gear_has_its_own(cache_dir):
     textbook = load_vehicle("textbook")
     stiffer = textbook.with_overrides({"clutch.stiffness": 800.0})
     keys = {
-        plan_key(MODEL, textbook, 1),
-        plan_key(MODEL, stiffer, 1),
-        plan_key(MODEL, textbook, 2),
-        plan_key("clutch", textbook, 1),
-        plan_key(MODEL, textbook, 1, monitors=("vehicle_acceleration",)),
+        sweep_plan_key(MODEL, textbook, 1),
+        sweep_plan_key(MODEL, textbook, 2),
+        sweep_plan_key("clutch", textbook, 1),
+        sweep_plan_key(MODEL, textbook, 1, monitors=("vehicle_acceleration",)),
     }
-    assert len(keys) == 5
-    assert plan_key(MODEL, load_vehicle("textbook"), 1) == plan_key(MODEL, textbook, 1)
+    assert len(keys) == 4
+    assert sweep_plan_key(MODEL, stiffer, 1) == sweep_plan_key(MODEL, textbook, 1)
 
     run_sweep(list_design({"driveshaft.damping": [200.0]}), MODEL, gear=2,
               overrides={"clutch.stiffness": 800.0}, progress=False, **SHORT)
     assert kernel_from_plan(MODEL, overrides={"clutch.stiffness": 800.0}) is None  # gear 1
-    assert kernel_from_plan(MODEL, gear=2) is None  # other values
-    kernel = kernel_from_plan(MODEL, gear=2, overrides={"clutch.stiffness": 800.0})
-    assert kernel is not None and kernel.gear == 2
+    stiff = kernel_from_plan(MODEL, gear=2, overrides={"clutch.stiffness": 800.0})
+    assert stiff is not None and stiff.gear == 2
+    # the same plan with the values of the other set, read from it
+    kernel = kernel_from_plan(MODEL, gear=2)
+    assert kernel is not None and kernel.plan is stiff.plan
     (col, _), = kernel.plan.sources["clutch.stiffness"]
-    assert kernel.plan.base[col] == 800.0
+    assert stiff.batch.base[col] == 800.0
+    assert kernel.batch.base[col] == textbook.clutch.stiffness
 
 
 def test_a_corrupt_plan_falls_back_to_building_the_model(cache_dir, capsys):
     design = list_design(VARIANTS)
     cold = run_sweep(design, MODEL, progress=False, **SHORT)
-    key = plan_key(MODEL, load_vehicle("textbook"), 1)
+    key = sweep_plan_key(MODEL, load_vehicle("textbook"), 1)
     plan_path(key).write_bytes(b"\x80\x05not a plan")
     drivetrain.cache.forget("sweep kernels")
     assert kernel_from_plan(MODEL) is None
@@ -130,19 +134,19 @@ def test_a_corrupt_plan_falls_back_to_building_the_model(cache_dir, capsys):
     again = run_sweep(design, MODEL, progress=False, **SHORT)
     _assert_same(again, cold)
     # building the model stored a readable plan again
-    assert load_plan(key) is not None
+    assert load_plan(SweepPlan, key) is not None
 
 
 def test_a_plan_with_unusable_data_is_not_used(cache_dir, capsys):
     run_sweep(list_design(VARIANTS), MODEL, progress=False, **SHORT)
-    key = plan_key(MODEL, load_vehicle("textbook"), 1)
-    plan = load_plan(key)
+    key = sweep_plan_key(MODEL, load_vehicle("textbook"), 1)
+    plan = load_plan(SweepPlan, key)
     broken = dict(plan.matrices, source="def broken(:")
     store_plan(key, dataclasses.replace(plan, matrices=broken))
     drivetrain.cache.forget("sweep kernels")
     assert kernel_from_plan(MODEL) is None
     assert "plans/" in capsys.readouterr().err
-    assert load_plan(key) is None  # discarded: the next sweep stores a good one
+    assert load_plan(SweepPlan, key) is None  # discarded: the next sweep stores a good one
 
 
 def test_models_with_another_graph_leave_no_plan():
@@ -204,11 +208,11 @@ def test_a_process_started_with_the_plan_does_not_import_sympy(cache_dir, tmp_pa
 def test_the_oldest_plans_beyond_the_limit_are_removed(cache_dir, monkeypatch):
     import os
 
-    import drivetrain.sweep.plan as plan_module
+    import drivetrain.models.plans as plan_module
 
     run_sweep(list_design(VARIANTS), MODEL, progress=False, **SHORT)
-    key = plan_key(MODEL, load_vehicle("textbook"), 1)
-    plan = load_plan(key)
+    key = sweep_plan_key(MODEL, load_vehicle("textbook"), 1)
+    plan = load_plan(SweepPlan, key)
     monkeypatch.setattr(plan_module, "MAX_PLANS", 3)
     os.utime(plan_path(key), (999_999, 999_999))
     keys = [f"{i:032x}" for i in range(5)]
@@ -218,4 +222,4 @@ def test_the_oldest_plans_beyond_the_limit_are_removed(cache_dir, monkeypatch):
         os.utime(plan_path(k), (stamp, stamp))
     names = sorted(p.stem for p in plan_path(key).parent.glob("*.json"))
     assert names == sorted(keys[-3:])  # the model's own, older plan went first
-    assert load_plan(keys[-1]) is not None
+    assert load_plan(SweepPlan, keys[-1]) is not None
