@@ -16,47 +16,7 @@ from drivetrain.models.model import DrivelineModel
 from drivetrain.models.plans import parameter_structure
 from drivetrain.models.system import NumericModel, numeric_model
 from drivetrain.parameters import load_vehicle
-
-#: Every compliance and road load on: the extras of ``straight-ahead`` and ``full``
-#: (crankshaft and tyre springs, wheel mass) and the body's derived road-load values.
-RICH = {
-    "engine.crank_stiffness": 9000.0,
-    "engine.crank_inertia": 0.05,
-    "wheel.tyre_stiffness": 2.0e5,
-    "wheel.tyre_damping": 300.0,
-    "wheel.mass": 40.0,
-    "vehicle.rolling_resistance": 0.012,
-    "vehicle.drag_coefficient": 0.32,
-    "vehicle.frontal_area": 2.1,
-    "vehicle.grade": 0.03,
-}
-
-#: Positive numbers varied by a factor within [0.5, 2] (the sign, so the structure, kept).
-VARIED = (
-    "engine.inertia", "engine.damping", "clutch.inertia", "clutch.stiffness", "clutch.damping",
-    "gearbox.inertia", "gearbox.damping", "final_drive.ratio", "final_drive.input_inertia",
-    "final_drive.input_damping", "final_drive.crownwheel_inertia", "final_drive.output_inertia",
-    "final_drive.output_damping", "driveshaft.stiffness", "driveshaft.damping",
-    "driveshaft.output_inertia", "driveshaft.output_damping", "wheel.radius", "wheel.inertia",
-    "vehicle.mass", "vehicle.damping", "engine.braking_coefficient",
-)
-EXTRAS = ("engine.crank_stiffness", "engine.crank_inertia", "wheel.tyre_stiffness",
-          "wheel.tyre_damping", "wheel.mass", "vehicle.rolling_resistance",
-          "vehicle.drag_coefficient", "vehicle.frontal_area", "vehicle.grade",
-          "vehicle.air_density")
-
-
-def _variants(base, rich: bool, n: int, seed: int):
-    rng = np.random.default_rng(seed)
-    names = VARIED + (EXTRAS if rich else ())
-    out = []
-    for _ in range(n):
-        changes = {k: base.get(k) * float(rng.uniform(0.5, 2.0)) for k in names
-                   if base.get(k) is not None and base.get(k) > 0}
-        changes["gearbox.ratios"] = [r * float(rng.uniform(0.5, 2.0))
-                                     for r in base.gearbox.ratios]
-        out.append(base.with_overrides(changes))
-    return out
+from parameter_sets import RICH, STRUCTURAL, structural_pair, variants
 
 
 def _symbolic_weights(model: DrivelineModel) -> np.ndarray:
@@ -72,7 +32,7 @@ def test_a_plan_run_with_other_values_equals_a_model_built_with_them(name, rich)
     if rich:
         base = base.with_overrides(RICH)
     plan = DrivelineModel(name, base, 2).numeric.plan
-    for vehicle in _variants(base, rich, 3, seed=len(name) + 10 * rich):
+    for vehicle in variants(base, rich, 3, seed=len(name) + 10 * rich):
         assert parameter_structure(vehicle) == parameter_structure(base)
         from_plan = NumericModel(plan, vehicle)
         built = DrivelineModel(name, vehicle, 2)
@@ -101,32 +61,10 @@ def test_every_value_of_a_plan_is_read_from_the_parameter_set(name):
     assert sorted(numeric.values) == sorted(bound.values())
 
 
-STRUCTURAL = [
-    {"engine.crank_stiffness": None, "engine.crank_inertia": None},
-    {"wheel.tyre_stiffness": None},
-    {"wheel.mass": 0.0},
-    {"wheel.tyre_damping": 0.0},
-    {"driveshaft.damping": 0.0},
-    {"driveshaft.output_damping": 0.0},
-    {"clutch.slip_damping": 20.0},
-    {"vehicle.rolling_resistance": 0.0},
-    {"vehicle.drag_coefficient": 0.0},
-    {"vehicle.grade": 0.0},
-    {"vehicle.grade": -0.03},
-    {"engine_map.mt_a": 1.2},
-    {"engine_map.wot_torque": [100.0, 150.0, 160.0, 140.0]},
-    {"gearbox.ratios": [3.0, 2.0, 1.4]},
-]
-
-
 @pytest.mark.parametrize("change", STRUCTURAL, ids=lambda c: next(iter(c)))
 def test_a_change_of_structure_changes_the_plan_key(change):
-    base = load_vehicle("textbook").with_overrides(RICH)
-    if "engine_map.wot_torque" in change:
-        speeds = [1000.0, 2500.0, 4000.0, 5500.0]
-        base = base.with_overrides({"engine_map.wot_speed": speeds,
-                                    "engine_map.wot_torque": [90.0, 150.0, 160.0, 140.0]})
-    assert parameter_structure(base.with_overrides(change)) != parameter_structure(base)
+    base, changed = structural_pair(load_vehicle("textbook").with_overrides(RICH), change)
+    assert parameter_structure(changed) != parameter_structure(base)
 
 
 def test_a_stored_plan_does_not_serve_another_structure(tmp_path, monkeypatch):
