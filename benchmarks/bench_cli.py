@@ -15,6 +15,9 @@ Rows (targets from the numeric-pipeline plan, in seconds):
   each run (the derived equations and generated sources still cached);
 * a new value: warm ``simulate --out f.csv --set clutch.stiffness=V`` with a value V
   no run used before (the plan is kept per model structure, so it serves).
+* sweeps: the sweep of 16 variants again (warm), and with ``--set
+  driveshaft.stiffness=V``, a base value no run used before (the sweep plan is kept
+  per model structure as well, so it serves: the two rows should be alike).
 
 "Warm" means the same command ran once before with the same cache directory. The
 cache directory is a fresh temporary folder of this run (``DRIVETRAIN_CACHE_DIR``),
@@ -123,6 +126,16 @@ def main(argv: list[str] | None = None) -> None:
         times = [wall(drivetrain([*cmd, "--set", f"clutch.stiffness={610 + 10 * i}"]), work, env)
                  for i in range(args.repeat)]
         rows.append((f"{WARM[0][0]}, new --set value", statistics.median(times), 1.0, None))
+        # the sweep of the cold rows again (its kernel compiled there), and with a base
+        # value no earlier run used
+        sweep = COLD[1][1]
+        sweep_env = env if args.skip_cold else dict(env, DRIVETRAIN_CACHE_DIR=str(work / "cold1"))
+        wall(drivetrain(sweep), work, sweep_env)  # with --skip-cold: compiles the kernel
+        rows.append(("sweep (16 variants), warm", median_wall(drivetrain(sweep), work, sweep_env,
+                                                              args.repeat), None, None))
+        times = [wall(drivetrain([*sweep, "--set", f"driveshaft.stiffness={9100 + 10 * i}"]),
+                      work, sweep_env) for i in range(args.repeat)]
+        rows.append(("sweep, new --set base value", statistics.median(times), None, None))
 
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")
