@@ -23,8 +23,9 @@ What (one folder per kind of entry)
     ``matrices/<key>.json``
         The non-zero entries of a model's A and B as the source of one numpy function.
     ``plans/<key>.json``
-        Model plans, one per model structure (:mod:`drivetrain.models.system`), and
-        sweep plans (:mod:`drivetrain.sweep.plan`).
+        Model plans (:mod:`drivetrain.models.system`) and sweep plans
+        (:mod:`drivetrain.sweep.plan`), one per model structure
+        (:mod:`drivetrain.models.plans`).
 
 Every entry file starts with a line holding the SHA-256 of the rest, and is written
 under a temporary name and renamed, so a reader sees a whole entry or none.  An

@@ -11,7 +11,7 @@ _LABELS = {
     "sources": "recorded kernel sources",
     "equations": "derived equations",
     "matrices": "model matrices",
-    "plans": "sweep plans",
+    "plans": "model and sweep plans",
 }
 
 
@@ -21,8 +21,8 @@ def add_parser(sub):
         help="show or clear the cache of compiled kernels and derived equations",
         description=(
             "The cache directory ($DRIVETRAIN_CACHE_DIR, else $XDG_CACHE_HOME/drivetrain, "
-            "else ~/.cache/drivetrain) keeps compiled kernels, derived equations and sweep "
-            "plans between runs."
+            "else ~/.cache/drivetrain) keeps compiled kernels, derived equations and model "
+            "and sweep plans between runs."
         ),
     )
     actions = p.add_subparsers(dest="action", metavar="ACTION")

@@ -143,8 +143,9 @@ def add_parser(sub):
 def _target(args):
     """The sweep kernel from the plan an earlier run stored, else the model of the options.
 
-    The plan spares a repeated sweep of the same model, vehicle and gear importing
-    sympy and building the model; any problem with the options is reported by
+    The plan spares a repeated sweep of the same model, gear and structure of the
+    parameter set (new ``--set`` values and another vehicle file of the structure
+    too) importing sympy and building the model; any problem with the options is reported by
     building the model, exactly as without a plan.
     """
     from drivetrain.sweep.kernel import kernel_from_plan
