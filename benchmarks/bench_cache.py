@@ -4,9 +4,10 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
 
 * the on-disk entries (``drivetrain.cache``), as whole processes of the commands that
   use them: ``drivetrain simulate --out f.csv`` (derived equations), a repeated
-  ``drivetrain sweep`` (its sweep plan), and a sweep of parameter values that have
-  no plan yet (derived equations, model matrices, the recorded kernel source and
-  numba's machine code), for the 5-state model and the 7-state ``full`` model.
+  ``drivetrain sweep`` (its sweep plan), and a sweep of new parameter values without
+  a plan (plans are kept per structure, so they are removed first: derived
+  equations, model matrices, the recorded kernel source and numba's machine code),
+  for the 5-state model and the 7-state ``full`` model.
   "Without" deletes that kind of entry before each run and keeps every other;
 * the derived equations also as the time of ``build_model`` in a fresh process;
 * the in-memory tables, within one process: the compiled system of a model
@@ -141,12 +142,12 @@ def run(args, root: Path) -> None:
     simulate = cli() + ["simulate", "--out", str(out / "f.csv")]
     sweep = cli() + ["sweep", "--quiet", "--out", str(out / "s.parquet"),
                      "--vary", "clutch.stiffness=500"]
-    # other values: no plan is stored for them (the plans are removed before each run)
+    # other values, without a plan (plans are kept per structure and serve new values,
+    # so they are removed before each run)
     def new_values(model):
         return cli() + ["sweep", "--model", model, "--quiet", "--out", str(out / "o.parquet"),
                         "--set", "vehicle.mass=1500", "--vary", "clutch.stiffness=500"]
 
-    # new values: no plan is stored for them (the plans are removed before each run)
     other, other_full = new_values(MODEL), new_values("full")
     simulate_full = simulate + ["--model", "full"]
 
