@@ -129,7 +129,15 @@ class BatchModel:
             )
         v = self.model.outputs["vehicle_speed"]
         cv = _sparse_jacobian([v], self.model.states)
-        return _derive_entries([A, B, cv], self.parameters)
+        # the constant forcing (a grade, a rolling resistance): dx/dt = A x + B T_e + c
+        at_rest = {s: 0 for s in self.model.states} | {ENGINE_TORQUE: 0}
+        c = sp.Matrix(list(self.model.equations.rhs)).subs(at_rest)
+        if c.free_symbols - set(self.parameters):
+            raise ParameterError(
+                f"model {self.model.name!r} has inputs besides the engine torque; batch "
+                "evaluation needs the engine torque as its one input"
+            )
+        return _derive_entries([A, B, cv, c], self.parameters)
 
     def state_matrices(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A (nv x n x n) and B (nv x n x 1) for parameter rows ``P``."""

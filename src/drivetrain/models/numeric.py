@@ -128,9 +128,9 @@ class BatchNumerics:
     sources : mapping of str to sequence of (int, float)
         Dotted parameter name -> the (column, scale) it writes: column = scale * value.
     matrices : MatrixEntries or callable
-        A, B and d(vehicle speed)/dx as functions of the columns, or a function
-        without arguments that returns them (called on first use, so that checking
-        parameter names needs no matrices).
+        A, B, d(vehicle speed)/dx and the constant forcing c as functions of the
+        columns, or a function without arguments that returns them (called on first
+        use, so that checking parameter names needs no matrices).
     """
 
     def __init__(
@@ -200,12 +200,12 @@ class BatchNumerics:
         return P
 
     def _fill(self, P: np.ndarray) -> list[np.ndarray]:
-        """A, B and d(vehicle speed)/dx for parameter rows ``P``."""
+        """A, B, d(vehicle speed)/dx and c for parameter rows ``P``."""
         return self.matrices.fill([P[:, k] for k in range(P.shape[1])], len(P))
 
     def state_matrices(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A (nv x n x n) and B (nv x n x 1) for parameter rows ``P``."""
-        A, B, _ = self._fill(P)
+        A, B, _, _ = self._fill(P)
         return A, B
 
     def steady_states(self, P: np.ndarray, vehicle_speed: float | np.ndarray):
@@ -213,16 +213,18 @@ class BatchNumerics:
 
         Notes
         -----
-        Steady motion: A x + B T_e = 0 with the vehicle speed c_v x = v fixed, one
-        linear system of n + 1 unknowns (x, T_e) per variant.
+        Steady motion: A x + B T_e + c = 0 (c: the constant forcing, a grade or a
+        rolling resistance) with the vehicle speed c_v x = v fixed, one linear system
+        of n + 1 unknowns (x, T_e) per variant.
         """
-        A, B, cv = self._fill(P)
+        A, B, cv, c = self._fill(P)
         nv, n = len(P), A.shape[1]
         M = np.zeros((nv, n + 1, n + 1))
         M[:, :n, :n] = A
         M[:, :n, n:] = B
         M[:, n:, :n] = cv
         rhs = np.zeros((nv, n + 1))
+        rhs[:, :n] = -c[:, :, 0]
         rhs[:, n] = vehicle_speed
         z = np.linalg.solve(M, rhs[..., None])[..., 0]
         return z[:, :n], z[:, n]

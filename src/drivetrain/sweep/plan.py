@@ -61,7 +61,7 @@ class SweepPlan(PlanData):
     sources : dict of str to tuple of (int, float)
         Dotted parameter name -> (column, scale) pairs it writes.
     matrices : dict
-        ``MatrixEntries.data()`` of A, B and d(vehicle speed)/dx.
+        ``MatrixEntries.data()`` of A, B, d(vehicle speed)/dx and the constant forcing c.
     segment_parameters : tuple of str
         Per-segment kernel parameters after the columns
         (:data:`drivetrain.simulation.compiled.SEGMENT_PARAMETERS`).
