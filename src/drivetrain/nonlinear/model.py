@@ -84,10 +84,13 @@ class NonlinearModel:
         self.pulsation = config.pulsation
         self.elements = self._elements()
         self._phase_models: dict[tuple, DrivelineModel] = {}
+        self._assemblies: dict[tuple, object] = {}
+        self._plans: dict[tuple | None, tuple] = {}
+        self._regime_models: dict[tuple, object] = {}
         self._compiled: dict[tuple, PhaseSystem] = {}
-        # structures are derived up front so that errors show at build time
-        for phase in self.phases:
-            self.phase_model(phase)
+        # a structure without a stored plan is derived here, so that errors show at
+        # build time
+        self._phase_plans(None)
 
     # -- structure ------------------------------------------------------------------------
     @property
@@ -211,6 +214,88 @@ class NonlinearModel:
             self._phase_models[key] = m
         return m
 
+    def _assembly(self, phase: ClutchPhase, regimes: Mapping[str, str] | None = None, *,
+                  pulsation: bool = True):
+        """:meth:`assembly`, kept: it gives a structure's key and its values (bindings)."""
+        key = (phase, tuple(sorted((regimes or {}).items())), pulsation)
+        asm = self._assemblies.get(key)
+        if asm is None:
+            asm = self.assembly(phase, regimes, pulsation=pulsation)
+            self._assemblies[key] = asm
+        return asm
+
+    def _plan_key(self, kind: str, assemblies, *parts: str) -> str:
+        """The cache key of a plan of these structures: the graphs' elements, laws and
+        bonds, the bindings' names, paths and scales (not their values), the signals,
+        the model, gear and engine map, and `parts`."""
+        from drivetrain.cache import entry_key
+        from drivetrain.models.model import structure_key
+
+        shapes = [
+            (structure_key(asm),
+             tuple(sorted((k, b.path, b.scale) for k, b in asm.bindings.items())),
+             tuple(sorted(asm.signals.items())))
+            for asm in assemblies
+        ]
+        return entry_key("plans", kind, repr(self.name), repr(self.gear), repr(shapes),
+                         repr(self.vehicle.engine_map), *parts)
+
+    def _element_structure(self) -> tuple:
+        """What of the non-linear elements the phases' energies and laws depend on."""
+        out = []
+        for el in self.elements:
+            shape = el.component.symbols if isinstance(el, LashElement) else repr(el.params)
+            out.append((type(el).__name__, el.label, el.spring, shape))
+        return tuple(out)
+
+    def _phase_plans(self, control: tuple | None):
+        """(energy layout, phase -> PhasePlan) with a controller of structure `control`.
+
+        Read from the plan an earlier process stored for the same structures (no
+        symbolic derivation), else derived from the phase models and stored. The key
+        (:meth:`_plan_key`) covers every phase's graph and bindings, the non-linear
+        elements, the friction law and the controller; the values are read from each
+        phase's bindings when its system is made (:meth:`compiled`).
+        """
+        hit = self._plans.get(control)
+        if hit is not None:
+            return hit
+        from drivetrain.cache import discard_entry, load_entry, prune_entries, store_entry
+        from drivetrain.models.system import MAX_MODEL_PLANS
+        from drivetrain.nonlinear.numeric import PhasePlan, phase_plan
+
+        friction = self.clutch_friction
+        smoothing = None if friction is None else friction.smoothing_speed
+        key = self._plan_key(
+            "nonlinear plan", [self._assembly(ph) for ph in self.phases],
+            repr([ph.value for ph in self.phases]), repr(self._element_structure()),
+            repr(smoothing is not None), repr(control),
+        )
+        data = load_entry("plans", key)
+        if data is not None:
+            try:
+                layout = (list(map(str, data["layout"][0])), list(map(str, data["layout"][1])))
+                plans = {ph: PhasePlan.from_data(data["phases"][ph.value]) for ph in self.phases}
+                hit = self._plans[control] = (layout, plans)
+                return hit
+            except (ValueError, KeyError, TypeError, IndexError) as exc:
+                discard_entry("plans", key, str(exc))
+        from drivetrain.engine import EngineTorqueMap
+
+        layout = self._derived_energy_layout()
+        engine_map = EngineTorqueMap.from_vehicle(self.vehicle)
+        plans = {
+            ph: phase_plan(self.phase_model(ph), self.nonlinear_energy(), layout, engine_map,
+                           smoothing, control)
+            for ph in self.phases
+        }
+        data = {"layout": [layout[0], layout[1]],
+                "phases": {ph.value: plan.data() for ph, plan in plans.items()}}
+        if store_entry("plans", key, data):
+            prune_entries("plans", MAX_MODEL_PLANS)
+        hit = self._plans[control] = (layout, plans)
+        return hit
+
     def compiled(self, phase: ClutchPhase, control: tuple | None = None) -> PhaseSystem:
         """The generated numeric system of a phase (cached).
 
@@ -223,20 +308,20 @@ class NonlinearModel:
         key = (phase, control)
         c = self._compiled.get(key)
         if c is None:
-            from drivetrain.engine import EngineTorqueMap
-
+            plan = self._phase_plans(control)[1][phase]
+            bindings = self._assembly(phase).bindings
             friction = self.clutch_friction
-            c = PhaseSystem(
-                self.phase_model(phase), self.nonlinear_energy(), self.energy_layout,
-                EngineTorqueMap.from_vehicle(self.vehicle),
-                None if friction is None else friction.smoothing_speed, control,
-            )
+            c = PhaseSystem(plan, [bindings[n].value for n in plan.params],
+                            None if friction is None else friction.smoothing_speed)
             self._compiled[key] = c
         return c
 
-    @cached_property
+    @property
     def energy_layout(self) -> tuple[list[str], list[str]]:
         """(source groups, dissipating groups) of the quadrature states, over all phases."""
+        return self._phase_plans(None)[0]
+
+    def _derived_energy_layout(self) -> tuple[list[str], list[str]]:
         inputs: list[str] = []
         losses: list[str] = []
         for ph in self.phases:
@@ -244,6 +329,36 @@ class NonlinearModel:
             inputs += [g for g in e.groups("input") if g not in inputs]
             losses += [g for g in e.groups("dissipated") if g not in losses]
         return inputs, losses
+
+    def _regime_model(self, regimes: Mapping[str, str]):
+        """The numeric system of the locked structure with each element's law of a regime
+        (no pulsation): a :class:`~drivetrain.models.system.NumericModel` from the plan
+        an earlier process stored for that structure, else built and its plan stored."""
+        key = tuple(sorted(regimes.items()))
+        hit = self._regime_models.get(key)
+        if hit is not None:
+            return hit
+        from drivetrain.cache import discard_entry, load_entry, prune_entries, store_entry
+        from drivetrain.models.system import MAX_MODEL_PLANS, ModelPlan, NumericModel
+
+        asm = self._assembly(ClutchPhase.LOCKED, regimes, pulsation=False)
+        entry = self._plan_key("regime model plan", [asm])
+        data = load_entry("plans", entry)
+        if data is not None:
+            try:
+                plan = ModelPlan.from_data(data)
+                names = plan.params[: len(plan.parameter_sources)]
+                hit = NumericModel(plan, self.vehicle,
+                                   values=[asm.bindings[n].value for n in names])
+            except (ValueError, KeyError, SyntaxError, AttributeError, ImportError,
+                    ModelError) as exc:
+                discard_entry("plans", entry, str(exc))
+        if hit is None:
+            hit = self.phase_model(ClutchPhase.LOCKED, regimes, pulsation=False).numeric
+            if store_entry("plans", entry, hit.plan.data()):
+                prune_entries("plans", MAX_MODEL_PLANS)
+        self._regime_models[key] = hit
+        return hit
 
     def nonlinear_energy(self) -> dict[str, sp.Expr]:
         """C element name -> stored energy of each non-linear spring."""
@@ -257,7 +372,7 @@ class NonlinearModel:
     # -- regimes ---------------------------------------------------------------------------
     def regimes_at(self, x, phase: ClutchPhase = ClutchPhase.LOCKED) -> dict[str, str]:
         """Regime of every non-linear element (and of the clutch) at states ``x``."""
-        names = self.phase_model(phase).state_names
+        names = self.compiled(phase).state_names
         out = {}
         if self.clutch_friction is not None:
             out[CLUTCH] = phase.value
@@ -285,14 +400,12 @@ class NonlinearModel:
         flows = dict(zip(names_s, rows_s @ x, strict=True))
         f = np.array([flows[n] for n in names_d])
         out = np.zeros(dst.n)
-        p_cols = [
-            j for j, info in enumerate(dst.model.equations.state_info) if info.kind == "p"
-        ]
+        p_cols = list(dst.plan.momenta)
         A = rows_d[:, p_cols]
         M = A.T @ (inertia_d[:, None] * A)
         out[p_cols] = np.linalg.solve(M, A.T @ (inertia_d * f))
-        for j, info in enumerate(dst.model.equations.state_info):
-            if info.kind == "p":
+        for j in range(dst.n):
+            if j in p_cols:
                 continue
             name = dst.state_names[j]
             if name not in src.state_names:
@@ -313,8 +426,7 @@ class NonlinearModel:
         guess = {el.label: _first_guess(el) for el in self.elements}
         seen = []
         for _ in range(12):
-            rm = self.phase_model(ClutchPhase.LOCKED, guess, pulsation=False)
-            ss = rm.steady_state(vehicle_speed)
+            ss = self._regime_model(guess).steady_state(vehicle_speed)
             new = {
                 el.label: el.consistent_regime(ss.states[el.state], guess[el.label])
                 for el in self.elements
@@ -330,14 +442,14 @@ class NonlinearModel:
             guess = new
         else:  # pragma: no cover - the stages are finite
             raise SimulationError(f"steady state at {vehicle_speed} m/s did not settle")
-        locked = self.phase_model(ClutchPhase.LOCKED)
+        locked = self.compiled(ClutchPhase.LOCKED)
         x = np.array([ss.states.get(n, 0.0) for n in locked.state_names])
         phase = self.phases[0]
         te = ss.engine_torque
         if phase != ClutchPhase.LOCKED:
             x = self.map_state(x, ClutchPhase.LOCKED, phase)
             x, te = self._smooth_friction_steady_state(x, te, vehicle_speed)
-        structure = self.phase_model(phase)
+        structure = self.compiled(phase).plan
         return SteadyState(
             self.name,
             ss.vehicle_speed,
@@ -410,7 +522,7 @@ class NonlinearModel:
             [engine_speed if n.split(".")[0] in engine_side else 0.0 for n in names]
         )
         x = np.zeros(c.n)
-        p_cols = [j for j, i in enumerate(c.model.equations.state_info) if i.kind == "p"]
+        p_cols = list(c.plan.momenta)
         A = rows[:, p_cols]
         M = A.T @ (inertias[:, None] * A)
         x[p_cols] = np.linalg.solve(M, A.T @ (inertias * target))

@@ -19,22 +19,19 @@ the smooth law (T_cl = u tanh(slip / eps)); zero where the clutch is locked.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields
 from functools import cached_property
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import symbol
 from drivetrain.cache import load_kernel_module
-from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL
 from drivetrain.errors import ModelError
-from drivetrain.models.model import ENGINE_TORQUE
-from drivetrain.nonlinear.energy import energy_expressions
-from drivetrain.simulation.compiled import TIME, segment_torque_law
+from drivetrain.signals import Signal
 from drivetrain.simulation.maneuvers import Segment, TorqueMode
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["PhaseSystem", "FRICTION_AMPLITUDE", "SMOOTHING_PARAMETER", "STORED_ENERGY"]
+__all__ = ["PhasePlan", "PhaseSystem", "phase_plan", "FRICTION_AMPLITUDE", "SMOOTHING_PARAMETER",
+           "STORED_ENERGY"]
 
 #: The input of the generated functions: the friction amplitude [N m].
 FRICTION_AMPLITUDE = "clutch_friction_amplitude"
@@ -46,8 +43,115 @@ STORED_ENERGY = "stored_energy"
 _STEADY = Segment(0.0, 1.0, TorqueMode.STEADY)
 
 
-class PhaseSystem:
-    """Generated right-hand side, outputs, powers and event quantities of a structure.
+@dataclass(frozen=True)
+class PhasePlan:
+    """The numeric system of one structure as plain data (no sympy objects).
+
+    What :class:`PhaseSystem` needs besides the parameter values, which are read from
+    the structure's bindings when it is loaded (one plan serves every value of its
+    structure).
+
+    Attributes
+    ----------
+    state_names : tuple of str
+        The structure's states ``x``.
+    state_units : dict of str to str
+        SI unit of each state.
+    momenta : tuple of int
+        Indices of the states that are momenta of inertias (``p``).
+    model_outputs : tuple of str
+        The structure's own outputs (signals), in order.
+    signals : dict of str to Signal
+        What each of them is.
+    params : tuple of str
+        The structure's parameter names, in the order of the parameter vector.
+    output_names : tuple of str
+        Outputs of the generated functions (see :class:`PhaseSystem`).
+    nc, nw : int
+        Numbers of controller and quadrature states.
+    input_groups, dissipation_groups : tuple of str
+        The structure's own source and dissipating groups.
+    slots : tuple of int
+        Quadrature state of each of those groups in the model's layout.
+    inertias : tuple of str
+        I element names; the module's constants are their inertias [kg m^2], then
+        d flow / d state, row by row (:attr:`PhaseSystem.flow_matrix`).
+    n_control : int
+        Number of controller parameters in the vector.
+    smooth : bool
+        True for the smooth friction law (its eps is the last parameter).
+    source : str
+        Source of the generated plain module.
+    """
+
+    state_names: tuple[str, ...]
+    state_units: dict[str, str]
+    momenta: tuple[int, ...]
+    model_outputs: tuple[str, ...]
+    signals: dict[str, Signal]
+    params: tuple[str, ...]
+    output_names: tuple[str, ...]
+    nc: int
+    nw: int
+    input_groups: tuple[str, ...]
+    dissipation_groups: tuple[str, ...]
+    slots: tuple[int, ...]
+    inertias: tuple[str, ...]
+    n_control: int
+    smooth: bool
+    source: str
+
+    def data(self) -> dict:
+        """The plan as JSON data (:meth:`from_data` reads it back)."""
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
+        data["signals"] = {n: s.data() for n, s in self.signals.items()}
+        return data
+
+    @classmethod
+    def from_data(cls, data) -> PhasePlan:
+        """The plan of :meth:`data`.
+
+        Raises
+        ------
+        ValueError
+            If `data` is not a phase plan's (a damaged cache entry).
+        """
+        names = [f.name for f in fields(cls)]
+        if not isinstance(data, dict) or sorted(data) != sorted(names):
+            raise ValueError("not a phase plan")
+        try:
+            plan = cls(
+                state_names=tuple(map(str, data["state_names"])),
+                state_units={str(k): str(v) for k, v in data["state_units"].items()},
+                momenta=tuple(map(int, data["momenta"])),
+                model_outputs=tuple(map(str, data["model_outputs"])),
+                signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
+                params=tuple(map(str, data["params"])),
+                output_names=tuple(map(str, data["output_names"])),
+                nc=int(data["nc"]),
+                nw=int(data["nw"]),
+                input_groups=tuple(map(str, data["input_groups"])),
+                dissipation_groups=tuple(map(str, data["dissipation_groups"])),
+                slots=tuple(map(int, data["slots"])),
+                inertias=tuple(map(str, data["inertias"])),
+                n_control=int(data["n_control"]),
+                smooth=bool(data["smooth"]),
+                source=data["source"],
+            )
+        except (AttributeError, KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"not a phase plan: {exc}") from exc
+        if not isinstance(plan.source, str):
+            raise ValueError("not a phase plan: no module source")
+        if set(plan.model_outputs) != set(plan.signals) or set(plan.state_units) != set(
+                plan.state_names):
+            raise ValueError("not a phase plan: an output without a signal or a state "
+                             "without unit")
+        return plan
+
+
+def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
+               control=None) -> PhasePlan:
+    """Derive the plan of one structure (sympy: its equations, energy and laws).
 
     Parameters
     ----------
@@ -64,6 +168,126 @@ class PhaseSystem:
     control : tuple or None
         :attr:`AntiJerkController.structure` of the controller in the loop.
 
+    Raises
+    ------
+    ModelError
+        If the structure has inputs the simulation does not supply.
+    """
+    import sympy as sp
+
+    from drivetrain.bondgraph import symbol
+    from drivetrain.compiled.system import _cached_source, symbolic_system
+    from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL
+    from drivetrain.control.antijerk import CONTROL_PARAMETERS, anti_jerk_law
+    from drivetrain.models.model import ENGINE_TORQUE
+    from drivetrain.nonlinear.energy import energy_expressions
+    from drivetrain.simulation.compiled import TIME, segment_torque_law
+
+    eq = model.equations
+    states = list(eq.states)
+    friction = symbol(FRICTION_TORQUE_SIGNAL)
+    extra = [u.name for u in eq.inputs if u not in (ENGINE_TORQUE, friction)]
+    if extra:
+        raise ModelError(f"model inputs {extra} are not supplied by the simulation")
+    energy = energy_expressions(eq, nonlinear_energy)
+    input_groups = energy.groups("input")
+    dissipation_groups = energy.groups("dissipated")
+    inputs, losses = layout
+    slots = [inputs.index(g) for g in input_groups]
+    slots += [len(inputs) + losses.index(g) for g in dissipation_groups]
+
+    outs = model.outputs
+    omega = outs["engine_speed"]
+    demand = segment_torque_law(omega, engine_map)
+    cb = symbol(SEGMENT_PARAMETERS[-1])
+    model_params = sorted(model.parameter_values, key=lambda s: s.name)
+    params = model_params + [symbol(n) for n in SEGMENT_PARAMETERS]
+    ctrl_states, ctrl_rhs, torque = [], [], demand
+    if control is not None:
+        torque, ctrl_states, ctrl_rhs = anti_jerk_law(
+            control, demand, omega, outs["wheel_speed"], -cb * omega,
+            engine_map.governed_sympy_expr(omega, sp.Integer(100), cb),
+        )
+        params += [symbol(n) for n in CONTROL_PARAMETERS]
+    amplitude = symbol(FRICTION_AMPLITUDE)
+    t_cl = amplitude
+    if smoothing_speed is not None:
+        eps = symbol(SMOOTHING_PARAMETER)
+        t_cl = amplitude * sp.tanh((omega - outs["clutch_disc_speed"]) / eps)
+        params.append(eps)
+    slipping = friction in eq.inputs
+    sub = {ENGINE_TORQUE: torque, friction: t_cl}
+
+    def num(e):
+        return sp.sympify(e).xreplace(sub)
+
+    ins, dis = energy.grouped("input"), energy.grouped("dissipated")
+    powers = [ins.get(g, sp.Integer(0)) for g in inputs]
+    powers += [dis.get(g, sp.Integer(0)) for g in losses]
+    work = [symbol(f"energy_work_{k}") for k in range(len(powers))]
+    rhs = [num(e) for e in eq.rhs] + ctrl_rhs + [num(e) for e in powers]
+    outputs = {name: num(e) for name, e in outs.items()}
+    outputs["engine_torque"] = torque
+    outputs["engine_torque_demand"] = demand
+    outputs["clutch_friction_torque"] = t_cl if slipping else sp.Integer(0)
+    outputs[STORED_ENERGY] = energy.stored
+    groups = {}
+    if "clutch_disc_speed" in outs:
+        # the quantities the clutch's events watch: slip speed, interface torque
+        groups["events"] = [omega - outs["clutch_disc_speed"],
+                            num(outs["clutch_interface_torque"])]
+    # the state mapping between phases: each inertia and the derivatives of its flow
+    # (linear in the momenta), as parameter-only constants of the module
+    inertias, rows = [], []
+    for name, el in eq.graph.elements.items():
+        if el.kind != "I":
+            continue
+        b = eq.graph.bonds_of(name)[0]
+        flow = sp.sympify((1 if b.head == name else -1) * eq.flows[b.index])
+        rows += [sp.diff(flow, s) for s in states]
+        inertias.append((name, sp.sympify(el.value)))
+    constants = [v for _, v in inertias] + rows
+    symbolic, names = symbolic_system(
+        states + ctrl_states + work, params, rhs, outputs, time=TIME,
+        inputs=[amplitude], groups=groups, constants=constants,
+    )
+    # no Jacobian: LSODA, Radau and BDF run as fast on their own difference
+    # quotients (benchmarks/bench_nonlinear.py), and deriving it was four fifths
+    # of the generation (docs/architecture.md)
+    source = _cached_source(symbolic, compiled=False, jacobian=False)
+    return PhasePlan(
+        state_names=tuple(s.name for s in states),
+        state_units=dict(model.state_units),
+        momenta=tuple(j for j, info in enumerate(eq.state_info) if info.kind == "p"),
+        model_outputs=tuple(outs),
+        signals={n: model.signals[n] for n in outs},
+        params=tuple(s.name for s in model_params),
+        output_names=tuple(names[2]),
+        nc=len(ctrl_states),
+        nw=len(powers),
+        input_groups=tuple(input_groups),
+        dissipation_groups=tuple(dissipation_groups),
+        slots=tuple(slots),
+        inertias=tuple(n for n, _ in inertias),
+        n_control=0 if control is None else len(CONTROL_PARAMETERS),
+        smooth=smoothing_speed is not None,
+        source=source,
+    )
+
+
+class PhaseSystem:
+    """Generated right-hand side, outputs, powers and event quantities of a structure.
+
+    Parameters
+    ----------
+    plan : PhasePlan
+        The structure's numeric system (:func:`phase_plan`).
+    values : sequence of float
+        The structure's parameter values [SI], one per ``plan.params``.
+    smoothing_speed : float or None
+        The smooth friction law's eps [rad/s] (a plan with ``smooth``); None for the
+        exact law.
+
     Attributes
     ----------
     n : int
@@ -78,85 +302,37 @@ class PhaseSystem:
         Outputs of the generated functions: the structure's outputs, then
         ``engine_torque``, ``engine_torque_demand``, ``clutch_friction_torque`` and
         :data:`STORED_ENERGY`.
+
+    Raises
+    ------
+    ValueError
+        If the plan and its module or the values do not match (a damaged cache entry).
     """
 
-    def __init__(self, model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
-                 control=None):
-        from drivetrain.compiled.system import _cached_source, symbolic_system
-        from drivetrain.control.antijerk import CONTROL_PARAMETERS, anti_jerk_law
-
-        self.model = model
-        eq = model.equations
-        self.states = list(eq.states)
-        self.state_names = [s.name for s in self.states]
-        self.n = len(self.states)
-        friction = symbol(FRICTION_TORQUE_SIGNAL)
-        extra = [u.name for u in eq.inputs if u not in (ENGINE_TORQUE, friction)]
-        if extra:
-            raise ModelError(f"model inputs {extra} are not supplied by the simulation")
-        self.energy = energy_expressions(eq, nonlinear_energy)
-        self.input_groups = self.energy.groups("input")
-        self.dissipation_groups = self.energy.groups("dissipated")
-        inputs, losses = layout
-        self.slots = [inputs.index(g) for g in self.input_groups]
-        self.slots += [len(inputs) + losses.index(g) for g in self.dissipation_groups]
-
-        outs = model.outputs
-        omega = outs["engine_speed"]
-        demand = segment_torque_law(omega, engine_map)
-        cb = symbol(SEGMENT_PARAMETERS[-1])
-        params = sorted(model.parameter_values, key=lambda s: s.name)
-        self._base = [float(model.parameter_values[s]) for s in params]
-        params += [symbol(n) for n in SEGMENT_PARAMETERS]
-        ctrl_states, ctrl_rhs, torque = [], [], demand
-        if control is not None:
-            torque, ctrl_states, ctrl_rhs = anti_jerk_law(
-                control, demand, omega, outs["wheel_speed"], -cb * omega,
-                engine_map.governed_sympy_expr(omega, sp.Integer(100), cb),
-            )
-            params += [symbol(n) for n in CONTROL_PARAMETERS]
-        self._n_control = 0 if control is None else len(CONTROL_PARAMETERS)
-        self.nc = len(ctrl_states)
-        amplitude = symbol(FRICTION_AMPLITUDE)
-        t_cl = amplitude
-        if smoothing_speed is not None:
-            eps = symbol(SMOOTHING_PARAMETER)
-            t_cl = amplitude * sp.tanh((omega - outs["clutch_disc_speed"]) / eps)
-            params.append(eps)
+    def __init__(self, plan: PhasePlan, values, smoothing_speed=None):
+        self.plan = plan
+        self.state_names = list(plan.state_names)
+        self.n = len(self.state_names)
+        self.nc, self.nw = plan.nc, plan.nw
+        self.input_groups = list(plan.input_groups)
+        self.dissipation_groups = list(plan.dissipation_groups)
+        self.slots = list(plan.slots)
+        self._base = [float(v) for v in values]
+        if len(self._base) != len(plan.params):
+            raise ValueError("not a phase plan: a value for each parameter is missing")
+        if plan.smooth != (smoothing_speed is not None):
+            raise ValueError("not a phase plan of this friction law")
+        self._n_control = plan.n_control
         self._smoothing = [] if smoothing_speed is None else [float(smoothing_speed)]
-        slipping = friction in eq.inputs
-        sub = {ENGINE_TORQUE: torque, friction: t_cl}
-
-        def num(e):
-            return sp.sympify(e).xreplace(sub)
-
-        ins, dis = self.energy.grouped("input"), self.energy.grouped("dissipated")
-        powers = [ins.get(g, sp.Integer(0)) for g in inputs]
-        powers += [dis.get(g, sp.Integer(0)) for g in losses]
-        self.nw = len(powers)
-        work = [symbol(f"energy_work_{k}") for k in range(self.nw)]
-        rhs = [num(e) for e in eq.rhs] + ctrl_rhs + [num(e) for e in powers]
-        outputs = {name: num(e) for name, e in outs.items()}
-        outputs["engine_torque"] = torque
-        outputs["engine_torque_demand"] = demand
-        outputs["clutch_friction_torque"] = t_cl if slipping else sp.Integer(0)
-        outputs[STORED_ENERGY] = self.energy.stored
-        groups = {}
-        if "clutch_disc_speed" in outs:
-            # the quantities the clutch's events watch: slip speed, interface torque
-            groups["events"] = [omega - outs["clutch_disc_speed"],
-                                num(outs["clutch_interface_torque"])]
-        symbolic, names = symbolic_system(
-            self.states + ctrl_states + work, params, rhs, outputs, time=TIME,
-            inputs=[amplitude], groups=groups,
-        )
-        # no Jacobian: LSODA, Radau and BDF run as fast on their own difference
-        # quotients (benchmarks/bench_nonlinear.py), and deriving it was four fifths
-        # of the generation (docs/architecture.md)
-        self.source = _cached_source(symbolic, compiled=False, jacobian=False)
-        self.module = load_kernel_module(self.source)
-        self.output_names = names[2]
+        self.module = load_kernel_module(plan.source)
+        self.output_names = plan.output_names
         self.n_all = self.n + self.nc + self.nw
+        n_params = len(self._base) + len(SEGMENT_PARAMETERS) + self._n_control + len(
+            self._smoothing)
+        n_const = len(plan.inertias) * (1 + self.n)
+        if ((self.module.NX, self.module.NP, self.module.NOUT, self.module.NCONST)
+                != (self.n_all, n_params, len(self.output_names), n_const)):
+            raise ValueError("not a phase plan: the module does not match it")
         self._column = {n: i for i, n in enumerate(self.output_names)}
 
     # -- parameters ---------------------------------------------------------------------
@@ -233,20 +409,15 @@ class PhaseSystem:
         """(I element names, inertias, d flow / d state) for the state mapping.
 
         The flow of every inertia is linear in the momenta; row ``i`` holds the
-        derivatives of inertia ``i``'s flow with respect to each state.
+        derivatives of inertia ``i``'s flow with respect to each state (the module's
+        constants at the structure's values).
         """
-        eq = self.model.equations
-        values = {k: sp.Float(v) for k, v in self.model.parameter_values.items()}
-        names, inertias, rows = [], [], []
-        for name, el in eq.graph.elements.items():
-            if el.kind != "I":
-                continue
-            b = eq.graph.bonds_of(name)[0]
-            flow = sp.sympify((1 if b.head == name else -1) * eq.flows[b.index]).xreplace(values)
-            rows.append([float(sp.diff(flow, s)) for s in self.states])
-            names.append(name)
-            inertias.append(float(sp.sympify(el.value).xreplace(values)))
-        return names, np.array(inertias), np.array(rows)
+        p, _ = self._steady(0.0)
+        c = [0.0] * self.module.NCONST
+        self.module._constants(p, c)
+        k = len(self.plan.inertias)
+        rows = np.array(c[k:], dtype=float).reshape(k, self.n)
+        return list(self.plan.inertias), np.array(c[:k], dtype=float), rows
 
     def flows(self, x) -> np.ndarray:
         """Flow of every inertia (order of :attr:`flow_matrix`) at states ``x``."""
