@@ -8,7 +8,8 @@ says how many of those start-ups a command is worth.
 Rows (targets from the numeric-pipeline plan, in seconds):
 
 * warm caches: ``simulate --out f.csv`` (<= 1.0), the same with ``--plot f.png``
-  (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each);
+  (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each), and a model
+  with a non-linear element, ``simulate --lash driveshaft=0.05 --out f.csv`` (<= 1.0);
 * a new machine: the main job, ``simulate --out f.csv --plot f.png``, with an empty
   cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0);
 * the model plan's worth: warm ``simulate --out f.csv`` with the plan removed before
@@ -46,6 +47,8 @@ WARM = [
     ("modes", ["modes"], 1.0),
     ("steady --v0 5", ["steady", "--v0", "5"], 1.0),
     ("equations", ["equations"], 1.0),
+    ("simulate --lash driveshaft=0.05 --out f.csv",
+     ["simulate", "--lash", "driveshaft=0.05", "--out", "f.csv"], 1.0),
 ]
 COLD = [
     ("main job, empty cache", ["simulate", "--out", "f.csv", "--plot", "f.png"], 5.0),

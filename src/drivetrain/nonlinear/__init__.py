@@ -4,20 +4,43 @@ engine torque pulsation, and the linearisation and simulation that know their re
 The chapter keeps to linear models (section 6.2.2) but names what matters beyond them:
 lash amplifies shunt (section 6.1), the clutch slips in its transient phase
 (section 6.3.2), engine torque fluctuates (section 6.5.5). See docs/nonlinear.md.
+
+The names below load their modules on first use, so that a simulation does not
+import the Campbell diagram's modules (scipy.optimize).
 """
 
-from drivetrain.components.backlash import BacklashParameters, Contact
-from drivetrain.components.clutch_friction import ClutchFrictionParameters, ClutchPhase
-from drivetrain.components.damper_spring import DamperSpringParameters
-from drivetrain.components.dual_mass import DualMassFlywheelParameters
-from drivetrain.nonlinear.campbell import CampbellDiagram, campbell_diagram
-from drivetrain.nonlinear.elements import LashElement, NonlinearElement, SpringStagesElement
-from drivetrain.nonlinear.energy import EnergyBalance
+from __future__ import annotations
+
+from drivetrain._lazy import lazy_names
+
+# a submodule of the same name as the function: imported here, so that the package's
+# attribute is the function, not the module the import of the submodule would set
 from drivetrain.nonlinear.linearise import RegimeLinearisation, linearise
-from drivetrain.nonlinear.model import CLUTCH, NonlinearModel, build_nonlinear_model
-from drivetrain.nonlinear.pulsation import EnginePulsation, firing_orders, pulsation_torque
-from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
-from drivetrain.nonlinear.simulate import NONLINEAR_METHODS, simulate_nonlinear
+
+_SOURCES = {
+    "BacklashParameters": "_components",
+    "Contact": "_components",
+    "ClutchFrictionParameters": "_components",
+    "ClutchPhase": "_components",
+    "DamperSpringParameters": "_components",
+    "DualMassFlywheelParameters": "_components",
+    "CampbellDiagram": "campbell",
+    "campbell_diagram": "campbell",
+    "LashElement": "elements",
+    "NonlinearElement": "elements",
+    "SpringStagesElement": "elements",
+    "EnergyBalance": "energy",
+    "CLUTCH": "model",
+    "NonlinearModel": "model",
+    "build_nonlinear_model": "model",
+    "EnginePulsation": "pulsation",
+    "firing_orders": "pulsation",
+    "pulsation_torque": "pulsation",
+    "NonlinearResult": "result",
+    "RegimeEvent": "result",
+    "NONLINEAR_METHODS": "simulate",
+    "simulate_nonlinear": "simulate",
+}
 
 __all__ = [
     "CLUTCH",
@@ -45,3 +68,6 @@ __all__ = [
     "pulsation_torque",
     "simulate_nonlinear",
 ]
+
+
+__getattr__, __dir__ = lazy_names(__name__, _SOURCES)

@@ -227,9 +227,11 @@ class NonlinearModel:
     def _plan_key(self, kind: str, assemblies, *parts: str) -> str:
         """The cache key of a plan of these structures: the graphs' elements, laws and
         bonds, the bindings' names, paths and scales (not their values), the signals,
-        the model, gear and engine map, and `parts`."""
+        the model and gear, :func:`~drivetrain.models.system.parameter_structure` of
+        the vehicle set (engine map included), and `parts`."""
         from drivetrain.cache import entry_key
         from drivetrain.models.model import structure_key
+        from drivetrain.models.system import parameter_structure
 
         shapes = [
             (structure_key(asm),
@@ -238,7 +240,7 @@ class NonlinearModel:
             for asm in assemblies
         ]
         return entry_key("plans", kind, repr(self.name), repr(self.gear), repr(shapes),
-                         repr(self.vehicle.engine_map), *parts)
+                         repr(parameter_structure(self.vehicle)), *parts)
 
     def _element_structure(self) -> tuple:
         """What of the non-linear elements the phases' energies and laws depend on."""
@@ -248,14 +250,37 @@ class NonlinearModel:
             out.append((type(el).__name__, el.label, el.spring, shape))
         return tuple(out)
 
+    @property
+    def _structures(self) -> tuple[ClutchPhase, ...]:
+        # the locked structure also where the clutch only ever slips: it gives the
+        # steady state
+        return tuple(dict.fromkeys((ClutchPhase.LOCKED, *self.phases)))
+
+    def plan_key(self, control: tuple | None = None) -> str:
+        """The cache key of the model's plan (its phases' numeric systems as plain data)
+        with a controller of structure `control` (:attr:`AntiJerkController.structure`).
+
+        Equal for two models of the same structure, whatever their values: every
+        phase's graph (elements, laws, bonds), its bindings' names, paths and scales,
+        the model, gear and :func:`~drivetrain.models.system.parameter_structure` of
+        the vehicle set, the non-linear elements, the friction law and the controller.
+        """
+        friction = self.clutch_friction
+        smooth = friction is not None and friction.smoothing_speed is not None
+        structures = self._structures
+        return self._plan_key(
+            "nonlinear plan", [self._assembly(ph) for ph in structures],
+            repr([ph.value for ph in structures]), repr(self._element_structure()),
+            repr(smooth), repr(control),
+        )
+
     def _phase_plans(self, control: tuple | None):
         """(energy layout, phase -> PhasePlan) with a controller of structure `control`.
 
-        Read from the plan an earlier process stored for the same structures (no
-        symbolic derivation), else derived from the phase models and stored. The key
-        (:meth:`_plan_key`) covers every phase's graph and bindings, the non-linear
-        elements, the friction law and the controller; the values are read from each
-        phase's bindings when its system is made (:meth:`compiled`).
+        Read from the plan an earlier process stored for the same structures
+        (:meth:`plan_key`; no symbolic derivation), else derived from the phase models
+        and stored. The values are read from each phase's bindings when its system is
+        made (:meth:`compiled`).
         """
         hit = self._plans.get(control)
         if hit is not None:
@@ -266,16 +291,13 @@ class NonlinearModel:
 
         friction = self.clutch_friction
         smoothing = None if friction is None else friction.smoothing_speed
-        key = self._plan_key(
-            "nonlinear plan", [self._assembly(ph) for ph in self.phases],
-            repr([ph.value for ph in self.phases]), repr(self._element_structure()),
-            repr(smoothing is not None), repr(control),
-        )
+        structures = self._structures
+        key = self.plan_key(control)
         data = load_entry("plans", key)
         if data is not None:
             try:
                 layout = (list(map(str, data["layout"][0])), list(map(str, data["layout"][1])))
-                plans = {ph: PhasePlan.from_data(data["phases"][ph.value]) for ph in self.phases}
+                plans = {ph: PhasePlan.from_data(data["phases"][ph.value]) for ph in structures}
                 hit = self._plans[control] = (layout, plans)
                 return hit
             except (ValueError, KeyError, TypeError, IndexError) as exc:
@@ -287,7 +309,7 @@ class NonlinearModel:
         plans = {
             ph: phase_plan(self.phase_model(ph), self.nonlinear_energy(), layout, engine_map,
                            smoothing, control)
-            for ph in self.phases
+            for ph in structures
         }
         data = {"layout": [layout[0], layout[1]],
                 "phases": {ph.value: plan.data() for ph, plan in plans.items()}}
