@@ -70,3 +70,26 @@ def test_a_new_set_value_is_served_by_the_stored_plan(tmp_path):
     assert_allclose(got, want, rtol=1e-10, atol=1e-12)
     # and the new values took effect: another response than the first run's
     assert np.max(np.abs(before - want)) > 1e-6 * np.max(np.abs(want))
+
+
+@pytest.mark.parametrize("extra", [
+    ["--lash", "driveshaft=0.05"],
+    ["--antijerk-gain", "1", "--antijerk-tau", "0.05"],
+    ["--maneuver", "launch", "--v0", "0"],
+], ids=["lash", "antijerk", "launch"])
+def test_a_warm_nonlinear_run_derives_nothing(tmp_path, extra):
+    """A second non-linear run of a structure runs its stored plans: with the derived
+    equations and generated sources removed it gives the same output and derives none
+    again (it would store them anew)."""
+    cache = tmp_path / "cache"
+    env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(cache), MPLBACKEND="Agg")
+    args = ["simulate", *extra, "--t-end", "2", "--out", "f.csv"]
+    first, _ = _run(args, tmp_path, env)
+    csv = (tmp_path / "f.csv").read_bytes()
+    for kind in ("equations", "sources"):
+        shutil.rmtree(cache / kind)
+    second, _ = _run(args, tmp_path, env)
+    assert second == first
+    assert (tmp_path / "f.csv").read_bytes() == csv
+    for kind in ("equations", "sources"):
+        assert not (cache / kind).exists() or not any((cache / kind).iterdir()), kind

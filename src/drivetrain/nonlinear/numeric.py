@@ -15,6 +15,11 @@ all phases so that they carry across a change of structure).  Its one input is t
 friction amplitude ``u`` [N m]: the faces' kinetic torque at the current clamp force,
 signed by the slip direction for the exact stick-slip law (T_cl = u), unsigned for
 the smooth law (T_cl = u tanh(slip / eps)); zero where the clutch is locked.
+
+:func:`phase_plan` derives a structure's system once, as plain data
+(:class:`PhasePlan`, stored with the model's plan in the cache directory by
+:class:`~drivetrain.nonlinear.model.NonlinearModel`); :class:`PhaseSystem` runs a plan
+with the structure's parameter values, without sympy.
 """
 
 from __future__ import annotations
