@@ -130,11 +130,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")
     print()
-    print(f"{'command':42s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
+    print(f"{'command':46s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
     for name, t, target, imports in rows:
         extra = "" if imports is None else f"  imports: {', '.join(imports) or 'neither'}"
         goal = "" if target is None else f"{target:7.1f}s  {verdict(t, target)}"
-        print(f"{name:42s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
+        print(f"{name:46s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
 
 
 if __name__ == "__main__":
