@@ -8,7 +8,8 @@ says how many of those start-ups a command is worth.
 Rows (targets from the numeric-pipeline plan, in seconds):
 
 * warm caches: ``simulate --out f.csv`` (<= 1.0), the same with ``--plot f.png``
-  (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each);
+  (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each), and a model
+  with a non-linear element, ``simulate --lash driveshaft=0.05 --out f.csv`` (<= 1.0);
 * a new machine: the main job, ``simulate --out f.csv --plot f.png``, with an empty
   cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0);
 * the model plan's worth: warm ``simulate --out f.csv`` with the plan removed before
@@ -49,6 +50,8 @@ WARM = [
     ("modes", ["modes"], 1.0),
     ("steady --v0 5", ["steady", "--v0", "5"], 1.0),
     ("equations", ["equations"], 1.0),
+    ("simulate --lash driveshaft=0.05 --out f.csv",
+     ["simulate", "--lash", "driveshaft=0.05", "--out", "f.csv"], 1.0),
 ]
 COLD = [
     ("main job, empty cache", ["simulate", "--out", "f.csv", "--plot", "f.png"], 5.0),
@@ -140,11 +143,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")
     print()
-    print(f"{'command':42s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
+    print(f"{'command':46s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
     for name, t, target, imports in rows:
         extra = "" if imports is None else f"  imports: {', '.join(imports) or 'neither'}"
         goal = "" if target is None else f"{target:7.1f}s  {verdict(t, target)}"
-        print(f"{name:42s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
+        print(f"{name:46s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
 
 
 if __name__ == "__main__":
