@@ -376,6 +376,9 @@ def test_in_a_browser_moving_a_parameter_changes_the_plots_and_the_modes(app_ser
                 page.wait_for_function(PLOTTED, timeout=30_000)
             before_plot = first.evaluate(CURRENT_ACCELERATION)
             before_modes = modes_text(first)
+            # the key says which line is which
+            assert "Twists: clutch twist solid, driveshaft twist dashed" in first.inner_text(
+                "#time-key")
 
             set_parameter(first, "clutch.stiffness", 800)
             after_plot = first.evaluate(CURRENT_ACCELERATION)

@@ -201,6 +201,10 @@ def create_app(study: Study):
     def page():
         return render_template("study.html", **context)
 
+    @app.get("/favicon.ico")
+    def no_icon():
+        return Response(status=204)  # the page has no icon; a 404 only fills the log
+
     @app.get("/vendor/plotly.min.js", endpoint="plotly_js")
     def plotly_js_file():
         return send_file(plotly_js, mimetype="text/javascript", max_age=3600)

@@ -69,9 +69,28 @@ function shapeTable(rows) {
   return t;
 }
 
+const DASH_WORDS = {solid: "solid", dash: "dashed", dot: "dotted"};
+
+// Which line is which: per panel, each output's line style (the current design in
+// blue, the baseline in grey); plain text, so the plots keep their drawing time.
+function timeKey(fig) {
+  const panels = new Map();
+  for (const trace of fig.data) {
+    if (trace.meta.design !== "current") continue;
+    const axis = `yaxis${trace.yaxis.slice(1)}`;
+    const title = fig.layout[axis].title.text.replace(/ \[.*\]$/, "");
+    if (!panels.has(title)) panels.set(title, []);
+    panels.get(title).push(`${trace.meta.output.replace(/_/g, " ")} ${DASH_WORDS[trace.line.dash]}`);
+  }
+  const parts = [...panels].filter(([, lines]) => lines.length > 1)
+    .map(([title, lines]) => `${title}: ${lines.join(", ")}`);
+  return ["current design blue, baseline grey", ...parts].join(" · ");
+}
+
 const SHOW = {
   response(doc) {
     Plotly.react($("time-plots"), doc.time.data, doc.time.layout, PLOT_CONFIG);
+    $("time-key").textContent = timeKey(doc.time);
     $("metrics-table").replaceChildren(table("metrics", METRIC_HEADER, doc.metrics));
     $("summary").textContent = doc.summary;
   },
