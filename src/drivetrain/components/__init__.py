@@ -2,50 +2,50 @@
 
 Engine, clutch, gearbox, shafts, final drive and differential, wheel and tyre,
 vehicle body (chapter section 6.3).
+
+The names below load their modules on first use: the components build sympy
+expressions, which a run from a stored plan does not need.
 """
 
-from drivetrain.components.base import Binding, Built
-from drivetrain.components.body import VehicleBody
-from drivetrain.components.clutch import Clutch
-from drivetrain.components.crank import (
-    CrankTrain,
-    CrankTrainParameters,
-    SingleCylinderEngine,
-    SliderCrankParameters,
-    crank_angles_from_firing_order,
-    piston_displacement,
-    slider_crank_ratio,
-)
-from drivetrain.components.dual_mass import (
-    DualMassFlywheel,
-    DualMassFlywheelParameters,
-    two_stage_spring_torque,
-)
-from drivetrain.components.engine import Engine
-from drivetrain.components.final_drive import FinalDrive
-from drivetrain.components.gearbox import Gearbox
-from drivetrain.components.multispeed import (
-    ConstantMeshGearbox,
-    ConstantMeshGearboxParameters,
-    Lumping,
-    ThreeShaftGearbox,
-    ThreeShaftGearboxParameters,
-)
-from drivetrain.components.planetary import (
-    Member,
-    PlanetaryGearSet,
-    PlanetaryParameters,
-    planetary_ratio,
-)
-from drivetrain.components.registry import (
-    COMPONENT_TYPES,
-    ComponentType,
-    ShaftParameters,
-    component_type,
-    component_type_names,
-)
-from drivetrain.components.shaft import Shaft
-from drivetrain.components.wheel import Wheel
+from __future__ import annotations
+
+from drivetrain._lazy import lazy_names
+
+_SOURCES = {
+    "Binding": "base",
+    "Built": "base",
+    "VehicleBody": "body",
+    "Clutch": "clutch",
+    "CrankTrain": "crank",
+    "CrankTrainParameters": "crank",
+    "SingleCylinderEngine": "crank",
+    "SliderCrankParameters": "crank",
+    "crank_angles_from_firing_order": "crank",
+    "piston_displacement": "crank",
+    "slider_crank_ratio": "crank",
+    "DualMassFlywheel": "dual_mass",
+    "DualMassFlywheelParameters": "dual_mass",
+    "two_stage_spring_torque": "dual_mass",
+    "Engine": "engine",
+    "FinalDrive": "final_drive",
+    "Gearbox": "gearbox",
+    "ConstantMeshGearbox": "multispeed",
+    "ConstantMeshGearboxParameters": "multispeed",
+    "Lumping": "multispeed",
+    "ThreeShaftGearbox": "multispeed",
+    "ThreeShaftGearboxParameters": "multispeed",
+    "Member": "planetary",
+    "PlanetaryGearSet": "planetary",
+    "PlanetaryParameters": "planetary",
+    "planetary_ratio": "planetary",
+    "COMPONENT_TYPES": "registry",
+    "ComponentType": "registry",
+    "ShaftParameters": "registry",
+    "component_type": "registry",
+    "component_type_names": "registry",
+    "Shaft": "shaft",
+    "Wheel": "wheel",
+}
 
 __all__ = [
     "COMPONENT_TYPES",
@@ -82,3 +82,6 @@ __all__ = [
     "slider_crank_ratio",
     "two_stage_spring_torque",
 ]
+
+
+__getattr__, __dir__ = lazy_names(__name__, _SOURCES)

@@ -22,15 +22,17 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import Fragment, symbol
 from drivetrain.components.base import Built, side_tag
 from drivetrain.errors import ParameterError
 from drivetrain.parameters._fields import Bound, ComponentParameters, spec
 from drivetrain.signals import ANGLE, TORQUE
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 __all__ = [
     "LASH_LOCATIONS",
@@ -172,6 +174,10 @@ def backlash_laws(q: sp.Symbol, b: sp.Expr, k: sp.Expr, d: sp.Expr) -> tuple[sp.
         ``spring_law`` in terms of the bond-graph's ``q``; ``damper_law`` in terms of
         ``f`` and the spring's state ``q``.
     """
+    import sympy as sp
+
+    from drivetrain.bondgraph import symbol
+
     qs, fs = symbol("q"), symbol("f")
     half = b / 2
     spring = k * sp.Piecewise((qs - half, qs > half), (qs + half, qs < -half), (0, True))
@@ -265,6 +271,8 @@ class Backlash:
         return f"q_{self.name}.spring"
 
     def build(self) -> Built:
+        from drivetrain.bondgraph import Fragment, symbol
+
         frag = Fragment(self.name)
         b = Built(frag)
         sb, sk, sd = self.symbols

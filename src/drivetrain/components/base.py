@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from drivetrain.bondgraph import Fragment
 from drivetrain.signals import Quantity, Signal
+
+if TYPE_CHECKING:
+    from drivetrain.bondgraph import Fragment
 
 __all__ = ["Built", "Binding", "SIDES", "side_tag"]
 

@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.errors import ParameterError
 from drivetrain.parameters._fields import Bound, ComponentParameters, Kind, parameter_error, spec
@@ -184,6 +183,8 @@ class ClutchFriction:
     phase: ClutchPhase = ClutchPhase.LOCKED
 
     def build(self) -> Built:
+        from drivetrain.bondgraph import Fragment
+
         frag = Fragment("clutch_friction")
         b = Built(frag)
         frag.add("interface", "0")

@@ -10,12 +10,14 @@ The chapter's clutch (section 6.3.2) is the one-stage special case ``e = k_C q``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import symbol
 from drivetrain.parameters._fields import ComponentParameters, Kind, parameter_error, spec
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 __all__ = [
     "DamperSpringParameters",
@@ -178,6 +180,10 @@ def damper_spring_stage(q, params: DamperSpringParameters):
 
 def damper_spring_law(params: DamperSpringParameters, q: sp.Symbol | None = None) -> sp.Expr:
     """The C law ``e(q)`` as a sympy Piecewise (``q`` defaults to the bond graph's ``q``)."""
+    import sympy as sp
+
+    from drivetrain.bondgraph import symbol
+
     q = symbol("q") if q is None else q
     pieces = []
     for coast in (True, False):
@@ -206,6 +212,8 @@ def damper_spring_law(params: DamperSpringParameters, q: sp.Symbol | None = None
 
 def damper_spring_energy_law(params: DamperSpringParameters, q: sp.Symbol) -> sp.Expr:
     """Stored energy as a sympy Piecewise of the twist ``q``."""
+    import sympy as sp
+
     pieces = []
     for coast in (True, False):
         ks, bs = params.side(coast)

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drivetrain.bondgraph import Fragment
 from drivetrain.components.base import Built
 from drivetrain.parameters._fields import Bound, ComponentParameters, parameter_error, spec
 from drivetrain.signals import ANGLE, ANGULAR_SPEED, TORQUE
@@ -113,6 +112,8 @@ class DualMassFlywheel:
     params: DualMassFlywheelParameters
 
     def build(self) -> Built:
+        from drivetrain.bondgraph import Fragment
+
         p = self.params
         d = "dual_mass_flywheel"
         frag = Fragment("dual_mass_flywheel")

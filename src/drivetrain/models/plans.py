@@ -27,6 +27,7 @@ __all__ = [
     "MAX_PLANS",
     "PlanData",
     "load_plan",
+    "number_structure",
     "parameter_structure",
     "plan_key",
     "read_values",
@@ -53,20 +54,25 @@ def parameter_structure(vehicle) -> tuple:
     """
     from drivetrain.parameters import parameter_names
 
-    def sign(v):
-        if v is None:
-            return "none"
-        if isinstance(v, float):
-            return "0" if v == 0 else ("+" if v > 0 else "-")
-        return repr(v)  # an integer or a choice
-
     out = []
     for dotted in parameter_names():
         if dotted.startswith("engine_map."):
             continue
-        v = vehicle.get(dotted)
-        out.append((dotted, tuple(map(sign, v)) if isinstance(v, tuple) else sign(v)))
+        out.append((dotted, number_structure(vehicle.get(dotted))))
     return tuple(out), repr(vehicle.engine_map)
+
+
+def number_structure(value):
+    """What of a parameter's value :func:`parameter_structure` keeps: ``"none"``,
+    ``"0"``, ``"+"`` or ``"-"`` for a number, the same of each entry of a tuple, an
+    integer or a choice by ``repr``."""
+    if isinstance(value, tuple):
+        return tuple(map(number_structure, value))
+    if value is None:
+        return "none"
+    if isinstance(value, float):
+        return "0" if value == 0 else ("+" if value > 0 else "-")
+    return repr(value)  # an integer or a choice
 
 
 def plan_key(kind: str, model: str, gear: int, vehicle, *extra) -> str:

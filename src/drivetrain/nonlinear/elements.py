@@ -10,11 +10,10 @@ energy.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import Element, symbol
 from drivetrain.components.backlash import Backlash, Contact, contact_state
 from drivetrain.components.damper_spring import (
     DamperSpringParameters,
@@ -24,6 +23,11 @@ from drivetrain.components.damper_spring import (
     damper_spring_stiffness,
     damper_spring_torque,
 )
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from drivetrain.bondgraph import Element
 
 __all__ = ["NonlinearElement", "LashElement", "SpringStagesElement"]
 
@@ -120,11 +124,17 @@ class LashElement(NonlinearElement):
         return Contact.POSITIVE.label if q - half >= 0 else Contact.NEGATIVE.label
 
     def _symbols(self):
+        from drivetrain.bondgraph import symbol
+
         sb, sk, sd = self.component.symbols
         return symbol(sb), symbol(sk), symbol(sd)
 
     def regime_elements(self, regime: str) -> dict[str, Element]:
         """Linear laws of a regime: the flank's offset spring and plain damper, or nothing."""
+        import sympy as sp
+
+        from drivetrain.bondgraph import Element, symbol
+
         b, k, d = self._symbols()
         q = symbol("q")
         if regime == Contact.POSITIVE.label:
@@ -142,6 +152,8 @@ class LashElement(NonlinearElement):
 
     def energy(self, q: sp.Symbol) -> sp.Expr:
         """``k dz(q)^2 / 2`` with the model's symbols."""
+        import sympy as sp
+
         b, k, _ = self._symbols()
         dz = sp.Piecewise((q - b / 2, q > b / 2), (q + b / 2, q < -b / 2), (0, True))
         return k * dz**2 / 2
@@ -181,6 +193,10 @@ class SpringStagesElement(NonlinearElement):
 
     def regime_elements(self, regime: str) -> dict[str, Element]:
         """The stage's affine law ``e = e(q0) + k_i (q - q0)``."""
+        import sympy as sp
+
+        from drivetrain.bondgraph import Element, symbol
+
         index = self.regimes.index(regime)
         bounds = (-np.inf, *self.boundaries(), np.inf)
         lo, hi = bounds[index], bounds[index + 1]

@@ -15,13 +15,16 @@ up as an error of order one, not of the order of the tolerance.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import StateEquations, symbol
-from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL
 from drivetrain.errors import ModelError
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from drivetrain.bondgraph import StateEquations
 
 __all__ = ["PowerTerm", "EnergyExpressions", "energy_expressions", "EnergyBalance"]
 
@@ -57,6 +60,8 @@ class EnergyExpressions:
 
     def grouped(self, kind: str) -> dict[str, sp.Expr]:
         """Group -> summed power of one kind."""
+        import sympy as sp
+
         out: dict[str, sp.Expr] = {}
         for t in self.terms:
             if t.kind == kind:
@@ -87,6 +92,11 @@ def energy_expressions(
     ModelError
         For a non-linear element whose energy is not given.
     """
+    import sympy as sp
+
+    from drivetrain.bondgraph import symbol
+    from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL
+
     stored = sp.Integer(0)
     terms: list[PowerTerm] = []
     friction = symbol(FRICTION_TORQUE_SIGNAL)

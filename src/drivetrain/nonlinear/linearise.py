@@ -13,17 +13,17 @@ the subsystems remain small" — here, small enough to stay in the regime.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import symbol
 from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL, ClutchPhase
 from drivetrain.errors import ModelError
-from drivetrain.linear import StateSpace
-from drivetrain.models.model import ENGINE_TORQUE
-from drivetrain.nonlinear.model import NonlinearModel
 from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE
+
+if TYPE_CHECKING:
+    from drivetrain.linear import StateSpace
+    from drivetrain.nonlinear.model import NonlinearModel
 
 __all__ = ["RegimeLinearisation", "linearise"]
 
@@ -115,6 +115,13 @@ def linearise(
         the engine torque and the crank angle are left out: the linear model is about
         the mean motion.
     """
+    # the derivation's modules, here: a simulation imports this module, not them
+    import sympy as sp
+
+    from drivetrain.bondgraph import symbol
+    from drivetrain.linear import StateSpace
+    from drivetrain.models.model import ENGINE_TORQUE
+
     phase = model.phases[0] if phase is None else phase
     if states is None:
         ss0 = model.steady_state(vehicle_speed)

@@ -10,35 +10,42 @@ smooth; :mod:`drivetrain.nonlinear.elements` describes their regimes.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import Element, symbol
-from drivetrain.components.backlash import BacklashParameters, resolve_backlash
+from drivetrain.components.backlash import Backlash, BacklashParameters, resolve_backlash
 from drivetrain.components.base import SIDES
 from drivetrain.components.clutch_friction import (
     ClutchFriction,
     ClutchFrictionParameters,
     ClutchPhase,
 )
-from drivetrain.components.damper_spring import DamperSpringParameters, damper_spring_law
+from drivetrain.components.damper_spring import DamperSpringParameters
 from drivetrain.components.dual_mass import DualMassFlywheel, DualMassFlywheelParameters
 from drivetrain.errors import ModelError, ParameterError, SimulationError
-from drivetrain.models import DrivelineModel, SteadyState
-from drivetrain.models.library import assemble_model, model_spec
+from drivetrain.models.specs import model_spec
+from drivetrain.models.steady import SteadyState
 from drivetrain.nonlinear.elements import LashElement, NonlinearElement, SpringStagesElement
-from drivetrain.nonlinear.energy import energy_expressions
 from drivetrain.nonlinear.numeric import PhaseSystem
-from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE, EnginePulsation, add_pulsation
+from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE, EnginePulsation
 from drivetrain.parameters import VehicleParameters, load_vehicle
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from drivetrain.models import DrivelineModel
 
 __all__ = ["NonlinearModel", "build_nonlinear_model", "with_clutch_friction", "CLUTCH"]
 
 #: Key of the clutch in regime reports.
 CLUTCH = "clutch"
+
+#: The resolved lash's attribute at each source ``lash.<location>.<name>``.
+_LASH_VALUES = {"width": "width", "contact_stiffness": "stiffness",
+                "contact_damping": "damping"}
 
 
 @dataclass(frozen=True)
@@ -82,9 +89,9 @@ class NonlinearModel:
         self.clutch_spring = config.clutch_spring
         self.dual_mass = config.dual_mass
         self.pulsation = config.pulsation
+        self._lash_components: dict[str, Backlash] = {}
         self.elements = self._elements()
         self._phase_models: dict[tuple, DrivelineModel] = {}
-        self._assemblies: dict[tuple, object] = {}
         self._plans: dict[tuple | None, tuple] = {}
         self._regime_models: dict[tuple, object] = {}
         self._compiled: dict[tuple, PhaseSystem] = {}
@@ -121,6 +128,7 @@ class NonlinearModel:
             axle = resolve_backlash(
                 location, params, shaft_stiffness=d.stiffness, shaft_damping=d.damping
             )
+            self._lash_components[location] = axle
             for side in sides:
                 comp = axle.for_side(side) if side else axle
                 out.append(LashElement(comp.name, location, comp))
@@ -173,6 +181,11 @@ class NonlinearModel:
         pulsation : bool
             Include the pulsating torque source and the crank angle state.
         """
+        from drivetrain.bondgraph import Element
+        from drivetrain.components.damper_spring import damper_spring_law
+        from drivetrain.models.library import assemble_model
+        from drivetrain.nonlinear.pulsation import add_pulsation
+
         engine_side = []
         if self.dual_mass is not None:
             engine_side.append(("dual_mass", DualMassFlywheel(self.dual_mass)))
@@ -209,46 +222,104 @@ class NonlinearModel:
         key = (phase, tuple(sorted((regimes or {}).items())), pulsation)
         m = self._phase_models.get(key)
         if m is None:
+            from drivetrain.models.model import DrivelineModel
+
             asm = self.assembly(phase, regimes, pulsation=pulsation)
             m = DrivelineModel(self.name, self.vehicle, self.gear, assembly=asm)
             self._phase_models[key] = m
         return m
 
-    def _assembly(self, phase: ClutchPhase, regimes: Mapping[str, str] | None = None, *,
-                  pulsation: bool = True):
-        """:meth:`assembly`, kept: it gives a structure's key and its values (bindings)."""
-        key = (phase, tuple(sorted((regimes or {}).items())), pulsation)
-        asm = self._assemblies.get(key)
-        if asm is None:
-            asm = self.assembly(phase, regimes, pulsation=pulsation)
-            self._assemblies[key] = asm
-        return asm
+    def _plan_key(self, kind: str, *parts: str) -> str:
+        """The cache key of a plan of this model's structures, without building them.
 
-    def _plan_key(self, kind: str, assemblies, *parts: str) -> str:
-        """The cache key of a plan of these structures: the graphs' elements, laws and
-        bonds, the bindings' names, paths and scales (not their values), the signals,
-        the model and gear, :func:`~drivetrain.models.system.parameter_structure` of
-        the vehicle set (engine map included), and `parts`."""
+        The model and gear, :func:`~drivetrain.models.plans.parameter_structure` of
+        the vehicle set (engine map included), the non-linear configuration
+        (:meth:`_config_structure`) and `parts`; as every cache key it also covers
+        the package's source, which fixes how these assemble into graphs.
+        """
         from drivetrain.cache import entry_key
-        from drivetrain.models.model import structure_key
         from drivetrain.models.plans import parameter_structure
 
-        shapes = [
-            (structure_key(asm),
-             tuple(sorted((k, b.path, b.scale) for k, b in asm.bindings.items())),
-             tuple(sorted(asm.signals.items())))
-            for asm in assemblies
-        ]
-        return entry_key("plans", kind, repr(self.name), repr(self.gear), repr(shapes),
-                         repr(parameter_structure(self.vehicle)), *parts)
+        return entry_key("plans", kind, repr(self.name), repr(self.gear),
+                         repr(parameter_structure(self.vehicle)),
+                         repr(self._config_structure()), *parts)
 
-    def _element_structure(self) -> tuple:
-        """What of the non-linear elements the phases' energies and laws depend on."""
-        out = []
+    def _config_structure(self) -> tuple:
+        """What of the non-linear configuration decides the graphs, not their values.
+
+        The lash locations and, for each number of their parameters, of the clutch
+        faces' and of the dual-mass flywheel's, whether it is absent, zero or of
+        which sign (the values are read at the bindings' sources,
+        :meth:`_source_value`); the spring stages and the pulsation by value, since
+        their numbers are written into the laws; the non-linear elements' labels,
+        springs and symbols.
+        """
+        from drivetrain.models.plans import number_structure
+
+        def signs(params):
+            if params is None:
+                return None
+            return tuple((f.name, number_structure(getattr(params, f.name)))
+                         for f in fields(params))
+
+        elements = []
         for el in self.elements:
             shape = el.component.symbols if isinstance(el, LashElement) else repr(el.params)
-            out.append((type(el).__name__, el.label, el.spring, shape))
-        return tuple(out)
+            elements.append((type(el).__name__, el.label, el.spring, shape))
+        return (
+            tuple((location, signs(p)) for location, p in self.lash.items()),
+            signs(self.clutch_friction),
+            signs(self.dual_mass),
+            repr(self.clutch_spring),
+            repr(self._config.dual_mass_spring),
+            repr(self.pulsation),
+            tuple(elements),
+        )
+
+    def _source_value(self, path: str, scale: float) -> float:
+        """``value * scale`` of a binding's source `path` [SI].
+
+        ``lash.<location>.width``, ``.contact_stiffness`` and ``.contact_damping`` are
+        the resolved lash's (the location's default filled in);
+        ``dual_mass_flywheel.<name>`` and ``clutch_friction.<name>`` the dual-mass
+        flywheel's and the clutch faces' parameters; any other path a number of the
+        vehicle set (:func:`~drivetrain.models.plans.value_at`).
+
+        Raises
+        ------
+        ModelError
+            If `path` names no number of these.
+        """
+        from drivetrain.models.plans import value_at
+
+        section, _, name = path.partition(".")
+        if section == "lash":
+            location, _, name = name.partition(".")
+            lash = self._lash_components.get(location)
+            attribute = _LASH_VALUES.get(name)
+            if lash is None or attribute is None:
+                raise ModelError(f"model {self.name!r}: parameter source {path!r} is no lash's")
+            return float(getattr(lash, attribute)) * scale
+        owner = {"dual_mass_flywheel": self.dual_mass,
+                 "clutch_friction": self.clutch_friction}.get(section)
+        if owner is not None:
+            value = getattr(owner, name, None)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ModelError(f"model {self.name!r}: parameter source {path!r} is not a "
+                                 "number")
+            return float(value) * scale
+        return value_at(self.vehicle, path, self.name) * scale
+
+    def _read_values(self, sources) -> list[float]:
+        """The values of (path, scale) sources (:meth:`_source_value`)."""
+        return [self._source_value(path, scale) for path, scale in sources]
+
+    def _reproduces(self, sources, values) -> bool:
+        """True when `sources` give exactly `values` (a plan is stored only then)."""
+        try:
+            return self._read_values(sources) == [float(v) for v in values]
+        except ModelError:
+            return False
 
     @property
     def _structures(self) -> tuple[ClutchPhase, ...]:
@@ -260,27 +331,26 @@ class NonlinearModel:
         """The cache key of the model's plan (its phases' numeric systems as plain data)
         with a controller of structure `control` (:attr:`AntiJerkController.structure`).
 
-        Equal for two models of the same structure, whatever their values: every
-        phase's graph (elements, laws, bonds), its bindings' names, paths and scales,
-        the model, gear and :func:`~drivetrain.models.system.parameter_structure` of
-        the vehicle set, the non-linear elements, the friction law and the controller.
+        Equal for two models of the same structure, whatever their values, and made
+        without assembling a graph: the model, gear and
+        :func:`~drivetrain.models.system.parameter_structure` of the vehicle set, the
+        structure of the non-linear configuration (:meth:`_config_structure`), the
+        phases, the friction law and the controller.
         """
         friction = self.clutch_friction
         smooth = friction is not None and friction.smoothing_speed is not None
-        structures = self._structures
-        return self._plan_key(
-            "nonlinear plan", [self._assembly(ph) for ph in structures],
-            repr([ph.value for ph in structures]), repr(self._element_structure()),
-            repr(smooth), repr(control),
-        )
+        return self._plan_key("nonlinear plan", repr([ph.value for ph in self._structures]),
+                              repr(smooth), repr(control))
 
     def _phase_plans(self, control: tuple | None):
-        """(energy layout, phase -> PhasePlan) with a controller of structure `control`.
+        """(energy layout, phase -> PhasePlan, phase -> values) with a controller of
+        structure `control`.
 
         Read from the plan an earlier process stored for the same structures
-        (:meth:`plan_key`; no symbolic derivation), else derived from the phase models
-        and stored. The values are read from each phase's bindings when its system is
-        made (:meth:`compiled`).
+        (:meth:`plan_key`; no graph, no symbolic derivation), the values from each
+        parameter's source (:meth:`_source_value`); else derived from the phase
+        models, the values their bindings', and stored when the sources give those
+        values exactly.
         """
         hit = self._plans.get(control)
         if hit is not None:
@@ -298,9 +368,10 @@ class NonlinearModel:
             try:
                 layout = (list(map(str, data["layout"][0])), list(map(str, data["layout"][1])))
                 plans = {ph: PhasePlan.from_data(data["phases"][ph.value]) for ph in structures}
-                hit = self._plans[control] = (layout, plans)
+                values = {ph: self._read_values(p.parameter_sources) for ph, p in plans.items()}
+                hit = self._plans[control] = (layout, plans, values)
                 return hit
-            except (ValueError, KeyError, TypeError, IndexError) as exc:
+            except (ValueError, KeyError, TypeError, IndexError, ModelError) as exc:
                 discard_entry("plans", key, str(exc))
         from drivetrain.engine import EngineTorqueMap
 
@@ -311,11 +382,17 @@ class NonlinearModel:
                            smoothing, control)
             for ph in structures
         }
-        data = {"layout": [layout[0], layout[1]],
-                "phases": {ph.value: plan.data() for ph, plan in plans.items()}}
-        if store_entry("plans", key, data):
-            prune_entries("plans", MAX_PLANS)
-        hit = self._plans[control] = (layout, plans)
+        values = {}
+        for ph, plan in plans.items():
+            bindings = self.phase_model(ph).assembly.bindings
+            values[ph] = [bindings[n].value for n in plan.params]
+        if all(self._reproduces(plan.parameter_sources, values[ph])
+               for ph, plan in plans.items()):
+            data = {"layout": [layout[0], layout[1]],
+                    "phases": {ph.value: plan.data() for ph, plan in plans.items()}}
+            if store_entry("plans", key, data):
+                prune_entries("plans", MAX_PLANS)
+        hit = self._plans[control] = (layout, plans, values)
         return hit
 
     def compiled(self, phase: ClutchPhase, control: tuple | None = None) -> PhaseSystem:
@@ -330,10 +407,9 @@ class NonlinearModel:
         key = (phase, control)
         c = self._compiled.get(key)
         if c is None:
-            plan = self._phase_plans(control)[1][phase]
-            bindings = self._assembly(phase).bindings
+            _, plans, values = self._phase_plans(control)
             friction = self.clutch_friction
-            c = PhaseSystem(plan, [bindings[n].value for n in plan.params],
+            c = PhaseSystem(plans[phase], values[phase],
                             None if friction is None else friction.smoothing_speed)
             self._compiled[key] = c
         return c
@@ -344,6 +420,8 @@ class NonlinearModel:
         return self._phase_plans(None)[0]
 
     def _derived_energy_layout(self) -> tuple[list[str], list[str]]:
+        from drivetrain.nonlinear.energy import energy_expressions
+
         inputs: list[str] = []
         losses: list[str] = []
         for ph in self.phases:
@@ -355,7 +433,9 @@ class NonlinearModel:
     def _regime_model(self, regimes: Mapping[str, str]):
         """The numeric system of the locked structure with each element's law of a regime
         (no pulsation): a :class:`~drivetrain.models.system.NumericModel` from the plan
-        an earlier process stored for that structure, else built and its plan stored."""
+        an earlier process stored for that structure (its values from each parameter's
+        source, :meth:`_source_value`), else built and its plan stored when the
+        sources give the built values exactly."""
         key = tuple(sorted(regimes.items()))
         hit = self._regime_models.get(key)
         if hit is not None:
@@ -364,25 +444,26 @@ class NonlinearModel:
         from drivetrain.models.plans import load_plan, store_plan
         from drivetrain.models.system import ModelPlan, NumericModel
 
-        asm = self._assembly(ClutchPhase.LOCKED, regimes, pulsation=False)
-        entry = self._plan_key("regime model plan", [asm])
+        entry = self._plan_key("regime model plan", repr(key))
         plan = load_plan(ModelPlan, entry)
         if plan is not None:
             try:
-                names = plan.params[: len(plan.parameter_sources)]
                 hit = NumericModel(plan, self.vehicle,
-                                   values=[asm.bindings[n].value for n in names])
+                                   values=self._read_values(plan.parameter_sources))
             except (ValueError, KeyError, SyntaxError, AttributeError, ImportError,
                     ModelError) as exc:
                 discard_entry("plans", entry, str(exc))
         if hit is None:
             hit = self.phase_model(ClutchPhase.LOCKED, regimes, pulsation=False).numeric
-            store_plan(entry, hit.plan)
+            if self._reproduces(hit.plan.parameter_sources, hit.values):
+                store_plan(entry, hit.plan)
         self._regime_models[key] = hit
         return hit
 
     def nonlinear_energy(self) -> dict[str, sp.Expr]:
         """C element name -> stored energy of each non-linear spring."""
+        from drivetrain.bondgraph import symbol
+
         return {el.spring: el.energy(symbol(el.state)) for el in self.elements}
 
     @cached_property

@@ -70,6 +70,11 @@ class PhasePlan:
         What each of them is.
     params : tuple of str
         The structure's parameter names, in the order of the parameter vector.
+    parameter_sources : tuple of (str, float)
+        Where each parameter's value comes from: the (path, scale) of its binding
+        (:attr:`drivetrain.components.base.Binding.path`), read by
+        :class:`~drivetrain.nonlinear.model.NonlinearModel` from the vehicle set or
+        the model's non-linear elements.
     output_names : tuple of str
         Outputs of the generated functions (see :class:`PhaseSystem`).
     nc, nw : int
@@ -95,6 +100,7 @@ class PhasePlan:
     model_outputs: tuple[str, ...]
     signals: dict[str, Signal]
     params: tuple[str, ...]
+    parameter_sources: tuple[tuple[str, float], ...]
     output_names: tuple[str, ...]
     nc: int
     nw: int
@@ -132,6 +138,8 @@ class PhasePlan:
                 model_outputs=tuple(map(str, data["model_outputs"])),
                 signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
                 params=tuple(map(str, data["params"])),
+                parameter_sources=tuple((str(p), _number(s))
+                                        for p, s in data["parameter_sources"]),
                 output_names=tuple(map(str, data["output_names"])),
                 nc=int(data["nc"]),
                 nw=int(data["nw"]),
@@ -147,11 +155,19 @@ class PhasePlan:
             raise ValueError(f"not a phase plan: {exc}") from exc
         if not isinstance(plan.source, str):
             raise ValueError("not a phase plan: no module source")
+        if len(plan.parameter_sources) != len(plan.params):
+            raise ValueError("not a phase plan: a source for each parameter is missing")
         if set(plan.model_outputs) != set(plan.signals) or set(plan.state_units) != set(
                 plan.state_names):
             raise ValueError("not a phase plan: an output without a signal or a state "
                              "without unit")
         return plan
+
+
+def _number(value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"{value!r} is not a number")
+    return float(value)
 
 
 def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
@@ -206,6 +222,7 @@ def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None
     demand = segment_torque_law(omega, engine_map)
     cb = symbol(SEGMENT_PARAMETERS[-1])
     model_params = sorted(model.parameter_values, key=lambda s: s.name)
+    bindings = model.assembly.bindings
     params = model_params + [symbol(n) for n in SEGMENT_PARAMETERS]
     ctrl_states, ctrl_rhs, torque = [], [], demand
     if control is not None:
@@ -267,6 +284,8 @@ def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None
         model_outputs=tuple(outs),
         signals={n: model.signals[n] for n in outs},
         params=tuple(s.name for s in model_params),
+        parameter_sources=tuple((bindings[s.name].path, bindings[s.name].scale)
+                                for s in model_params),
         output_names=tuple(names[2]),
         nc=len(ctrl_states),
         nw=len(powers),

@@ -16,14 +16,17 @@ crank mechanisms of Problems 6.1-6.3).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import symbol
 from drivetrain.errors import ModelError
-from drivetrain.models.assembly import Assembly
 from drivetrain.parameters._fields import Bound, ComponentParameters, Kind, parameter_error, spec
+
+if TYPE_CHECKING:
+    import sympy as sp
+
+    from drivetrain.models.assembly import Assembly
 
 __all__ = [
     "CRANK_ANGLE_STATE",
@@ -102,6 +105,8 @@ class EnginePulsation(ComponentParameters):
 
     def factor_expr(self, theta: sp.Expr) -> sp.Expr:
         """``sum_j a_j cos(order_j theta + phi_j)`` as a sympy expression."""
+        import sympy as sp
+
         return sum(
             (
                 sp.Float(a) * sp.cos(sp.Float(o) * theta + sp.Float(p))
@@ -134,6 +139,8 @@ def add_pulsation(asm: Assembly, pulsation: EnginePulsation) -> str:
     str
         The name of the new source element.
     """
+    from drivetrain.bondgraph import symbol
+
     g = asm.graph
     if "engine.torque" not in g.elements:
         raise ModelError("engine pulsation needs the engine's torque source 'engine.torque'")

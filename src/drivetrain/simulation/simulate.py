@@ -110,7 +110,7 @@ def _with_regimes(model, maneuver: Maneuver):
 
     if _is_nonlinear(model):
         return with_clutch_friction(model) if maneuver.needs_clutch_slip else model
-    from drivetrain.models import MODEL_NAMES
+    from drivetrain.models.specs import MODEL_NAMES
 
     if model.name not in MODEL_NAMES:
         need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
