@@ -79,8 +79,8 @@ def test_a_new_set_value_is_served_by_the_stored_plan(tmp_path):
 ], ids=["lash", "antijerk", "launch"])
 def test_a_warm_nonlinear_run_derives_nothing(tmp_path, extra):
     """A second non-linear run of a structure runs its stored plans: with the derived
-    equations and generated sources removed it gives the same output and derives none
-    again (it would store them anew)."""
+    equations and generated sources removed it gives the same output, derives none
+    again (it would store them anew) and imports no sympy."""
     cache = tmp_path / "cache"
     env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(cache), MPLBACKEND="Agg")
     args = ["simulate", *extra, "--t-end", "2", "--out", "f.csv"]
@@ -88,8 +88,11 @@ def test_a_warm_nonlinear_run_derives_nothing(tmp_path, extra):
     csv = (tmp_path / "f.csv").read_bytes()
     for kind in ("equations", "sources"):
         shutil.rmtree(cache / kind)
-    second, _ = _run(args, tmp_path, env)
+    second, warm = _run(args, tmp_path, env)
     assert second == first
     assert (tmp_path / "f.csv").read_bytes() == csv
+    # nor does it assemble a graph: the key and the values need no sympy
+    for heavy in ("sympy", "pandas", "drivetrain.bondgraph"):
+        assert heavy not in warm, heavy
     for kind in ("equations", "sources"):
         assert not (cache / kind).exists() or not any((cache / kind).iterdir()), kind

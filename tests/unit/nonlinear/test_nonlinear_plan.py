@@ -9,9 +9,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.cache import cache_dir
+from drivetrain.components.backlash import BacklashParameters
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
+from drivetrain.components.damper_spring import DamperSpringParameters
+from drivetrain.components.dual_mass import DualMassFlywheelParameters
 from drivetrain.control import AntiJerkController
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.nonlinear import EnginePulsation, NonlinearModel, build_nonlinear_model
 from drivetrain.simulation import Launch, TipIn, simulate
 
 LASH = {"driveshaft": 0.05}
@@ -57,26 +60,57 @@ def test_a_stored_plan_gives_the_numbers_of_a_fresh_build(tmp_path, monkeypatch,
     assert_allclose(loaded.states, built.states, rtol=1e-10, atol=1e-12)
 
 
-def test_a_new_value_is_served_by_the_plan_of_its_structure(tmp_path, monkeypatch):
-    """Another shaft stiffness is a value, not a structure: the plan serves it, and the
-    run is the one of a model built with that value."""
+def _dual_mass(**values):
+    return DualMassFlywheelParameters(
+        **{"primary_inertia": 0.14, "secondary_inertia": 0.08, "stiffness": 350.0,
+           "damping": 1.5, **values})
+
+
+NEW_VALUES = {
+    "shaft stiffness": (dict(lash=LASH),
+                        dict(overrides={"driveshaft.stiffness": 9000.0}, lash=LASH)),
+    "lash width": (dict(lash=LASH), dict(lash={"driveshaft": 0.08})),
+    "gearbox lash contact": (
+        dict(lash={"gearbox": BacklashParameters(width=0.02, contact_stiffness=5e4)}),
+        dict(lash={"gearbox": BacklashParameters(width=0.03, contact_stiffness=2e4)}),
+    ),
+    "dual-mass flywheel": (dict(dual_mass=_dual_mass()),
+                           dict(dual_mass=_dual_mass(stiffness=500.0, damping=3.0))),
+}
+
+
+@pytest.mark.parametrize("case", sorted(NEW_VALUES))
+def test_a_new_value_is_served_by_the_plan_of_its_structure(tmp_path, monkeypatch, case):
+    """Another shaft stiffness, lash width, contact stiffness or dual-mass spring is a
+    value, not a structure: the plan serves it without assembling a graph (each value
+    read at its parameter's source), and the run is the one of a model built with that
+    value."""
+    first, second = NEW_VALUES[case]
     _fresh_cache(tmp_path, monkeypatch)
-    build_nonlinear_model("clutch-driveshaft", lash=LASH)  # stores the plan
-    stiff = {"driveshaft.stiffness": 9000.0}
-    loaded = build_nonlinear_model("clutch-driveshaft", overrides=stiff, lash=LASH)
-    assert not loaded._phase_models
-    got = simulate(loaded, TipIn(), t_end=1.5, dt=2e-3)
+    # stores the plans: the phases' and the steady state's
+    base = simulate(build_nonlinear_model("clutch-driveshaft", **first), TipIn(), t_end=1.5,
+                    dt=2e-3)
+    key = build_nonlinear_model("clutch-driveshaft", **first).plan_key()
+
+    def no_graph(*args, **kwargs):
+        raise AssertionError("a graph was assembled")
+
+    with monkeypatch.context() as m:
+        m.setattr(NonlinearModel, "assembly", no_graph)
+        loaded = build_nonlinear_model("clutch-driveshaft", **second)
+        assert loaded.plan_key() == key
+        got = simulate(loaded, TipIn(), t_end=1.5, dt=2e-3)
     _fresh_cache(tmp_path / "other", monkeypatch)
-    built = build_nonlinear_model("clutch-driveshaft", overrides=stiff, lash=LASH)
+    built = build_nonlinear_model("clutch-driveshaft", **second)
     assert built._phase_models
     want = simulate(built, TipIn(), t_end=1.5, dt=2e-3)
     for name, values in want.outputs.items():
         assert_allclose(got.outputs[name], values, rtol=1e-10, atol=1e-10, err_msg=name)
-    base = simulate(build_nonlinear_model("clutch-driveshaft", lash=LASH), TipIn(), t_end=1.5,
-                    dt=2e-3)
-    # and the value took effect
-    a, b = base.outputs["vehicle_acceleration"], want.outputs["vehicle_acceleration"]
-    assert np.max(np.abs(a - b)) > 1e-6 * np.max(np.abs(b))
+    # and the value took effect (the lash width shows in the twist, which holds the
+    # free play)
+    assert max(np.max(np.abs(base.outputs[n] - v)) / np.max(np.abs(v))
+               for n, v in want.outputs.items() if np.max(np.abs(v)) > 0) > 1e-6
+
 
 def test_the_key_follows_the_structure_not_the_values():
     """Another lash location, another gear or a zero damping is another structure (its
@@ -96,3 +130,26 @@ def test_the_key_follows_the_structure_not_the_values():
     same = build_nonlinear_model("clutch-driveshaft", overrides={"driveshaft.stiffness": 9000.0},
                                  lash={"driveshaft": 0.08})
     assert same.plan_key() == base.plan_key()
+
+
+def test_the_key_splits_what_the_laws_hold_as_numbers():
+    """A lash's own contact stiffness (another symbol than the shaft's), another spring
+    stage or another pulsation amplitude (numbers written into the laws) is another
+    structure; another contact stiffness value is not."""
+    def model(**options):
+        return build_nonlinear_model("clutch-driveshaft", **options).plan_key()
+
+    own = BacklashParameters(width=0.05, contact_stiffness=8000.0)
+    stages = DamperSpringParameters(stiffnesses=(300.0, 900.0), breakpoints=(0.1,))
+    keys = [
+        model(lash=LASH),
+        model(lash={"driveshaft": own}),
+        model(clutch_spring=stages),
+        model(clutch_spring=DamperSpringParameters(stiffnesses=(300.0, 900.0),
+                                                   breakpoints=(0.2,))),
+        model(pulsation=EnginePulsation(relative_amplitudes=(0.5,))),
+        model(pulsation=EnginePulsation(relative_amplitudes=(0.4,))),
+    ]
+    assert len(set(keys)) == len(keys)
+    other = BacklashParameters(width=0.07, contact_stiffness=12000.0)
+    assert model(lash={"driveshaft": other}) == keys[1]
