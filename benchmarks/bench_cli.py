@@ -9,13 +9,15 @@ Rows (targets from the numeric-pipeline plan, in seconds):
 
 * warm caches: ``simulate --out f.csv`` (<= 1.0), the same with ``--plot f.png``
   (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each), and a model
-  with a non-linear element, ``simulate --lash driveshaft=0.05 --out f.csv`` (<= 1.0);
+  with a non-linear element, ``simulate --lash driveshaft=0.05 --out f.csv``, one with
+  the anti-jerk controller and a launch (<= 1.0 each);
 * a new machine: the main job, ``simulate --out f.csv --plot f.png``, with an empty
   cache directory (<= 5.0), and the first ``sweep`` of 16 variants (<= 15.0);
 * the model plan's worth: warm ``simulate --out f.csv`` with the plan removed before
   each run (the derived equations and generated sources still cached);
 * a new value: warm ``simulate --out f.csv --set clutch.stiffness=V`` with a value V
-  no run used before (the plan is kept per model structure, so it serves).
+  no run used before (the plan is kept per model structure, so it serves), and
+  ``simulate --lash driveshaft=B --out f.csv`` with a lash width B no run used before.
 * sweeps: the sweep of 16 variants again (warm), and with ``--set
   driveshaft.stiffness=V``, a base value no run used before (the sweep plan is kept
   per model structure as well, so it serves: the two rows should be alike).
@@ -52,6 +54,10 @@ WARM = [
     ("equations", ["equations"], 1.0),
     ("simulate --lash driveshaft=0.05 --out f.csv",
      ["simulate", "--lash", "driveshaft=0.05", "--out", "f.csv"], 1.0),
+    ("simulate --antijerk-gain 1 --antijerk-tau 0.05 --out f.csv",
+     ["simulate", "--antijerk-gain", "1", "--antijerk-tau", "0.05", "--out", "f.csv"], 1.0),
+    ("simulate --maneuver launch --v0 0 --out f.csv",
+     ["simulate", "--maneuver", "launch", "--v0", "0", "--out", "f.csv"], 1.0),
 ]
 COLD = [
     ("main job, empty cache", ["simulate", "--out", "f.csv", "--plot", "f.png"], 5.0),
@@ -129,6 +135,11 @@ def main(argv: list[str] | None = None) -> None:
         times = [wall(drivetrain([*cmd, "--set", f"clutch.stiffness={610 + 10 * i}"]), work, env)
                  for i in range(args.repeat)]
         rows.append((f"{WARM[0][0]}, new --set value", statistics.median(times), 1.0, None))
+        # the same for a non-linear model: a lash width no earlier run used
+        times = [wall(drivetrain(["simulate", "--lash", f"driveshaft={0.061 + 0.001 * i}",
+                                  "--out", "f.csv"]), work, env) for i in range(args.repeat)]
+        rows.append(("simulate --lash driveshaft=B --out f.csv, new B", statistics.median(times),
+                     1.0, None))
         # the sweep of the cold rows again (its kernel compiled there), and with a base
         # value no earlier run used
         sweep = COLD[1][1]
@@ -143,11 +154,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")
     print()
-    print(f"{'command':46s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
+    print(f"{'command':62s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
     for name, t, target, imports in rows:
         extra = "" if imports is None else f"  imports: {', '.join(imports) or 'neither'}"
         goal = "" if target is None else f"{target:7.1f}s  {verdict(t, target)}"
-        print(f"{name:46s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
+        print(f"{name:62s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
 
 
 if __name__ == "__main__":
