@@ -24,7 +24,10 @@ Rows (targets from the numeric-pipeline plan, in seconds):
 
 "Warm" means the same command ran once before with the same cache directory. The
 cache directory is a fresh temporary folder of this run (``DRIVETRAIN_CACHE_DIR``),
-so the user's own cache is neither used nor touched. With ``--imports`` the script
+so the user's own cache is neither used nor touched. The commands run with Python's
+bytecode cache on, as an installed package runs, also where the shell sets
+``PYTHONDONTWRITEBYTECODE`` (which would add the compilation of every imported
+module to every row, about 0.3-0.6 s here). With ``--imports`` the script
 also prints, for each warm row, whether sympy or pandas was imported (from
 ``python -X importtime``).
 
@@ -112,6 +115,9 @@ def main(argv: list[str] | None = None) -> None:
     with tempfile.TemporaryDirectory(prefix="drivetrain-bench-cli-") as tmp:
         work = Path(tmp)
         env = dict(os.environ, DRIVETRAIN_CACHE_DIR=str(work / "cache"), MPLBACKEND="Agg")
+        # as an installed package runs: Python keeps each module's compiled bytecode
+        # (a shell with PYTHONDONTWRITEBYTECODE set compiles every module on every run)
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
         base = median_wall([PY, "-c", "import numpy"], work, env, max(args.repeat, 5))
         rows = []
         if not args.skip_cold:
