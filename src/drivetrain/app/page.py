@@ -20,13 +20,11 @@ import math
 from functools import lru_cache
 
 from drivetrain.app import figures
-from drivetrain.app.study import Request, Study, result_metrics
+from drivetrain.app.study import MANEUVERS, Request, Study, result_metrics
+from drivetrain.components.backlash import LASH_LOCATIONS
 from drivetrain.errors import DrivetrainError
 
 __all__ = ["create_app", "page_update"]
-
-MANEUVERS = ("tip-in", "tip-out", "pulse", "ramp", "launch")
-LASH_LOCATIONS = ("gearbox", "final_drive", "driveshaft")
 
 
 def page_update(study: Study, query, baseline_of, part: str = "response") -> dict:

@@ -23,8 +23,10 @@ from functools import lru_cache
 import numpy as np
 
 from drivetrain.errors import ParameterError
+from drivetrain.simulation.maneuvers import MANEUVER_NAMES
 
 __all__ = [
+    "MANEUVERS",
     "MANEUVER_FIELDS",
     "ParameterControl",
     "Request",
@@ -38,6 +40,10 @@ __all__ = [
 #: Query fields of the manoeuvre and the design besides the dotted parameter names.
 MANEUVER_FIELDS = ("model", "vehicle", "gear", "v0", "maneuver", "throttle", "t_step",
                    "t_end", "duration", "lash")
+
+#: The manoeuvres a request may name (a throttle table needs a file, which a query
+#: cannot carry).
+MANEUVERS = tuple(m for m in MANEUVER_NAMES if m != "table")
 
 #: Relative tolerance of every run (that of ``drivetrain simulate``).
 RTOL = 1e-8
@@ -244,7 +250,6 @@ class Study:
         from drivetrain.cli.metrics_cmd import parse_lash
         from drivetrain.models import MODEL_NAMES
         from drivetrain.parameters import parameter_info
-        from drivetrain.simulation import MANEUVER_NAMES
 
         items = list(query.items()) if isinstance(query, Mapping) else list(query)
         fields: dict[str, object] = {}
@@ -264,9 +269,9 @@ class Study:
         if model not in MODEL_NAMES:
             raise ParameterError(f"model = {model!r}: expected one of {', '.join(MODEL_NAMES)}")
         maneuver = str(fields.get("maneuver", "tip-in"))
-        if maneuver not in MANEUVER_NAMES or maneuver == "table":
-            allowed = [m for m in MANEUVER_NAMES if m != "table"]
-            raise ParameterError(f"maneuver = {maneuver!r}: expected one of {', '.join(allowed)}")
+        if maneuver not in MANEUVERS:
+            raise ParameterError(
+                f"maneuver = {maneuver!r}: expected one of {', '.join(MANEUVERS)}")
         gear = number_value("gear", fields.get("gear", self.gear))
         if gear != int(gear):
             raise ParameterError(f"gear = {fields['gear']!r}: expected an integer")

@@ -152,8 +152,7 @@ def _simulate(args, maneuver):
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
                           progress=progress, controller=controller_from_args(args))
     finally:
-        if progress is not None:
-            progress.close()
+        progress.close()
     return model, result
 
 

@@ -157,6 +157,10 @@ def _decode(value, hint):
         if not isinstance(value, str):
             raise TypeError(f"{value!r} is not a string")
         return value
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise TypeError(f"{value!r} is not true or false")
+        return value
     if hint in (int, float):
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise TypeError(f"{value!r} is not a number")
@@ -189,7 +193,7 @@ class PlanData:
 
     A subclass names itself in ``WHAT`` (``"model plan"``) and checks what the
     types cannot say in :meth:`check`.  Field types are ``str``, ``int``, ``float``,
-    ``dict`` (plain JSON data), a class with ``data``/``from_data`` (a
+    ``bool``, ``dict`` (plain JSON data), a class with ``data``/``from_data`` (a
     :class:`~drivetrain.signals.Signal`), and tuples and dicts of those.
     """
 

@@ -355,23 +355,23 @@ class NonlinearModel:
         hit = self._plans.get(control)
         if hit is not None:
             return hit
-        from drivetrain.cache import discard_entry, load_entry, prune_entries, store_entry
-        from drivetrain.models.plans import MAX_PLANS
-        from drivetrain.nonlinear.numeric import PhasePlan, phase_plan
+        from drivetrain.cache import discard_entry
+        from drivetrain.models.plans import load_plan, store_plan
+        from drivetrain.nonlinear.numeric import NonlinearPlan, phase_plan
 
         friction = self.clutch_friction
         smoothing = None if friction is None else friction.smoothing_speed
         structures = self._structures
         key = self.plan_key(control)
-        data = load_entry("plans", key)
-        if data is not None:
+        stored = load_plan(NonlinearPlan, key)
+        if stored is not None:
             try:
-                layout = (list(map(str, data["layout"][0])), list(map(str, data["layout"][1])))
-                plans = {ph: PhasePlan.from_data(data["phases"][ph.value]) for ph in structures}
+                plans = {ph: stored.phases[ph.value] for ph in structures}
                 values = {ph: self._read_values(p.parameter_sources) for ph, p in plans.items()}
-                hit = self._plans[control] = (layout, plans, values)
+                hit = self._plans[control] = (
+                    (list(stored.inputs), list(stored.losses)), plans, values)
                 return hit
-            except (ValueError, KeyError, TypeError, IndexError, ModelError) as exc:
+            except (KeyError, ModelError) as exc:
                 discard_entry("plans", key, str(exc))
         from drivetrain.engine import EngineTorqueMap
 
@@ -388,10 +388,8 @@ class NonlinearModel:
             values[ph] = [bindings[n].value for n in plan.params]
         if all(self._reproduces(plan.parameter_sources, values[ph])
                for ph, plan in plans.items()):
-            data = {"layout": [layout[0], layout[1]],
-                    "phases": {ph.value: plan.data() for ph, plan in plans.items()}}
-            if store_entry("plans", key, data):
-                prune_entries("plans", MAX_PLANS)
+            store_plan(key, NonlinearPlan(tuple(layout[0]), tuple(layout[1]),
+                                          {ph.value: plan for ph, plan in plans.items()}))
         hit = self._plans[control] = (layout, plans, values)
         return hit
 

@@ -24,19 +24,20 @@ with the structure's parameter values, without sympy.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from drivetrain.cache import load_kernel_module
 from drivetrain.errors import ModelError
+from drivetrain.models.plans import PlanData
 from drivetrain.signals import Signal
 from drivetrain.simulation.maneuvers import Segment, TorqueMode
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["PhasePlan", "PhaseSystem", "phase_plan", "FRICTION_AMPLITUDE", "SMOOTHING_PARAMETER",
-           "STORED_ENERGY"]
+__all__ = ["NonlinearPlan", "PhasePlan", "PhaseSystem", "phase_plan", "FRICTION_AMPLITUDE",
+           "SMOOTHING_PARAMETER", "STORED_ENERGY"]
 
 #: The input of the generated functions: the friction amplitude [N m].
 FRICTION_AMPLITUDE = "clutch_friction_amplitude"
@@ -49,7 +50,7 @@ _STEADY = Segment(0.0, 1.0, TorqueMode.STEADY)
 
 
 @dataclass(frozen=True)
-class PhasePlan:
+class PhasePlan(PlanData):
     """The numeric system of one structure as plain data (no sympy objects).
 
     What :class:`PhaseSystem` needs besides the parameter values, which are read from
@@ -112,62 +113,34 @@ class PhasePlan:
     smooth: bool
     source: str
 
-    def data(self) -> dict:
-        """The plan as JSON data (:meth:`from_data` reads it back)."""
-        data = {f.name: getattr(self, f.name) for f in fields(self)}
-        data["signals"] = {n: s.data() for n, s in self.signals.items()}
-        return data
+    WHAT = "phase plan"
 
-    @classmethod
-    def from_data(cls, data) -> PhasePlan:
-        """The plan of :meth:`data`.
-
-        Raises
-        ------
-        ValueError
-            If `data` is not a phase plan's (a damaged cache entry).
-        """
-        names = [f.name for f in fields(cls)]
-        if not isinstance(data, dict) or sorted(data) != sorted(names):
-            raise ValueError("not a phase plan")
-        try:
-            plan = cls(
-                state_names=tuple(map(str, data["state_names"])),
-                state_units={str(k): str(v) for k, v in data["state_units"].items()},
-                momenta=tuple(map(int, data["momenta"])),
-                model_outputs=tuple(map(str, data["model_outputs"])),
-                signals={str(k): Signal.from_data(v) for k, v in data["signals"].items()},
-                params=tuple(map(str, data["params"])),
-                parameter_sources=tuple((str(p), _number(s))
-                                        for p, s in data["parameter_sources"]),
-                output_names=tuple(map(str, data["output_names"])),
-                nc=int(data["nc"]),
-                nw=int(data["nw"]),
-                input_groups=tuple(map(str, data["input_groups"])),
-                dissipation_groups=tuple(map(str, data["dissipation_groups"])),
-                slots=tuple(map(int, data["slots"])),
-                inertias=tuple(map(str, data["inertias"])),
-                n_control=int(data["n_control"]),
-                smooth=bool(data["smooth"]),
-                source=data["source"],
-            )
-        except (AttributeError, KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"not a phase plan: {exc}") from exc
-        if not isinstance(plan.source, str):
-            raise ValueError("not a phase plan: no module source")
-        if len(plan.parameter_sources) != len(plan.params):
-            raise ValueError("not a phase plan: a source for each parameter is missing")
-        if set(plan.model_outputs) != set(plan.signals) or set(plan.state_units) != set(
-                plan.state_names):
-            raise ValueError("not a phase plan: an output without a signal or a state "
-                             "without unit")
-        return plan
+    def check(self) -> str | None:
+        if len(self.parameter_sources) != len(self.params):
+            return "a source for each parameter is missing"
+        if set(self.model_outputs) != set(self.signals) or set(self.state_units) != set(
+                self.state_names):
+            return "an output without a signal or a state without unit"
+        return None
 
 
-def _number(value) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise TypeError(f"{value!r} is not a number")
-    return float(value)
+@dataclass(frozen=True)
+class NonlinearPlan(PlanData):
+    """The plans of a non-linear model's structures, as one stored entry.
+
+    Attributes
+    ----------
+    inputs, losses : tuple of str
+        The energy layout over all phases: source and dissipating groups.
+    phases : dict of str to PhasePlan
+        Clutch phase (``ClutchPhase.value``) -> the plan of its structure.
+    """
+
+    WHAT = "non-linear plan"
+
+    inputs: tuple[str, ...]
+    losses: tuple[str, ...]
+    phases: dict[str, PhasePlan]
 
 
 def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,

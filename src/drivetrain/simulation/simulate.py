@@ -103,7 +103,8 @@ def _with_regimes(model, maneuver: Maneuver):
     A linear named model becomes the same design with non-linear elements (the clutch
     faces of :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`
     where the manoeuvre needs them); a non-linear model without clutch friction gets
-    those faces. Any other model is returned as it is.
+    those faces. A custom driveline is refused (ParameterError): drivetrain adds
+    these elements to the named models only.
     """
     from drivetrain.nonlinear import build_nonlinear_model
     from drivetrain.nonlinear.model import with_clutch_friction
