@@ -11,7 +11,7 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   "Without" deletes that kind of entry before each run and keeps every other;
 * the derived equations also as the time of ``build_model`` in a fresh process;
 * the in-memory tables, within one process: the compiled system of a model
-  (repeated ``simulate(..., backend="compiled")``), the sweep kernel of a model or
+  (repeated ``simulate(..., solver="dopri5")``), the sweep kernel of a model or
   plan (repeated ``run_sweep``), and the rigid-ratio derivation of Problem 6.7;
 * layers that were removed, for the record: an in-memory table of derived
   equations (only the disk read it would save is timed) and of parsed parameter
@@ -199,7 +199,7 @@ def run(args, root: Path) -> None:
     design = grid_design(["clutch.stiffness=400:600:10"])
 
     def front_end():
-        simulate_model(model, tip_in, backend="compiled")
+        simulate_model(model, tip_in, solver="dopri5")
 
     def sweep_model():
         run_sweep(design, model, progress=False)
@@ -217,7 +217,7 @@ def run(args, root: Path) -> None:
     front_end(), sweep_model(), sweep_name(), ratio()
     n = 3 * repeat
     memory = [
-        ("compiled systems (memory)", "simulate(backend='compiled')", call_time(front_end,
+        ("compiled systems (memory)", "simulate(solver='dopri5')", call_time(front_end,
          repeat=n), call_time(front_end, lambda: forget("compiled systems"), repeat)),
         ("sweep kernels (memory)", "run_sweep(design, model), 10 variants",
          call_time(sweep_model, repeat=n),

@@ -6,10 +6,10 @@ shipped ``textbook`` set); the manoeuvre is the tip-in of Example 6.5.3: steady 
 5 s with output every 1 ms, rtol 1e-6, atol 1e-9.  Every ratio is against a
 baseline measured in the same run:
 
-* ``simulate(..., backend="scipy", method="LSODA")``: scipy ``solve_ivp`` LSODA with
+* ``simulate(..., solver="LSODA")``: scipy ``solve_ivp`` LSODA with
   the model's generated plain-Python right-hand side, the reference path;
 * the compiled single run (the sweep kernel on prepared vectors, and the whole
-  ``simulate(..., backend="compiled")`` front end);
+  ``simulate(..., solver="dopri5")`` front end);
 * a batch of 10,000 variants (a 100 x 100 grid of clutch and driveshaft stiffness)
   with the per-variant figures only (``run_sweep``, and the kernel call alone on the
   sweep's grid from the event on), and for information on the whole 0-5 s grid and
@@ -201,7 +201,7 @@ def run(args, cache: str) -> None:
     tip_in = TipIn()
 
     def lsoda():
-        return simulate(model, tip_in, backend="scipy", method="LSODA", rtol=RTOL, atol=ATOL)
+        return simulate(model, tip_in, solver="LSODA", rtol=RTOL, atol=ATOL)
 
     ref = lsoda()
     t_lsoda_best = best_time(lsoda, 3)
@@ -215,7 +215,7 @@ def run(args, cache: str) -> None:
         return kernel.system.simulate(X0d[0], Pd[0], t_breaks, t_out, rtol=RTOL, atol=ATOL)
 
     def front_end():
-        return simulate(model, tip_in, backend="compiled", rtol=RTOL, atol=ATOL)
+        return simulate(model, tip_in, solver="dopri5", rtol=RTOL, atol=ATOL)
 
     _, _, Y = kernel_single()
     ia = kernel.system.output_names.index("vehicle_acceleration")
@@ -325,7 +325,7 @@ def run(args, cache: str) -> None:
     print(f"machine: {os.cpu_count()} cores, numba threads {threads}, load average at start "
           f"{load0:.1f}, end {os.getloadavg()[0]:.1f}")
     print()
-    print("baseline: simulate(backend='scipy', method='LSODA'), solve_ivp with the generated "
+    print("baseline: simulate(solver='LSODA'), solve_ivp with the generated "
           f"right-hand side: best {t_lsoda_best * 1e3:.1f} ms, median of {n_lsoda} "
           f"{t_lsoda_median * 1e3:.1f} ms")
     print()
@@ -334,7 +334,7 @@ def run(args, cache: str) -> None:
     rows.append(("single run, compiled kernel", f"{t_single * 1e3:.3f} ms",
                  f"{r:.0f}x LSODA", f">= {TARGETS['single']:.0f}x", r >= TARGETS["single"]))
     r = t_lsoda_best / t_front
-    rows.append(("single run, simulate(backend='compiled')", f"{t_front * 1e3:.3f} ms",
+    rows.append(("single run, simulate(solver='dopri5')", f"{t_front * 1e3:.3f} ms",
                  f"{r:.0f}x LSODA", f">= {TARGETS['single']:.0f}x", r >= TARGETS["single"]))
     rate = nv / t_full
     # All 13 outputs of the model at every grid point, the engine map among them;

@@ -14,8 +14,8 @@ into the current folder.
 import argparse
 
 from drivetrain.control import AntiJerkController
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import TipIn
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import TipIn, simulate
 
 CONTROLLERS = {
     "none": None,
@@ -30,7 +30,7 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     model = build_nonlinear_model("clutch-driveshaft")
     results = {
-        label: simulate_nonlinear(model, TipIn(), t_end=2.5, controller=c)
+        label: simulate(model, TipIn(), t_end=2.5, controller=c)
         for label, c in CONTROLLERS.items()
     }
     print("100 % tip-in at 1 s from 5 m/s, clutch-driveshaft model")

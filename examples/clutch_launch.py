@@ -17,8 +17,8 @@ import math
 
 import numpy as np
 
-from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import Launch
+from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model
+from drivetrain.simulation import Launch, simulate
 
 
 def main(argv=None):
@@ -28,7 +28,7 @@ def main(argv=None):
     friction = ClutchFrictionParameters()
     model = build_nonlinear_model("clutch-driveshaft", clutch_friction=friction)
     launch = Launch()
-    r = simulate_nonlinear(model, launch, t_end=3.5)
+    r = simulate(model, launch, t_end=3.5)
     rpm = 30.0 / math.pi
     print(
         f"launch: throttle {launch.throttle:g} % from {launch.t_step} s, pedal released over "

@@ -13,8 +13,8 @@ into the current folder.
 
 import argparse
 
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import TipIn
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import TipIn, simulate
 
 GRADE = -0.03  # rad, downhill: overrun before the tip-in
 WIDTH = 0.05  # rad of free play in the driveshaft
@@ -29,7 +29,7 @@ def main(argv=None) -> dict:
         model = build_nonlinear_model(
             "clutch-driveshaft", overrides={"vehicle.grade": GRADE}, lash=lash
         )
-        results[label] = simulate_nonlinear(model, TipIn(), t_end=2.5)
+        results[label] = simulate(model, TipIn(), t_end=2.5)
     print(f"tip-in at 1 s, 5 m/s downhill (grade {GRADE} rad), driveshaft lash {WIDTH} rad")
     print(f"  {'':28s} {'with lash':>12s} {'without':>12s}")
     rows = [

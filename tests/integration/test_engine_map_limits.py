@@ -16,7 +16,6 @@ from drivetrain.models import build_model
 from drivetrain.nonlinear import (
     ClutchFrictionParameters,
     build_nonlinear_model,
-    simulate_nonlinear,
 )
 from drivetrain.simulation import Launch, TipIn, TipOut, simulate
 from drivetrain.sweep import make_design, parse_vary, run_sweep
@@ -41,7 +40,7 @@ def test_a_start_outside_the_map_is_refused(v0, rpm):
             simulate(MODEL, maneuver, v0=v0)
     nonlinear = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     with pytest.raises(ParameterError, match="--maneuver launch"):
-        simulate_nonlinear(nonlinear, TipIn(), v0=v0)
+        simulate(nonlinear, TipIn(), v0=v0)
 
 
 def test_the_rev_limiter_holds_the_engine_in_its_band(limited):
@@ -64,7 +63,7 @@ def test_at_the_limiter_the_engine_torque_balances_the_road_load(limited):
 
 
 def test_compiled_kernel_applies_the_same_limiter(limited):
-    compiled = simulate(MODEL, TipIn(), v0=12.0, t_end=5.0, backend="compiled")
+    compiled = simulate(MODEL, TipIn(), v0=12.0, t_end=5.0, solver="dopri5")
     assert_allclose(compiled["engine_speed"], limited["engine_speed"], rtol=1e-6)
     assert [(e.kind, e.t_start) for e in compiled.map_excursions] == [
         (e.kind, e.t_start) for e in limited.map_excursions
@@ -80,7 +79,7 @@ def test_launch_from_idle_reports_its_time_below_the_map():
     """The engine idles at 800 rpm, below the 1000 rpm table: a launch runs there at first."""
     model = build_nonlinear_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
     launch = Launch(throttle=40.0, t_step=0.2, clutch_start=0.3, clutch_duration=1.5)
-    result = simulate_nonlinear(model, launch, t_end=3.0)
+    result = simulate(model, launch, t_end=3.0)
     below = [e for e in result.map_excursions if e.kind == "below"]
     assert below and below[0].t_start == pytest.approx(0.2)
     assert below[0].extreme_speed == pytest.approx(launch.idle_speed, rel=1e-3)

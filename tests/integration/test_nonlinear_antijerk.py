@@ -9,8 +9,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.control import AntiJerkController
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import TipIn
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import TipIn, simulate
 
 T_END = 2.5
 
@@ -22,7 +22,7 @@ def model():
 
 @pytest.fixture(scope="module")
 def baseline(model):
-    return simulate_nonlinear(model, TipIn(), t_end=T_END)
+    return simulate(model, TipIn(), t_end=T_END)
 
 
 @pytest.mark.parametrize(
@@ -31,7 +31,7 @@ def baseline(model):
     ids=["feedback", "feedback and shaping"],
 )
 def test_controller_cuts_peak_to_peak_and_settling_at_a_bounded_delay(model, baseline, controller):
-    ctrl = simulate_nonlinear(model, TipIn(), t_end=T_END, controller=controller)
+    ctrl = simulate(model, TipIn(), t_end=T_END, controller=controller)
     m0, m1 = baseline.metrics, ctrl.metrics
     assert m1.first_cycle_peak_to_peak < 0.7 * m0.first_cycle_peak_to_peak
     assert m1.settling_time < 0.7 * m0.settling_time
@@ -41,7 +41,7 @@ def test_controller_cuts_peak_to_peak_and_settling_at_a_bounded_delay(model, bas
 
 
 def test_shaped_rise_alone_trades_jerk_for_delay(model, baseline):
-    ctrl = simulate_nonlinear(model, TipIn(), t_end=T_END,
+    ctrl = simulate(model, TipIn(), t_end=T_END,
                               controller=AntiJerkController(time_constant=0.05))
     m0, m1 = baseline.metrics, ctrl.metrics
     assert m1.max_jerk < 0.85 * m0.max_jerk
@@ -52,7 +52,7 @@ def test_shaped_rise_alone_trades_jerk_for_delay(model, baseline):
 def test_steady_motion_is_left_alone(model, baseline):
     """Guards against a bound that the integrator's drift breaks on some machines
     (an absolute 1e-9 N m failed by 4.5e-9 N m before the tip-in)."""
-    ctrl = simulate_nonlinear(model, TipIn(), t_end=T_END,
+    ctrl = simulate(model, TipIn(), t_end=T_END,
                               controller=AntiJerkController(gain=5.0, time_constant=0.05))
     before = ctrl.time < 1.0
     te0 = model.steady_state(5.0).engine_torque

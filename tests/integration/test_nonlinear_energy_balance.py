@@ -18,9 +18,8 @@ from drivetrain.nonlinear import (
     DualMassFlywheelParameters,
     EnginePulsation,
     build_nonlinear_model,
-    simulate_nonlinear,
 )
-from drivetrain.simulation import Launch, ThrottlePulse, TipIn, TipOut
+from drivetrain.simulation import Launch, ThrottlePulse, TipIn, TipOut, simulate
 
 SPRING = DamperSpringParameters(stiffnesses=(120.0, 700.0, 3000.0), breakpoints=(0.005, 0.1))
 
@@ -96,7 +95,7 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES))
 def test_input_work_equals_stored_plus_dissipated(case):
     name, build, maneuver, run = CASES[case]
-    result = simulate_nonlinear(build_nonlinear_model(name, **build), maneuver, **run)
+    result = simulate(build_nonlinear_model(name, **build), maneuver, **run)
     if case not in ("launch, smooth friction", "dual-mass flywheel, pulsating engine"):
         assert result.events, "the case is meant to change regimes"
     bal = result.energy

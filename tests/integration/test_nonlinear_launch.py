@@ -10,8 +10,8 @@ from numpy.testing import assert_allclose
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters, ClutchPhase
 from drivetrain.linear import modes
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import Launch, TipIn
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import Launch, TipIn, simulate
 
 FRICTION = ClutchFrictionParameters()
 LAUNCH = Launch()
@@ -25,7 +25,7 @@ def model():
 
 @pytest.fixture(scope="module")
 def launch(model):
-    return simulate_nonlinear(model, LAUNCH, t_end=T_END, dt=2e-4)
+    return simulate(model, LAUNCH, t_end=T_END, dt=2e-4)
 
 
 def test_slip_then_one_lock_up(launch):
@@ -88,7 +88,7 @@ def test_clutch_energy_is_the_integral_of_slip_speed_times_friction_torque(launc
 def test_slip_in_the_engaged_phase_starts_when_the_torque_reaches_the_capacity():
     weak = ClutchFrictionParameters(clamp_force=1500.0)
     capacity = weak.static_capacity(1500.0)
-    r = simulate_nonlinear(
+    r = simulate(
         build_nonlinear_model("clutch-driveshaft", clutch_friction=weak), TipIn(), t_end=2.0
     )
     kinds = [(e.before, e.after) for e in r.events]
@@ -96,7 +96,7 @@ def test_slip_in_the_engaged_phase_starts_when_the_torque_reaches_the_capacity()
     # the same driveline with faces that never slip: its interface torque reaches the
     # weak clutch's capacity exactly when the weak clutch breaks away
     strong = ClutchFrictionParameters(clamp_force=1e6)
-    ref = simulate_nonlinear(
+    ref = simulate(
         build_nonlinear_model("clutch-driveshaft", clutch_friction=strong), TipIn(), t_end=1.5,
         dt=1e-5,
     )
@@ -112,7 +112,7 @@ def test_a_smooth_friction_law_approaches_exact_stick_slip(model, launch):
     smooth = build_nonlinear_model(
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters(smoothing_speed=0.05)
     )
-    r = simulate_nonlinear(smooth, LAUNCH, t_end=T_END)
+    r = simulate(smooth, LAUNCH, t_end=T_END)
     i = r.time.size - 1
     exact = launch["vehicle_speed"][int(round(T_END / 2e-4))]
     assert_allclose(r["vehicle_speed"][i], exact, rtol=5e-3)

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
+from drivetrain.nonlinear import build_nonlinear_model
 from drivetrain.parameters import load_vehicle
-from drivetrain.simulation import TipIn
+from drivetrain.simulation import TipIn, simulate
 
 GRADE = -0.03  # rad
 WIDTH = 0.05  # rad of free play at the driveshaft
@@ -26,7 +26,7 @@ def runs():
         model = build_nonlinear_model(
             "clutch-driveshaft", overrides={"vehicle.grade": GRADE}, lash=lash
         )
-        out[key] = simulate_nonlinear(model, TipIn(), t_end=T_END)
+        out[key] = simulate(model, TipIn(), t_end=T_END)
     return out
 
 

@@ -97,7 +97,7 @@ def test_very_stiff_compliances_approach_the_rigid_driveline():
     """
     times = np.arange(1000, 5001) * 1e-3
     v_ref, a_ref = rigid_tip_in(times)
-    kw = dict(v0=5.0, t_end=5.0, method="Radau", rtol=1e-6, atol=1e-8)
+    kw = dict(v0=5.0, t_end=5.0, solver="Radau", rtol=1e-6, atol=1e-8)
     stiff = build_model(
         "clutch-driveshaft", overrides={"clutch.stiffness": 1e7, "driveshaft.stiffness": 1e7}
     )
@@ -280,8 +280,8 @@ def _assert_continuous(result, breakpoints):
         (lambda m: simulate(m, t_end=0.0), "t_end"),
         (lambda m: simulate(m, rtol=0.0), "rtol"),
         (lambda m: simulate(m, atol=-1.0), "atol"),
-        (lambda m: simulate(m, method="Euler"), "method"),
-        (lambda m: simulate(m, method="lsoda"), "method"),
+        (lambda m: simulate(m, solver="Euler"), "solver"),
+        (lambda m: simulate(m, solver="lsoda"), "solver"),
         (lambda m: simulate(m, initial_state=[1.0, 2.0]), "initial_state"),
         (lambda m: simulate(m, initial_state=np.zeros((3, 1))), "initial_state"),
         (lambda m: ThrottleTable((1.0, 2.0), (10.0,)), "same"),

@@ -17,7 +17,7 @@ from numpy.testing import assert_allclose
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
 from drivetrain.models import build_model
-from drivetrain.nonlinear import EnginePulsation, build_nonlinear_model, simulate_nonlinear
+from drivetrain.nonlinear import EnginePulsation, build_nonlinear_model
 from drivetrain.simulation import TipIn, simulate
 
 T_END = 3.0
@@ -44,7 +44,7 @@ def test_zero_width_lash_is_the_chapters_driveshaft(example_6_5_3):
     rate = np.gradient(q, example_6_5_3.time)
     assert np.all(q > 0) and np.max(200.0 * rate / (10000.0 * q)) < 0.9  # R_Sv f < k_S q
     model = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.0})
-    r = simulate_nonlinear(model, TipIn(), v0=V0, t_end=T_END, rtol=1e-10, atol=1e-12)
+    r = simulate(model, TipIn(), v0=V0, t_end=T_END, rtol=1e-10, atol=1e-12)
     assert np.all(r.regimes["driveshaft_lash"] == 1)  # the shaft stays loaded
     compare(r, example_6_5_3)
 
@@ -56,7 +56,7 @@ def test_a_clutch_that_never_slips_is_the_engaged_clutch():
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters(clamp_force=1e6,
                                                                       disc_inertia=disc)
     )
-    r = simulate_nonlinear(model, TipIn(), t_end=T_END, rtol=1e-10, atol=1e-12)
+    r = simulate(model, TipIn(), t_end=T_END, rtol=1e-10, atol=1e-12)
     assert r.events == []
     assert np.all(r.regimes["clutch"] == 1)
     reference = simulate(
@@ -73,7 +73,7 @@ def test_firing_harmonics_ripple_as_the_state_space_frequency_response():
     pulsation = EnginePulsation(cylinders=4, relative_amplitudes=(0.5, 0.2))
     model = build_nonlinear_model("clutch-driveshaft", pulsation=pulsation)
     te0 = model.steady_state(5.0).engine_torque
-    r = simulate_nonlinear(
+    r = simulate(
         model,
         TipIn(t_step=1.0),
         t_end=1.2,

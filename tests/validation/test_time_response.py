@@ -413,7 +413,7 @@ def test_restarting_at_the_step_matters(name):
     unsplit = reference(
         chapter, law, v0, GRID, split=False, method=method, rtol=rtol, atol=atol, max_step=np.inf
     )
-    result = simulate(model(name), maneuver, v0=v0, t_end=5.0, method=method, rtol=rtol, atol=atol)
+    result = simulate(model(name), maneuver, v0=v0, t_end=5.0, solver=method, rtol=rtol, atol=atol)
     for key in ("engine_speed", "vehicle_speed"):
         err_package = np.max(np.abs(result[key] - ref[key]))
         err_unsplit = np.max(np.abs(unsplit[key] - ref[key]))

@@ -325,9 +325,9 @@ class Study:
                                           lash=req.lash)
             return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL)
         model = self.model_of(req)
-        backend = "scipy" if maneuver.needs_clutch_slip else _backend()
+        solver = "auto" if maneuver.needs_clutch_slip else _solver()
         return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
-                               backend=backend)
+                               solver=solver)
 
     def simulation_document(self, req: Request) -> dict:
         """``{"columns": {...}, "metrics": {...}, "units": {...}}`` of a request.
@@ -426,10 +426,10 @@ def result_metrics(result, maneuver: str) -> dict | None:
 
 
 @lru_cache(maxsize=1)
-def _backend() -> str:
-    """The compiled kernel where numba is installed, else scipy's solver."""
+def _solver() -> str:
+    """The compiled Dormand-Prince kernel where numba is installed, else scipy's solver."""
     try:
         import numba  # noqa: F401
     except ImportError:  # pragma: no cover - numba is in the fast extra
-        return "scipy"
-    return "compiled"
+        return "auto"
+    return "dopri5"

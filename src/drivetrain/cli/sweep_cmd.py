@@ -62,7 +62,7 @@ def _non_negative_int(text: str) -> int:
 def add_parser(sub):
     import argparse
 
-    from drivetrain.simulation.simulate import COMPILED_METHODS
+    from drivetrain.simulation.solvers import COMPILED_SOLVERS
 
     p = sub.add_parser(
         "sweep",
@@ -130,7 +130,7 @@ def add_parser(sub):
                    help="output interval of the response figures [s] (default 0.001)")
     p.add_argument("--rtol", type=number, default=1e-6, help="relative tolerance (default 1e-6)")
     p.add_argument("--atol", type=number, default=1e-9, help="absolute tolerance (default 1e-9)")
-    p.add_argument("--method", default="dopri5", choices=COMPILED_METHODS,
+    p.add_argument("--method", default="dopri5", choices=list(COMPILED_SOLVERS),
                    help="compiled integrator (default dopri5)")
     p.add_argument("--chunk-size", type=_positive_int, default=None, metavar="N",
                    help="variants per chunk (default 1024 per thread, 2000 per Dask task)")
@@ -202,7 +202,7 @@ def run(args) -> int:
         dt=args.dt,
         rtol=args.rtol,
         atol=args.atol,
-        method=args.method,
+        solver=args.method,
         scheduler=args.scheduler,
         chunk_size=args.chunk_size,
         num_threads=args.threads,

@@ -1,5 +1,6 @@
 """Non-linear driveline phenomena: lash, clutch engagement with stick-slip, damper springs,
-engine torque pulsation, and the linearisation and simulation that know their regimes.
+engine torque pulsation, and the linearisation and the regime switching that know their
+regimes (a model with them runs through :func:`drivetrain.simulation.simulate`).
 
 The chapter keeps to linear models (section 6.2.2) but names what matters beyond them:
 lash amplifies shunt (section 6.1), the clutch slips in its transient phase
@@ -38,13 +39,10 @@ _SOURCES = {
     "pulsation_torque": "pulsation",
     "NonlinearResult": "result",
     "RegimeEvent": "result",
-    "NONLINEAR_METHODS": "simulate",
-    "simulate_nonlinear": "simulate",
 }
 
 __all__ = [
     "CLUTCH",
-    "NONLINEAR_METHODS",
     "BacklashParameters",
     "CampbellDiagram",
     "ClutchFrictionParameters",
@@ -66,7 +64,6 @@ __all__ = [
     "firing_orders",
     "linearise",
     "pulsation_torque",
-    "simulate_nonlinear",
 ]
 
 

@@ -26,13 +26,12 @@ balance of the run is exact to the integrator's tolerance
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
 from drivetrain.components.clutch_friction import ClutchPhase
 from drivetrain.engine import EngineTorqueMap
-from drivetrain.errors import ModelError, ParameterError, SimulationError
+from drivetrain.errors import ParameterError, SimulationError
 from drivetrain.memory import check_memory, grid_samples
 from drivetrain.nonlinear.integrand import (
     Integrand,
@@ -45,20 +44,11 @@ from drivetrain.nonlinear.recording import record
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.simulation.driver import RestartLoop
 from drivetrain.simulation.excursions import map_excursions
-from drivetrain.simulation.maneuvers import Launch, Maneuver, TipIn, TorqueMode
+from drivetrain.simulation.maneuvers import Launch, Maneuver
+from drivetrain.simulation.segments import steady_segments
 from drivetrain.simulation.simulate import check_steady_start
 
-__all__ = ["simulate_nonlinear", "NONLINEAR_METHODS"]
-
-NONLINEAR_METHODS = ("LSODA", "Radau", "BDF")
-
-
-def _positive(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ParameterError(f"{name} = {value!r} must be a finite number")
-    if value <= 0:
-        raise ParameterError(f"{name} = {value!r} must be > 0")
-    return float(value)
+__all__ = ["simulate_regimes"]
 
 
 def idle_torque(model: NonlinearModel, x0) -> float:
@@ -140,55 +130,25 @@ class _Regimes:
         return (phase, sign), y
 
 
-def simulate_nonlinear(
+def simulate_regimes(
     model: NonlinearModel,
-    maneuver: Maneuver | None = None,
+    maneuver: Maneuver,
     *,
-    v0: float = 5.0,
-    t_end: float = 5.0,
-    dt: float = 1e-3,
-    rtol: float = 1e-9,
-    atol: float = 1e-9,
-    method: str = "LSODA",
+    v0: float,
+    t_end: float,
+    dt: float,
+    rtol: float,
+    atol: float,
+    method: str,
     controller=None,
     engine_torque: float | None = None,
     initial_state=None,
     max_step: float = math.inf,
     max_events: int = 5000,
 ) -> NonlinearResult:
-    """Simulate a manoeuvre of a model with non-linear elements.
-
-    Parameters
-    ----------
-    model : NonlinearModel
-        See :func:`drivetrain.nonlinear.build_nonlinear_model`.
-    maneuver : Maneuver, optional
-        Default :class:`~drivetrain.simulation.TipIn` (100 % at 1 s). A
-        :class:`~drivetrain.simulation.Launch` starts from rest with the clutch open
-        and needs ``clutch_friction`` on the model.
-    v0 : float
-        Initial vehicle speed [m/s] (steady state there, clutch locked); not used by a
-        launch.
-    t_end, dt : float
-        End time and output interval [s].
-    rtol, atol : float
-        Integrator tolerances; they bound the energy-balance error.
-    method : str
-        ``LSODA`` (default: it switches between Adams and BDF by itself), ``Radau`` or
-        ``BDF``; lash contact and a light friction plate bring fast modes, so the
-        method must cope with stiffness.
-    controller : AntiJerkController, optional
-        Engine-torque control between the driver's demand and the engine.
-    engine_torque : float, optional
-        A constant torque demand [N m] instead of the manoeuvre's torque law (the
-        manoeuvre still sets the breakpoints and, for a launch, the pedal).
-    initial_state : array_like, optional
-        States of the initial phase (``model.phases[0]``; slipping for a launch)
-        instead of the steady state.
-    max_step : float
-        Largest integrator step [s].
-    max_events : int
-        Limit on regime changes (lash chatter) before the run is abandoned.
+    """Simulate a manoeuvre of a model with regimes (for
+    :func:`drivetrain.simulation.simulate`, which documents and checks the arguments;
+    `method` is one of scipy's LSODA, Radau or BDF).
 
     Returns
     -------
@@ -196,30 +156,10 @@ def simulate_nonlinear(
         Outputs, ``events``, ``energy`` balance, ``regimes`` and driveability
         ``metrics``.
     """
-    maneuver = maneuver or TipIn()
-    t_end = _positive("t_end", t_end)
-    dt = _positive("dt", dt)
-    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
-    if dt > t_end:
-        raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
-    if method not in NONLINEAR_METHODS:
-        raise ParameterError(f"method = {method!r}; allowed: {', '.join(NONLINEAR_METHODS)}")
-    if not isinstance(model, NonlinearModel):
-        raise ModelError("simulate_nonlinear needs a NonlinearModel (build_nonlinear_model)")
-    launch = isinstance(maneuver, Launch)
-    if launch and model.clutch_friction is None:
-        raise ModelError(
-            "a launch needs a clutch that can slip: build the model with clutch_friction"
-        )
+    launch = isinstance(maneuver, Launch)  # the model has clutch friction then (simulate)
     segments = maneuver.segments(t_end)
     if engine_torque is not None:
-        if (isinstance(engine_torque, bool) or not isinstance(engine_torque, int | float)
-                or not math.isfinite(engine_torque)):
-            raise ParameterError(
-                f"engine_torque = {engine_torque!r} must be a finite torque demand [N m]"
-            )
-        # a steady segment holds the demand: the one torque law, in its first mode
-        segments = [replace(s, mode=TorqueMode.STEADY) for s in segments]
+        segments = steady_segments(segments, engine_torque)
     engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
     n_samples = grid_samples(t_end, dt)
     sup = model.compiled(model.superset_phase)

@@ -1,4 +1,4 @@
-"""Time simulation: manoeuvres, the integrator driver and time results."""
+"""Time simulation: manoeuvres, solvers, the integrator driver and time results."""
 
 from drivetrain.simulation.compare import ModelComparison, compare_models
 from drivetrain.simulation.maneuvers import (
@@ -14,9 +14,24 @@ from drivetrain.simulation.maneuvers import (
     TorqueMode,
 )
 from drivetrain.simulation.result import TimeResult
-from drivetrain.simulation.simulate import SCIPY_METHODS, simulate
+from drivetrain.simulation.simulate import simulate
+from drivetrain.simulation.solvers import (
+    SCIPY_METHODS,
+    Auto,
+    Dopri5,
+    Rosenbrock,
+    Scipy,
+    Solver,
+    solver_of,
+)
 
 __all__ = [
+    "Auto",
+    "Dopri5",
+    "Rosenbrock",
+    "Scipy",
+    "Solver",
+    "solver_of",
     "ModelComparison",
     "compare_models",
     "MANEUVER_NAMES",

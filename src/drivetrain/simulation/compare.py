@@ -95,7 +95,7 @@ def compare_models(
     vehicle, gear, v0, t_end
         As for :func:`drivetrain.models.build_model` and :func:`simulate`.
     options
-        Passed on to :func:`simulate` (tolerances, backend, ...).
+        Passed on to :func:`simulate` (tolerances, solver, ...).
     """
     from drivetrain.models import build_model
     from drivetrain.simulation.maneuvers import TipIn

@@ -30,8 +30,8 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
     numpy.ndarray or None
         The rigid model's acceleration on ``result.time``: the same vehicle
         parameters and gear, the same manoeuvre and engine-torque law, from the same
-        initial speed, on the backend the result ran on. None where there is no such
-        counterpart: no model recorded, a
+        initial speed, on the kind of solver the result ran on. None where there is
+        no such counterpart: no model recorded, a
         driveline assembled from a custom component list (its parameters need not be
         those of a vehicle set), or a manoeuvre a rigid driveline cannot drive (a
         launch, with its slipping clutch).
@@ -42,6 +42,7 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
     from drivetrain.models.system import NumericModel, numeric_model
     from drivetrain.parameters import VehicleParameters
     from drivetrain.simulation.simulate import simulate
+    from drivetrain.simulation.solvers import Dopri5, Scipy
 
     model = result.driveline
     maneuver = result.maneuver
@@ -64,12 +65,14 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
     if linear and model.name == "rigid":
         return acceleration
     t = result.time
-    # the trend runs on the backend the result ran on: a compiled run's trend through
-    # the rigid model's kernel (compiled once), every other one on scipy's solver
-    if result.info.get("backend") == "compiled" and linear and not isinstance(model, NumericModel):
-        rigid_model, backend = built.DrivelineModel("rigid", vehicle, gear), "compiled"
+    # the trend runs on the kind of solver the result ran on: a compiled run's trend
+    # through the rigid model's kernel (compiled once), every other one on scipy's
+    solver = result.info.get("solver")
+    if (solver is not None and solver.compiled and linear
+            and not isinstance(model, NumericModel)):
+        rigid_model, solver = built.DrivelineModel("rigid", vehicle, gear), Dopri5()
     else:
-        rigid_model, backend = numeric_model("rigid", vehicle, gear), "scipy"
+        rigid_model, solver = numeric_model("rigid", vehicle, gear), Scipy()
     rigid = simulate(
         rigid_model,
         maneuver,
@@ -77,6 +80,6 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
         t_end=float(t[-1]),
         dt=float(t[1] - t[0]),
         rtol=min(float(result.info.get("rtol", 1e-8)), 1e-8),
-        backend=backend,
+        solver=solver,
     )
     return np.interp(t, rigid.time, rigid.outputs["vehicle_acceleration"])

@@ -9,9 +9,14 @@ batch of variants alike.
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
 
-__all__ = ["SEGMENT_PARAMETERS", "segment_values", "segment_matrix"]
+from drivetrain.errors import ParameterError
+
+__all__ = ["SEGMENT_PARAMETERS", "segment_values", "segment_matrix", "steady_segments"]
 
 #: Per-segment parameters appended to a model's parameter vector: the torque mode
 #: (0 steady, 1 engine map, 2 engine braking), the throttle at the segment's start
@@ -25,6 +30,22 @@ SEGMENT_PARAMETERS = (
     "seg_steady_torque",
     "seg_braking",
 )
+
+
+def steady_segments(segments, engine_torque) -> list:
+    """`segments` with the torque law held at a constant demand `engine_torque` [N m].
+
+    The breakpoints stay (and a launch's pedal with them); every segment takes the
+    law's steady mode, whose torque is the run's steady torque.
+    """
+    if (isinstance(engine_torque, bool) or not isinstance(engine_torque, int | float)
+            or not math.isfinite(engine_torque)):
+        raise ParameterError(
+            f"engine_torque = {engine_torque!r} must be a finite torque demand [N m]"
+        )
+    from drivetrain.simulation.maneuvers import TorqueMode
+
+    return [replace(s, mode=TorqueMode.STEADY) for s in segments]
 
 
 def segment_values(segment, steady_torque: float, braking: float) -> list[float]:

@@ -6,8 +6,9 @@ go costs the integrator its error control right where the response starts.  A
 linear model runs in the restart loop of every time response
 (:class:`drivetrain.simulation.driver.RestartLoop`) as a model without regimes.
 
-With the scipy backend the default method ``"auto"`` is LSODA, unless the model is
-stiff over the run: then Radau IIA with the model's Jacobian.  A very stiff clutch or
+The default solver, ``Scipy("auto")`` (:mod:`drivetrain.simulation.solvers`), is
+LSODA, unless the model is stiff over the run: then Radau IIA with the model's
+Jacobian.  A very stiff clutch or
 shaft (``clutch.stiffness = 1e9``) adds a lightly damped mode far up the imaginary
 axis, where LSODA's BDF is not stable at large steps and its Adams method must
 follow every oscillation: LSODA then takes over 300 s for a 5 s tip-in, Radau
@@ -29,22 +30,18 @@ from drivetrain.simulation.driver import RestartLoop, StepLimit, StepWatch
 from drivetrain.simulation.excursions import check_start_in_map, map_excursions
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.simulation.result import TimeResult
+from drivetrain.simulation.segments import steady_segments
+from drivetrain.simulation.solvers import SCIPY_METHODS, Solver, solver_of
 
 __all__ = [
     "simulate",
     "check_steady_start",
     "stiffness_index",
     "SCIPY_METHODS",
-    "COMPILED_METHODS",
-    "BACKENDS",
     "STIFF_INDEX",
 ]
 
-SCIPY_METHODS = ("auto", "LSODA", "Radau", "BDF", "RK45", "DOP853")
-COMPILED_METHODS = ("dopri5", "rosenbrock", "auto")
-BACKENDS = ("scipy", "compiled")
-
-#: Stiffness index rho * t_end above which method "auto" of the scipy backend takes
+#: Stiffness index rho * t_end above which ``Scipy("auto")`` takes
 #: Radau instead of LSODA (rho: spectral radius of the state matrix at the initial
 #: state [1/s]).  Above it the fastest mode turns through more than 3000 cycles
 #: (2e4 / 2 pi) over the run; the chapter's models stay below 1.2e4 (the full model,
@@ -185,72 +182,84 @@ def simulate(
     model,
     maneuver: Maneuver | None = None,
     *,
+    solver: Solver | str = "auto",
     v0: float = 5.0,
     t_end: float = 5.0,
     dt: float = 1e-3,
     rtol: float | None = None,
     atol: float | None = None,
-    method: str | None = None,
     initial_state=None,
-    backend: str = "scipy",
     max_steps: int = 200_000,
     progress: Callable[[float], None] | None = None,
     controller=None,
+    engine_torque: float | None = None,
+    max_events: int = 5000,
 ) -> TimeResult:
     """Simulate a manoeuvre from steady motion.
 
-    The one entry point for every model: a model with non-linear elements (lash, a
-    slipping clutch; :func:`drivetrain.nonlinear.build_nonlinear_model`) runs with
-    regime switching (:func:`drivetrain.nonlinear.simulate_nonlinear`), every other
-    on the model's numeric system. What the run needs is decided here: a manoeuvre
-    that needs a slipping clutch (a launch) runs the model with the clutch faces of
-    :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`, and a
-    controller runs it with regime switching.
+    The one entry point for every model and every solver. A model with regimes (lash,
+    a slipping clutch; :func:`drivetrain.nonlinear.build_nonlinear_model`) runs with
+    regime switching in the restart loop, every other on the model's numeric system
+    in the same loop or in a compiled kernel. What the run needs is decided here: a
+    manoeuvre that needs a slipping clutch (a launch) runs the model with the clutch
+    faces of :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`,
+    and a controller runs it with regime switching.
 
     Parameters
     ----------
     model : DrivelineModel, NumericModel or NonlinearModel
         The driveline (see :func:`drivetrain.models.build_model`).
     maneuver : Maneuver, optional
-        Default :class:`TipIn` at 100 % throttle at 1 s.
+        Default :class:`TipIn` at 100 % throttle at 1 s. A
+        :class:`~drivetrain.simulation.Launch` starts from rest with the clutch open.
+    solver : Solver or str
+        The integrator (:mod:`drivetrain.simulation.solvers`): ``Scipy(method)``
+        (default ``"auto"``: LSODA, or Radau with the model's Jacobian where
+        :func:`stiffness_index` exceeds :data:`STIFF_INDEX`), or a compiled kernel,
+        ``Dopri5()``, ``Rosenbrock()`` (RODAS4, stiff) or ``Auto()``; or a name of one
+        (:func:`~drivetrain.simulation.solvers.solver_of`). A model with regimes runs
+        with Scipy's LSODA (``"auto"``), Radau or BDF.
     v0 : float
-        Initial vehicle speed [m/s]; the initial state is the steady state there.
+        Initial vehicle speed [m/s]; the initial state is the steady state there (not
+        used by a launch, which starts from rest).
     t_end : float
         End time [s].
     dt : float
         Output interval [s] (1 ms by default).
     rtol, atol : float, optional
-        Integrator tolerances; default 1e-8 and 1e-10, for a non-linear model 1e-9 and
-        1e-9 (they bound its energy-balance error).
-    method : str, optional
-        With the scipy backend a ``solve_ivp`` method or ``"auto"`` (default: LSODA,
-        or Radau with the model's Jacobian where :func:`stiffness_index` exceeds
-        :data:`STIFF_INDEX`); with the compiled backend ``dopri5`` (default),
-        ``rosenbrock`` (RODAS4, stiff) or ``auto``.
+        Integrator tolerances; default 1e-8 and 1e-10, for a model with regimes 1e-9
+        and 1e-9 (they bound its energy-balance error).
     initial_state : array_like, optional
         States at t = 0 instead of the steady state (the steady torque is still the
-        one of ``v0`` before the event).
-    backend : {"scipy", "compiled"}
-        ``solve_ivp`` on the model's generated plain-Python system, or the compiled
-        kernel (numba).
+        one of ``v0`` before the event); for a model with regimes, the states of its
+        first clutch phase.
     max_steps : int
         Largest number of integrator steps of the whole run (accepted steps with
-        scipy, accepted and rejected with the compiled backend).
+        scipy, accepted and rejected with a compiled kernel); a model without regimes.
     progress : callable, optional
-        Scipy backend, model without regimes: called with the time reached [s] after
-        every step.
+        Scipy, model without regimes: called with the time reached [s] after every
+        step.
     controller : AntiJerkController, optional
-        Engine-torque control between the driver's demand and the engine
-        (:func:`drivetrain.nonlinear.simulate_nonlinear`).
+        Engine-torque control between the driver's demand and the engine.
+    engine_torque : float, optional
+        A constant torque demand [N m] instead of the manoeuvre's torque law (the
+        manoeuvre still sets the breakpoints and, for a launch, the pedal); the result
+        then has no engine-map excursions and no rigid-body reference.
+    max_events : int
+        Model with regimes: the most regime changes (lash chatter) before the run is
+        abandoned.
 
     Returns
     -------
     TimeResult
-        ``info["method"]`` is the method that ran (a ``NonlinearResult``, with its
-        events and energy balance, for a non-linear model).
+        ``info["method"]`` is the method that ran and ``info["solver"]`` the solver (a
+        ``NonlinearResult``, with its events and energy balance, for a model with
+        regimes).
 
     Raises
     ------
+    ParameterError
+        For a bad option, naming it and what is allowed.
     MemoryLimitError
         Before integrating, if the response would not fit the memory limit
         (:mod:`drivetrain.memory`).
@@ -259,39 +268,38 @@ def simulate(
         gives the time reached and the state there).
     """
     maneuver = maneuver or TipIn()
+    solver = solver_of(solver)
     if maneuver.needs_clutch_slip or controller is not None:
         model = _with_regimes(model, maneuver)
-    if _is_nonlinear(model):
-        if backend != "scipy":
-            raise ParameterError(
-                f"backend = {backend!r}: a model with non-linear elements runs with scipy's "
-                "integrators and regime switching (backend 'scipy')"
-            )
-        from drivetrain.nonlinear import simulate_nonlinear
-
-        return simulate_nonlinear(
-            model, maneuver, v0=v0, t_end=t_end, dt=dt,
-            rtol=1e-9 if rtol is None else rtol, atol=1e-9 if atol is None else atol,
-            method="LSODA" if method in (None, "auto") else method,
-            controller=controller, initial_state=initial_state,
-        )
+    regimes = _is_nonlinear(model)
+    # a model with regimes: its tolerances bound the energy-balance error
+    default_rtol, default_atol = (1e-9, 1e-9) if regimes else (1e-8, 1e-10)
     t_end = _positive("t_end", t_end)
     dt = _positive("dt", dt)
-    rtol = _positive("rtol", 1e-8 if rtol is None else rtol)
-    atol = _positive("atol", 1e-10 if atol is None else atol)
-    if backend not in BACKENDS:
-        raise ParameterError(f"backend = {backend!r}; allowed: {', '.join(BACKENDS)}")
-    allowed = SCIPY_METHODS if backend == "scipy" else COMPILED_METHODS
-    method = method or allowed[0]
-    if method not in allowed:
-        raise ParameterError(
-            f"method = {method!r} for the {backend} backend; allowed: {', '.join(allowed)}"
-        )
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
-        raise ParameterError(f"max_steps = {max_steps!r} must be an integer >= 1")
+    rtol = _positive("rtol", default_rtol if rtol is None else rtol)
+    atol = _positive("atol", default_atol if atol is None else atol)
     if dt > t_end:
         raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
+    if regimes:
+        solver.check_regimes()
+        if (isinstance(max_events, bool) or not isinstance(max_events, int | np.integer)
+                or max_events < 1):
+            raise ParameterError(f"max_events = {max_events!r} must be an integer >= 1")
+        from drivetrain.nonlinear.simulate import simulate_regimes
+
+        result = simulate_regimes(
+            model, maneuver, v0=v0, t_end=t_end, dt=dt, rtol=rtol, atol=atol,
+            method="LSODA" if solver.name == "auto" else solver.name,
+            controller=controller, engine_torque=engine_torque,
+            initial_state=initial_state, max_step=solver.max_step, max_events=max_events,
+        )
+        result.info["solver"] = solver
+        return result
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
+        raise ParameterError(f"max_steps = {max_steps!r} must be an integer >= 1")
     segments = maneuver.segments(t_end)
+    if engine_torque is not None:
+        segments = steady_segments(segments, engine_torque)
     if isinstance(v0, bool) or not isinstance(v0, int | float) or not math.isfinite(v0) or v0 < 0:
         raise ParameterError(
             f"v0 = {v0!r} m/s is not allowed; the initial speed must be a finite number >= 0 "
@@ -314,30 +322,61 @@ def simulate(
             f"initial_state has shape {x.shape}; the model has {num.n_states} states "
             f"({', '.join(num.state_names)})"
         )
-    if backend == "compiled":
+    te0 = steady.engine_torque if engine_torque is None else float(engine_torque)
+    if solver.compiled:
         if num is model:
             raise ParameterError(
-                "the compiled backend runs a DrivelineModel (drivetrain.models.build_model), "
+                "a compiled solver runs a DrivelineModel (drivetrain.models.build_model), "
                 "not a NumericModel"
             )
-        return _simulate_compiled(
-            model, maneuver, segments, steady, x, t_end, dt, rtol, atol, method, v0, max_steps
-        )
-    num = _numeric(model)
+        time, X, outputs, info = _run_compiled(model, segments, te0, x, t_end, dt, rtol, atol,
+                                               solver.name, max_steps)
+    else:
+        time, X, outputs, info = _run_scipy(num, segments, te0, x, t_end, dt, rtol, atol,
+                                            solver, max_steps, progress)
+    prescribed = engine_torque is not None
+    return TimeResult(
+        time=time,
+        states=X,
+        state_names=list(num.state_names),
+        outputs=outputs,
+        signals={n: num.signals[n] for n in outputs},
+        model=num.name,
+        maneuver=maneuver,
+        event_time=maneuver.event_time,
+        # a torque law of the caller's own has no rigid-body counterpart to measure
+        # against, and does not use the map
+        driveline=None if prescribed else model,
+        map_excursions=[] if prescribed else map_excursions(
+            time, outputs["engine_speed"], segments, engine_map.speed_range
+        ),
+        info={
+            "steady_state": steady,
+            **info,
+            "solver": solver,
+            "rtol": rtol,
+            "atol": atol,
+            "v0": v0,
+        },
+    )
+
+
+def _run_scipy(num, segments, te0, x, t_end, dt, rtol, atol, solver, max_steps, progress):
+    """Time, states, outputs and info of a run in the restart loop."""
     system = num.system
+    method = solver.method
     index = None
     if method == "auto":
-        index = stiffness_index(num, x, steady.engine_torque, t_end)
+        index = stiffness_index(num, x, te0, t_end)
         method = "Radau" if index > STIFF_INDEX else "LSODA"
     implicit = method in ("Radau", "BDF")
-
-    n_out = n_samples - 1
+    n_out = grid_samples(t_end, dt) - 1
     time = np.arange(n_out + 1) * dt
     X = np.empty((len(x), n_out + 1))
     Y = np.empty((n_out + 1, len(system.output_names)))
     watch = StepWatch(int(max_steps), progress)
-    linear = _Linear(num, steady.engine_torque, implicit)
-    loop = RestartLoop(linear, method, rtol, atol, watch=watch)
+    linear = _Linear(num, te0, implicit)
+    loop = RestartLoop(linear, method, rtol, atol, watch=watch, max_step=solver.max_step)
     try:
         for seg in segments:
             _, x = loop.segment(seg, None, x)
@@ -347,7 +386,7 @@ def simulate(
         )
         raise SimulationError(
             f"{method} stopped after max_steps = {max_steps} steps at t = {watch.t:.6g} s "
-            f"of {t_end:g} s ({state}); the model may be stiff: try method='Radau', "
+            f"of {t_end:g} s ({state}); the model may be stiff: try solver=Scipy('Radau'), "
             "or raise max_steps"
         ) from None
     for piece, idx in loop.sample(time):
@@ -355,32 +394,9 @@ def simulate(
         Xs = piece.sol(time[idx])
         X[:, idx] = Xs
         Y[idx] = system.outputs(time[idx], Xs, p, q)
-    n_steps = loop.steps
     outputs = {n: Y[:, i].copy() for i, n in enumerate(system.output_names)}
-    signals = {n: num.signals[n] for n in outputs}
-    return TimeResult(
-        time=time,
-        states=X,
-        state_names=list(num.state_names),
-        outputs=outputs,
-        signals=signals,
-        model=num.name,
-        maneuver=maneuver,
-        event_time=maneuver.event_time,
-        driveline=model,
-        map_excursions=map_excursions(
-            time, outputs["engine_speed"], segments, engine_map.speed_range
-        ),
-        info={
-            "steady_state": steady,
-            "steps": n_steps,
-            "method": method,
-            "stiffness_index": index,
-            "rtol": rtol,
-            "atol": atol,
-            "v0": v0,
-        },
-    )
+    info = {"steps": loop.steps, "method": method, "stiffness_index": index}
+    return time, X, outputs, info
 
 
 def check_steady_start(model, steady, engine_map: EngineTorqueMap, v0: float) -> None:
@@ -397,52 +413,24 @@ def check_steady_start(model, steady, engine_map: EngineTorqueMap, v0: float) ->
     check_start_in_map(omega, engine_map.speed_range, v0=v0, gear=model.gear, speed_per_v=per_v)
 
 
-def _grid(t_end: float, dt: float) -> np.ndarray:
-    return np.arange(int(round(t_end / dt)) + 1) * dt
-
-
-def _simulate_compiled(
-    model, maneuver, segments, steady, x0, t_end, dt, rtol, atol, method, v0, max_steps
-) -> TimeResult:
+def _run_compiled(model, segments, te0, x0, t_end, dt, rtol, atol, method, max_steps):
+    """Time, states, outputs and info of a run in the compiled kernel."""
     try:
         from drivetrain.simulation.compiled import compiled_driveline
     except ImportError as exc:  # pragma: no cover - numba is in the fast extra
         raise SimulationError(
-            "the compiled backend needs numba: pip install 'drivetrain[fast]'"
+            "the compiled solvers need numba: pip install 'drivetrain[fast]'"
         ) from exc
     cd = compiled_driveline(model)
     base = cd.batch.parameter_matrix({})[0]
     P = cd.segment_matrix(
-        base, segments, np.array(steady.engine_torque), model.vehicle.engine.braking_coefficient
+        base, segments, np.array(te0), model.vehicle.engine.braking_coefficient
     )[0]
     t_breaks = [s.t_start for s in segments] + [segments[-1].t_end]
-    time = _grid(t_end, dt)
+    time = np.arange(grid_samples(t_end, dt)) * dt
     time[-1] = min(time[-1], t_breaks[-1])
     _, X, Y = cd.system.simulate(
         x0, P, t_breaks, time, rtol=rtol, atol=atol, method=method, max_steps=max_steps
     )
     outputs = {n: Y[:, i].copy() for i, n in enumerate(cd.output_names) if n in model.signals}
-    signals = {n: model.signals[n] for n in outputs}
-    return TimeResult(
-        time=time,
-        states=X.T.copy(),
-        state_names=list(model.state_names),
-        outputs=outputs,
-        signals=signals,
-        model=model.name,
-        maneuver=maneuver,
-        event_time=maneuver.event_time,
-        driveline=model,
-        map_excursions=map_excursions(
-            time, outputs["engine_speed"], segments,
-            EngineTorqueMap.from_vehicle(model.vehicle).speed_range,
-        ),
-        info={
-            "steady_state": steady,
-            "method": method,
-            "rtol": rtol,
-            "atol": atol,
-            "v0": v0,
-            "backend": "compiled",
-        },
-    )
+    return time, X.T.copy(), outputs, {"method": method}

@@ -170,8 +170,8 @@ class SweepSettings:
     rtol, atol : float
         Integrator tolerances.
     method : str
-        ``"dopri5"``, ``"rosenbrock"`` or ``"auto"`` (see
-        :meth:`drivetrain.compiled.CompiledSystem.simulate`).
+        The name of a compiled solver, ``"dopri5"``, ``"rosenbrock"`` or ``"auto"``
+        (:data:`drivetrain.simulation.solvers.COMPILED_SOLVERS`).
     max_steps : int
         Step limit per variant.
     """
@@ -186,7 +186,7 @@ class SweepSettings:
     max_steps: int = 200_000
 
     def __post_init__(self) -> None:
-        from drivetrain.simulation.simulate import COMPILED_METHODS
+        from drivetrain.simulation.solvers import COMPILED_SOLVERS
 
         if not isinstance(self.maneuver, Maneuver):
             raise ParameterError(f"maneuver = {self.maneuver!r} must be a Maneuver object")
@@ -200,9 +200,9 @@ class SweepSettings:
             raise ParameterError(f"atol = {self.atol!r} must be a number >= 0")
         if self.dt > self.t_end:
             raise ParameterError(f"dt = {self.dt} s must not exceed t_end = {self.t_end} s")
-        if self.method not in COMPILED_METHODS:
+        if self.method not in COMPILED_SOLVERS:
             raise ParameterError(
-                f"method = {self.method!r} is not allowed; allowed: {', '.join(COMPILED_METHODS)}"
+                f"method = {self.method!r} is not allowed; allowed: {', '.join(COMPILED_SOLVERS)}"
             )
         self.maneuver.segments(self.t_end)  # t_end after the event, else ParameterError
 

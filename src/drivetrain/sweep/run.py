@@ -10,6 +10,7 @@ import numpy as np
 
 from drivetrain.errors import ParameterError
 from drivetrain.memory import check_memory
+from drivetrain.simulation.solvers import solver_of
 from drivetrain.sweep.designs import Design
 from drivetrain.sweep.kernel import (
     SweepKernel,
@@ -123,7 +124,7 @@ def run_sweep(
     dt: float = 1e-3,
     rtol: float = 1e-6,
     atol: float = 1e-9,
-    method: str = "dopri5",
+    solver="dopri5",
     max_steps: int = 200_000,
     keep_histories: int | Sequence[int] = 0,
     scheduler=None,
@@ -156,8 +157,10 @@ def run_sweep(
         End time and output interval [s]; the figures are taken on this grid.
     rtol, atol : float
         Integrator tolerances.
-    method : {"dopri5", "rosenbrock", "auto"}
-        Compiled integrator.
+    solver : Solver or str
+        A compiled solver (:mod:`drivetrain.simulation.solvers`): ``Dopri5()``
+        (default), ``Rosenbrock()`` or ``Auto()``, or its name ``"dopri5"``,
+        ``"rosenbrock"`` or ``"auto"``.
     max_steps : int
         Step limit per variant (a variant that reaches it gets status 1 and NaN figures).
     keep_histories : int or sequence of int
@@ -207,7 +210,7 @@ def run_sweep(
         dt=dt,
         rtol=rtol,
         atol=atol,
-        method=method,
+        method=solver_of(solver, compiled_only=True).name,
         max_steps=max_steps,
     )
     n = design.n_variants
@@ -250,9 +253,9 @@ def run_sweep(
             if kernel is None:
                 kernel = sweep_kernel(target)
             kernel.check(names)
-            if notify is not None and kernel.system.needs_compiling(f"batch_{method}"):
+            if notify is not None and kernel.system.needs_compiling(f"batch_{settings.method}"):
                 notify(
-                    f"compiling the {method} batch kernel once for this model structure "
+                    f"compiling the {settings.method} batch kernel once for this model structure "
                     "(10-20 s; later sweeps of it load the machine code from the cache)"
                 )
             results = []
@@ -307,7 +310,7 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
                     "rtol": settings.rtol,
                     "atol": settings.atol,
                     "v0": settings.v0,
-                    "backend": "compiled",
+                    "solver": solver_of(settings.method, compiled_only=True),
                 },
                 # the variant's own parameters: its metrics' rigid-body trend
                 driveline=SweepSpec(mdl.name, mdl.vehicle.with_overrides(varied), mdl.gear),

@@ -1,11 +1,11 @@
-"""``simulate_nonlinear`` refuses a response larger than the memory limit before integrating."""
+"""``simulate`` refuses a response larger than the memory limit before integrating."""
 
 import pytest
 
 from drivetrain.errors import MemoryLimitError
 from drivetrain.memory import MEMORY_LIMIT_VARIABLE
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import TipIn
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import TipIn, simulate
 
 
 def test_a_long_run_with_lash_is_refused_before_integrating(monkeypatch):
@@ -14,4 +14,4 @@ def test_a_long_run_with_lash_is_refused_before_integrating(monkeypatch):
     monkeypatch.setenv(MEMORY_LIMIT_VARIABLE, "8GB")
     model = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     with pytest.raises(MemoryLimitError, match=r"1,000,000,001 samples .* limit of 8\.0 GB"):
-        simulate_nonlinear(model, TipIn(), t_end=1e6)
+        simulate(model, TipIn(), t_end=1e6)

@@ -37,7 +37,7 @@ def test_auto_keeps_lsoda_and_its_numbers_for_the_chapter_models():
     """The default method is LSODA's result to the last bit on a nominal model."""
     model = build_model("clutch-driveshaft")
     auto = simulate(model, TipIn(), t_end=2.0)
-    lsoda = simulate(model, TipIn(), t_end=2.0, method="LSODA")
+    lsoda = simulate(model, TipIn(), t_end=2.0, solver="LSODA")
     assert auto.info["method"] == "LSODA"
     assert auto.info["stiffness_index"] < STIFF_INDEX
     assert_array_equal(auto.states, lsoda.states)
@@ -67,14 +67,14 @@ def test_lsoda_on_a_stiff_model_stops_after_max_steps_naming_time_and_state(stif
     """Guards against a silent hang: LSODA needs millions of steps on k_C = 1e9 (over
     300 s); with a step budget it stops and says where it got to."""
     with pytest.raises(SimulationError) as info:
-        simulate(stiff_clutch, TipIn(), t_end=1.5, method="LSODA", max_steps=3000)
+        simulate(stiff_clutch, TipIn(), t_end=1.5, solver="LSODA", max_steps=3000)
     text = str(info.value)
     assert "max_steps = 3000" in text and "of 1.5 s" in text
     t_reached = float(text.split(" at t = ")[1].split(" s")[0])
     assert 1.0 <= t_reached < 1.5  # past the steady second, stuck in the tip-in
     for name in stiff_clutch.state_names:
         assert f"{name} = " in text
-    assert "method='Radau'" in text
+    assert "solver=Scipy('Radau')" in text
 
 
 def test_max_steps_must_be_a_positive_integer():

@@ -5,8 +5,8 @@ import pytest
 
 from drivetrain.errors import ParameterError
 from drivetrain.models import build_model
-from drivetrain.nonlinear import build_nonlinear_model, simulate_nonlinear
-from drivetrain.simulation import Launch, TipIn, simulate
+from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.simulation import Auto, Dopri5, Launch, Scipy, TipIn, TipOut, simulate, solver_of
 
 
 @pytest.fixture(scope="module")
@@ -14,20 +14,58 @@ def lash_model():
     return build_nonlinear_model("clutch-driveshaft", "textbook", 1, lash={"driveshaft": 0.02})
 
 
-def test_a_nonlinear_model_gives_the_result_of_simulate_nonlinear(lash_model):
-    one = simulate(lash_model, TipIn(), t_end=2.0)
-    other = simulate_nonlinear(lash_model, TipIn(), t_end=2.0)
-    assert type(one) is type(other)
-    np.testing.assert_array_equal(one.outputs["vehicle_acceleration"],
-                                  other.outputs["vehicle_acceleration"])
-    assert [e.to_dict() for e in one.events] == [e.to_dict() for e in other.events]
+def test_a_model_with_regimes_runs_its_regime_switching(lash_model):
+    """The lash model's result carries its events, and the solver it ran with."""
+    r = simulate(lash_model, TipOut(), t_end=2.0)
+    assert r.events, "the tip-out opens the lash: there are regime changes"
+    assert r.info["method"] == "LSODA" and r.info["solver"] == Scipy()
+    radau = simulate(lash_model, TipOut(), t_end=2.0, solver=Scipy("Radau"))
+    assert radau.info["method"] == "Radau"
+    np.testing.assert_allclose(radau.outputs["vehicle_acceleration"],
+                               r.outputs["vehicle_acceleration"], atol=2e-3)
 
 
-def test_options_that_a_model_kind_has_not_are_refused(lash_model):
-    with pytest.raises(ParameterError, match="backend = 'compiled'"):
-        simulate(lash_model, TipIn(), t_end=1.5, backend="compiled")
-    with pytest.raises(ParameterError, match="backend = 'compiled'"):
-        simulate(build_model("clutch"), Launch(), t_end=1.5, backend="compiled")
+@pytest.mark.parametrize("solver", [Dopri5(), "rosenbrock", Auto(), Scipy("RK45"), "DOP853"])
+def test_solvers_a_model_with_regimes_cannot_use_are_refused(lash_model, solver):
+    with pytest.raises(ParameterError, match="model with regimes.*LSODA, Radau, BDF"):
+        simulate(lash_model, TipIn(), t_end=1.5, solver=solver)
+
+
+def test_a_launch_needs_regimes_whatever_the_model(lash_model):
+    with pytest.raises(ParameterError, match="model with regimes"):
+        simulate(build_model("clutch"), Launch(), t_end=1.5, solver=Dopri5())
+
+
+@pytest.mark.parametrize("bad", ["lsoda", "Euler", 3, None, Scipy])
+def test_a_bad_solver_is_refused_with_the_names_allowed(bad):
+    with pytest.raises(ParameterError, match=r"solver = .*allowed: a Solver.*LSODA.*dopri5"):
+        simulate(build_model("clutch"), TipIn(), t_end=1.5, solver=bad)
+
+
+def test_solver_options_are_checked_where_the_solver_is_made():
+    with pytest.raises(ParameterError, match="Scipy method = 'Euler'; allowed: auto, LSODA"):
+        Scipy("Euler")
+    with pytest.raises(ParameterError, match="max_step = 0"):
+        Scipy("LSODA", max_step=0)
+
+
+def test_a_name_is_the_solver_it_names():
+    assert solver_of("auto") == Scipy("auto")
+    assert solver_of("Radau") == Scipy("Radau")
+    assert solver_of("dopri5") == Dopri5()
+    assert solver_of("auto", compiled_only=True) == Auto()
+    with pytest.raises(ParameterError, match="compiled solver is needed"):
+        solver_of(Scipy(), compiled_only=True)
+
+
+def test_max_step_bounds_the_steps_of_the_restart_loop():
+    model = build_model("clutch")
+    free = simulate(model, TipIn(), t_end=2.0, solver="LSODA")
+    bounded = simulate(model, TipIn(), t_end=2.0, solver=Scipy("LSODA", max_step=1e-3))
+    # 2 s in steps of at most 1 ms
+    assert bounded.info["steps"] >= 2000 > free.info["steps"]
+    np.testing.assert_allclose(bounded.outputs["vehicle_acceleration"],
+                               free.outputs["vehicle_acceleration"], atol=1e-4)
 
 
 def test_simulate_gives_a_launch_the_slipping_clutch_it_needs():
@@ -78,9 +116,23 @@ def test_a_constant_demand_is_the_steady_mode_of_the_torque_law(lash_model):
     """``engine_torque`` is a number [N m] held by the generated law's steady mode:
     a demand equal to the steady torque leaves the steady motion where it is."""
     te0 = lash_model.steady_state(5.0).engine_torque
-    r = simulate_nonlinear(lash_model, TipIn(t_step=0.2), t_end=0.5, engine_torque=te0)
+    r = simulate(lash_model, TipIn(t_step=0.2), t_end=0.5, engine_torque=te0)
     np.testing.assert_allclose(r.outputs["engine_torque"], te0, rtol=1e-12)
     np.testing.assert_allclose(r.outputs["vehicle_speed"], 5.0, rtol=1e-7)
     with pytest.raises(ParameterError, match="engine_torque"):
-        simulate_nonlinear(lash_model, TipIn(t_step=0.2), t_end=0.5,
-                           engine_torque=lambda t, w: 0.0)
+        simulate(lash_model, TipIn(t_step=0.2), t_end=0.5, engine_torque=lambda t, w: 0.0)
+
+
+@pytest.mark.parametrize("solver", ["auto", "dopri5"])
+def test_a_constant_demand_holds_a_linear_model_too(solver):
+    """The same option on a model without regimes, with scipy or a compiled kernel: the
+    steady torque holds the steady motion, a larger one accelerates the car."""
+    model = build_model("clutch")
+    te0 = model.steady_state(5.0).engine_torque
+    r = simulate(model, TipIn(t_step=0.2), t_end=0.5, engine_torque=te0, solver=solver)
+    np.testing.assert_allclose(r.outputs["engine_torque"], te0, rtol=1e-9)
+    np.testing.assert_allclose(r.outputs["vehicle_speed"], 5.0, rtol=1e-7)
+    assert r.map_excursions == [] and r.driveline is None
+    more = simulate(model, TipIn(t_step=0.2), t_end=0.5, engine_torque=te0 + 10.0,
+                    solver=solver)
+    assert more.outputs["vehicle_speed"][-1] > 5.0 + 1e-3

@@ -119,8 +119,8 @@ def test_engine_torque_output_follows_the_segments():
 def test_every_scipy_method_gives_the_same_answer(method):
     """All solve_ivp methods agree at rtol 1e-9 on the clutch tip-in (1e-6 of the peak)."""
     kw = dict(v0=5.0, t_end=2.0, rtol=1e-9, atol=1e-11)
-    result = simulate(model("clutch"), TipIn(), method=method, **kw)
-    tight = simulate(model("clutch"), TipIn(), method="DOP853", **(kw | {"rtol": 1e-12}))
+    result = simulate(model("clutch"), TipIn(), solver=method, **kw)
+    tight = simulate(model("clutch"), TipIn(), solver="DOP853", **(kw | {"rtol": 1e-12}))
     for name in ("engine_speed", "clutch_twist", "vehicle_speed", "vehicle_acceleration"):
         peak = np.max(np.abs(tight[name]))
         assert_allclose(result[name], tight[name], rtol=0, atol=1e-6 * peak, err_msg=name)
@@ -136,7 +136,7 @@ def test_explicit_method_on_a_stiff_model_does_not_stop_with_a_parameter_error()
         "clutch-driveshaft", overrides={"clutch.stiffness": 1e7, "driveshaft.stiffness": 1e7}
     )
     kw = dict(v0=5.0, t_end=0.15)
-    explicit = simulate(stiff, TipIn(t_step=0.05), method="DOP853", rtol=1e-6, atol=1e-8, **kw)
-    implicit = simulate(stiff, TipIn(t_step=0.05), method="Radau", rtol=1e-9, atol=1e-11, **kw)
+    explicit = simulate(stiff, TipIn(t_step=0.05), solver="DOP853", rtol=1e-6, atol=1e-8, **kw)
+    implicit = simulate(stiff, TipIn(t_step=0.05), solver="Radau", rtol=1e-9, atol=1e-11, **kw)
     assert_allclose(explicit["vehicle_speed"], implicit["vehicle_speed"], rtol=1e-5)
     assert np.min(explicit["engine_speed"]) > 0

@@ -15,7 +15,7 @@ from numpy.testing import assert_allclose
 from drivetrain.errors import ParameterError
 from drivetrain.linear import modes, modes_batch
 from drivetrain.models import build_model
-from drivetrain.simulation import TipIn, TipOut, simulate
+from drivetrain.simulation import Scipy, TipIn, TipOut, simulate
 from drivetrain.sweep import list_design, run_sweep
 from drivetrain.sweep.kernel import SweepSettings, oscillatory_modes
 
@@ -42,7 +42,7 @@ def references():
     out = []
     for i in range(3):
         model = build_model(MODEL, overrides=overrides(i))
-        out.append((model, simulate(model, TipIn(), backend="scipy", **TOL)))
+        out.append((model, simulate(model, TipIn(), **TOL)))
     return out
 
 
@@ -134,7 +134,7 @@ def test_tip_out_with_the_braking_coefficient_varied():
                     maneuver=TipOut(), progress=False, **TOL)
     for i, c_b in enumerate(values):
         model = build_model(MODEL, overrides={"engine.braking_coefficient": c_b})
-        ref = simulate(model, TipOut(), backend="scipy", **TOL).outputs["vehicle_acceleration"]
+        ref = simulate(model, TipOut(), **TOL).outputs["vehicle_acceleration"]
         assert_allclose(res.outputs["min_acceleration"][i], ref.min(), rtol=1e-6)
         assert_allclose(res.outputs["final_acceleration"][i], ref[-1], rtol=1e-6)
     # stronger engine braking decelerates harder (Problem 6.9)
@@ -154,7 +154,7 @@ def test_figures_start_at_the_last_grid_point_before_the_event():
     res = run_sweep(list_design({"clutch.stiffness": [400.0]}), MODEL,
                     maneuver=TipOut(t_step=1.0005), progress=False, rtol=1e-9, atol=1e-12)
     ref = simulate(build_model(MODEL, overrides={"clutch.stiffness": 400.0}),
-                   TipOut(t_step=1.0005), backend="scipy", **TOL)
+                   TipOut(t_step=1.0005), **TOL)
     a = ref.outputs["vehicle_acceleration"]
     scale = np.max(np.abs(a))
     assert ref.time[np.argmax(a)] < 1.0005  # the largest value is before the event
@@ -184,8 +184,10 @@ def test_bad_arguments_are_refused():
         run_sweep(design, build_model(MODEL), gear=2, progress=False)
     with pytest.raises(ParameterError, match="must be a Design"):
         run_sweep({"clutch.stiffness": [1.0]}, MODEL)
-    with pytest.raises(ParameterError, match="method"):
-        run_sweep(design, MODEL, method="euler")
+    with pytest.raises(ParameterError, match="solver = 'euler'.*dopri5, rosenbrock, auto"):
+        run_sweep(design, MODEL, solver="euler")
+    with pytest.raises(ParameterError, match="compiled solver is needed"):
+        run_sweep(design, MODEL, solver=Scipy("LSODA"))
 
 
 def test_no_progress_bar_off_a_terminal(capsys):

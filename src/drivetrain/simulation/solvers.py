@@ -1,0 +1,171 @@
+"""The integrators a time response runs with, as objects.
+
+:func:`drivetrain.simulation.simulate` takes one with ``solver=``, and a sweep
+(:func:`drivetrain.sweep.run_sweep`) one of the compiled ones:
+
+* :class:`Scipy` -- ``scipy.integrate.solve_ivp`` on the model's generated
+  plain-Python system, with one of its methods or ``"auto"`` (LSODA, or Radau with
+  the model's Jacobian where the model is stiff over the run). The only solver for a
+  model with regimes (lash, a slipping clutch, a controller): regime changes are
+  terminal events of its restart loop.
+* :class:`Dopri5`, :class:`Rosenbrock`, :class:`Auto` -- the compiled kernels
+  (numba, :mod:`drivetrain.compiled`): Dormand-Prince 5(4), the Rosenbrock method
+  RODAS4 (stiff), or the choice between the two at every segment by a stiffness test.
+
+A solver may also be named by a string (:func:`solver_of`): a scipy method,
+``"dopri5"`` or ``"rosenbrock"``; ``"auto"`` is the default of each entry point
+(scipy's for single runs, the compiled switch for sweeps).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from drivetrain.errors import ParameterError
+
+__all__ = [
+    "Solver",
+    "Scipy",
+    "Dopri5",
+    "Rosenbrock",
+    "Auto",
+    "solver_of",
+    "SCIPY_METHODS",
+    "REGIME_METHODS",
+    "COMPILED_SOLVERS",
+]
+
+#: Methods of :class:`Scipy` (``"auto"``: LSODA, or Radau where the model is stiff).
+SCIPY_METHODS = ("auto", "LSODA", "Radau", "BDF", "RK45", "DOP853")
+
+#: Methods of :class:`Scipy` that integrate a model with regimes (lash contact and a
+#: light friction plate bring fast modes: the method must cope with stiffness;
+#: ``"auto"`` is LSODA there).
+REGIME_METHODS = ("auto", "LSODA", "Radau", "BDF")
+
+
+class Solver:
+    """An integrator of time responses.
+
+    Attributes
+    ----------
+    name : str
+        The method's name as results report it (``info["method"]``) and the compiled
+        kernels know it.
+    compiled : bool
+        True for the numba kernels (:mod:`drivetrain.compiled`).
+    """
+
+    name: str = ""
+    compiled: bool = False
+
+    def check_regimes(self) -> None:
+        """ParameterError unless this solver integrates a model with regimes."""
+        raise ParameterError(
+            f"solver = {self!r}: a model with regimes (lash, a slipping clutch, an "
+            "engine-torque controller) runs with Scipy() and one of the methods "
+            f"{', '.join(REGIME_METHODS)}"
+        )
+
+
+@dataclass(frozen=True)
+class Scipy(Solver):
+    """``scipy.integrate.solve_ivp`` with one of its methods.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`SCIPY_METHODS`. ``"auto"`` (default) is LSODA, or Radau IIA with
+        the model's Jacobian where :func:`drivetrain.simulation.simulate.stiffness_index`
+        exceeds :data:`~drivetrain.simulation.simulate.STIFF_INDEX`; for a model with
+        regimes it is LSODA.
+    max_step : float
+        Largest step [s] (default no limit).
+    """
+
+    method: str = "auto"
+    max_step: float = math.inf
+
+    def __post_init__(self) -> None:
+        if self.method not in SCIPY_METHODS:
+            raise ParameterError(
+                f"Scipy method = {self.method!r}; allowed: {', '.join(SCIPY_METHODS)}"
+            )
+        m = self.max_step
+        if isinstance(m, bool) or not isinstance(m, int | float) or math.isnan(m) or m <= 0:
+            raise ParameterError(f"Scipy max_step = {m!r} s must be a number > 0")
+
+    @property
+    def name(self) -> str:
+        return self.method
+
+    def check_regimes(self) -> None:
+        if self.method not in REGIME_METHODS:
+            super().check_regimes()
+
+
+@dataclass(frozen=True)
+class Dopri5(Solver):
+    """The compiled Dormand-Prince 5(4) method with dense output (explicit)."""
+
+    name = "dopri5"
+    compiled = True
+
+
+@dataclass(frozen=True)
+class Rosenbrock(Solver):
+    """The compiled Rosenbrock method RODAS4 with the model's exact Jacobian (stiff)."""
+
+    name = "rosenbrock"
+    compiled = True
+
+
+@dataclass(frozen=True)
+class Auto(Solver):
+    """The compiled kernels, Dormand-Prince or RODAS4 chosen at the start of every
+    segment by the stiffness test of :mod:`drivetrain.compiled.integrators`."""
+
+    name = "auto"
+    compiled = True
+
+
+#: The compiled solvers by name.
+COMPILED_SOLVERS = {"dopri5": Dopri5, "rosenbrock": Rosenbrock, "auto": Auto}
+
+
+def solver_of(spec, *, what: str = "solver", compiled_only: bool = False) -> Solver:
+    """The solver `spec` names.
+
+    Parameters
+    ----------
+    spec : Solver or str
+        A solver, or a name: one of :data:`SCIPY_METHODS` (``"auto"`` is
+        ``Scipy("auto")``), ``"dopri5"`` or ``"rosenbrock"``.
+    what : str
+        The parameter's name in error messages.
+    compiled_only : bool
+        Allow the compiled solvers only; ``"auto"`` is then :class:`Auto`.
+
+    Raises
+    ------
+    ParameterError
+        For anything else, with the names allowed.
+    """
+    if isinstance(spec, Solver):
+        if compiled_only and not spec.compiled:
+            raise ParameterError(
+                f"{what} = {spec!r}: a compiled solver is needed here "
+                f"({', '.join(COMPILED_SOLVERS)})"
+            )
+        return spec
+    if isinstance(spec, str):
+        if spec in COMPILED_SOLVERS and (compiled_only or spec != "auto"):
+            return COMPILED_SOLVERS[spec]()
+        if not compiled_only and spec in SCIPY_METHODS:
+            return Scipy(spec)
+    names = list(COMPILED_SOLVERS) if compiled_only else [*SCIPY_METHODS, "dopri5", "rosenbrock"]
+    raise ParameterError(
+        f"{what} = {spec!r}; allowed: a Solver (Scipy, Dopri5, Rosenbrock, Auto) or one of "
+        f"{', '.join(names)}"
+    )
