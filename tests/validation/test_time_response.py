@@ -325,7 +325,7 @@ def test_tight_tolerance_matches_to_near_round_off(name, case):
         maneuver,
         v0=v0,
         t_end=5.0,
-        method="DOP853",
+        solver="DOP853",
         rtol=1e-12,
         atol=1e-14,
     )
