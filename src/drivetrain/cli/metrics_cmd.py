@@ -88,6 +88,23 @@ def add_nonlinear_options(p) -> None:
     )
 
 
+#: Names of ``--solver``: scipy's methods and the compiled kernels.
+SOLVER_NAMES = ("auto", "LSODA", "Radau", "BDF", "RK45", "DOP853", "dopri5", "rosenbrock")
+
+
+def add_solver_options(p) -> None:
+    """--rtol, --solver."""
+    p.add_argument("--rtol", type=number, default=1e-8, help="relative tolerance (default 1e-8)")
+    p.add_argument(
+        "--solver",
+        default="auto",
+        choices=SOLVER_NAMES,
+        help="integrator: auto (scipy's LSODA, or Radau where the model is stiff), one of "
+        "scipy's methods, or a compiled kernel, dopri5 or rosenbrock (numba; a model "
+        "without lash or clutch slip); default auto",
+    )
+
+
 def has_nonlinear_elements(args) -> bool:
     """True when the options name non-linear elements of the model (lash, clutch
     friction); a launch and the anti-jerk controller are the simulation's to handle."""
@@ -144,13 +161,22 @@ def _simulate(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    model = (nonlinear_model_from_args(args) if has_nonlinear_elements(args)
-             else numeric_model_from_args(args))
+    solver = getattr(args, "solver", "auto")
+    if has_nonlinear_elements(args):
+        model = nonlinear_model_from_args(args)
+    elif solver in ("dopri5", "rosenbrock"):
+        # a compiled kernel is generated from the model's equations
+        from drivetrain.cli.common import model_from_args
+
+        model = model_from_args(args)
+    else:
+        model = numeric_model_from_args(args)
     progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}",
                                   args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
-                          progress=progress, controller=controller_from_args(args))
+                          progress=progress, controller=controller_from_args(args),
+                          solver=solver)
     finally:
         progress.close()
     return model, result
@@ -175,7 +201,7 @@ def add_parser(sub):
     add_model_options(p)
     add_maneuver_options(p)
     add_nonlinear_options(p)
-    p.add_argument("--rtol", type=number, default=1e-8, help="relative tolerance (default 1e-8)")
+    add_solver_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     return p
 

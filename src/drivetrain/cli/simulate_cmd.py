@@ -14,7 +14,12 @@ from drivetrain.cli.common import (
     number,
     output_error,
 )
-from drivetrain.cli.metrics_cmd import add_nonlinear_options, json_number, simulate_from_args
+from drivetrain.cli.metrics_cmd import (
+    add_nonlinear_options,
+    add_solver_options,
+    json_number,
+    simulate_from_args,
+)
 from drivetrain.errors import ParameterError
 from drivetrain.figures import FigureProcess
 from drivetrain.simulation import (
@@ -124,7 +129,7 @@ def add_parser(sub):
         action="store_true",
         help="print the driveability metrics and final values (with their units) as JSON",
     )
-    p.add_argument("--rtol", type=number, default=1e-8, help="relative tolerance (default 1e-8)")
+    add_solver_options(p)
     return p
 
 
@@ -154,6 +159,7 @@ def run(args) -> int:
         doc = {
             "model": model.name,
             "maneuver": maneuver.name,
+            "method": result.info["method"],
             "final": final,
             "units": {s.column: s.display_unit for s in shown},
         }
