@@ -8,11 +8,10 @@ linear model runs in the restart loop of every time response
 
 The default solver, ``Scipy("auto")`` (:mod:`drivetrain.simulation.solvers`), is
 LSODA, unless the model is stiff over the run: then Radau IIA with the model's
-Jacobian.  A very stiff clutch or
-shaft (``clutch.stiffness = 1e9``) adds a lightly damped mode far up the imaginary
-axis, where LSODA's BDF is not stable at large steps and its Adams method must
-follow every oscillation: LSODA then takes over 300 s for a 5 s tip-in, Radau
-(A-stable) about 3000 steps, some 10 s.
+Jacobian.  A very stiff clutch or shaft (``clutch.stiffness = 1e9``) adds a lightly
+damped mode far up the imaginary axis, where LSODA's BDF is not stable at large
+steps and its Adams method must follow every oscillation: LSODA then takes over
+300 s for a 5 s tip-in, Radau (A-stable) about 3000 steps, some 10 s.
 """
 
 from __future__ import annotations
@@ -31,13 +30,12 @@ from drivetrain.simulation.excursions import check_start_in_map, map_excursions
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.simulation.result import TimeResult
 from drivetrain.simulation.segments import steady_segments
-from drivetrain.simulation.solvers import SCIPY_METHODS, Solver, solver_of
+from drivetrain.simulation.solvers import Solver, solver_of
 
 __all__ = [
     "simulate",
     "check_steady_start",
     "stiffness_index",
-    "SCIPY_METHODS",
     "STIFF_INDEX",
 ]
 
