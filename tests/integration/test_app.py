@@ -414,12 +414,15 @@ def test_in_a_browser_moving_a_parameter_changes_the_plots_and_the_modes(app_ser
             first.screenshot(path=str(shot))
             assert shot.read_bytes()[:4] == b"\x89PNG"
 
-            # lash on and a tip-out: the run crosses the free play
+            # lash on and a tip-out: the run crosses the free play. The first lash run
+            # of a cache directory derives the clutch phases and their linearisation,
+            # for the two changes' requests at once: on a loaded 2-core machine that
+            # has taken over a minute.
             first.check("#lash_on")
             first.select_option("#maneuver", "tip-out")
             first.wait_for_function(
                 "() => /tip-out.*lash at driveshaft 0.05 rad, [1-9]\\d* regime changes/"
-                ".test(document.getElementById('summary').innerText)", timeout=60_000)
+                ".test(document.getElementById('summary').innerText)", timeout=180_000)
 
             first.click("#reset")
             first.wait_for_function("t => document.querySelector('#modes').innerText === t",

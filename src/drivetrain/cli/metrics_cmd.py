@@ -164,8 +164,8 @@ def _simulate(args, maneuver):
     solver = getattr(args, "solver", "auto")
     if has_nonlinear_elements(args):
         model = nonlinear_model_from_args(args)
-    elif solver in ("dopri5", "rosenbrock"):
-        # a compiled kernel is generated from the model's equations
+    elif solver in ("dopri5", "rosenbrock") and str(args.model).endswith(".toml"):
+        # a custom chain's kernel is generated from its equations
         from drivetrain.cli.common import model_from_args
 
         model = model_from_args(args)

@@ -45,6 +45,9 @@ class BatchResult:
         Accepted steps per variant.
     n_rhs : numpy.ndarray of int, shape (nv,)
         Right-hand-side evaluations per variant.
+    stats : numpy.ndarray, shape (nv, NSTATS)
+        The counters of each variant's run, with the time and segment of a failure
+        (:mod:`drivetrain.compiled.layout`; :meth:`CompiledSystem.failure` reads them).
     """
 
     t_out: np.ndarray
@@ -56,6 +59,7 @@ class BatchResult:
     state_names: tuple[str, ...]
     n_steps: np.ndarray
     n_rhs: np.ndarray
+    stats: np.ndarray | None = None
 
     @property
     def ok(self) -> np.ndarray:

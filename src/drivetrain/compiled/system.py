@@ -508,6 +508,11 @@ class CompiledSystem:
             raise ParameterError(f"max_steps must be >= 1; got {max_steps}")
         return rtol, atol, int(max_steps)
 
+    def failure(self, result: BatchResult, i: int, t_breaks) -> SimulationError:
+        """The error of variant `i` of a batch `result` that failed (status not 0): what
+        went wrong, where, and what to try."""
+        return self._error(int(result.status[i]), result.stats[i], np.asarray(t_breaks))
+
     def _error(self, status: int, stats: np.ndarray, tb: np.ndarray) -> SimulationError:
         seg = int(stats[6])
         msg = STATUS_MESSAGES.get(status, f"status {status}")
@@ -730,6 +735,7 @@ class CompiledSystem:
             state_names=self.state_names,
             n_steps=stats[:, 2].astype(np.int64),
             n_rhs=stats[:, 0].astype(np.int64),
+            stats=stats,
         )
 
     @staticmethod

@@ -144,7 +144,12 @@ class DrivelineModel:
         Named outputs as functions of states and the engine torque ``T_e``.
     signals : dict[str, Signal]
         What each output is (element, variable, unit, display convention).
+    named : bool
+        True for a model as ``build_model(name, vehicle, gear)`` builds it; False for a
+        custom chain and for a variant of a named model's graph (``assembly`` given).
     """
+
+    named = False
 
     def __init__(
         self,
@@ -161,6 +166,7 @@ class DrivelineModel:
         self.gear = gear
         # a caller may pass a variant of the named model's graph (lash, a friction
         # interface, a non-linear spring: see drivetrain.nonlinear)
+        self.named = assembly is None
         self.assembly = _named_assembly(name, vehicle, gear) if assembly is None else assembly
         self.equations = _derive_cached(self.assembly)
         self.outputs, self.signals = self._outputs()
@@ -236,7 +242,7 @@ class DrivelineModel:
             source=system.source,
         )
         return NumericModel(plan, self.vehicle, system,
-                            values=[values[s] for s in params if s in values])
+                            values=[values[s] for s in params if s in values], named=self.named)
 
     @cached_property
     def parameter_values(self) -> dict[sp.Symbol, float]:

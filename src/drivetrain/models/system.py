@@ -124,14 +124,19 @@ class NumericModel:
         The model's parameter values [SI], one per ``plan.parameter_sources`` (the
         first parameters of ``plan.params``); default :meth:`ModelPlan.parameter_values`
         of `vehicle`.
+    named : bool
+        True for the system of a named model as ``build_model(name, vehicle, gear)``
+        builds it (what :func:`numeric_model` serves), False for that of a custom
+        chain or of a variant of a named model's graph.
 
     Attributes
     ----------
     values : tuple of float
         The model's parameter values [SI].
+    named : bool
     """
 
-    def __init__(self, plan: ModelPlan, vehicle, system=None, values=None):
+    def __init__(self, plan: ModelPlan, vehicle, system=None, values=None, named=True):
         from drivetrain.compiled.plain import PlainSystem
 
         self.plan = plan
@@ -145,6 +150,7 @@ class NumericModel:
                        else tuple(float(v) for v in values))
         if len(self.values) != len(plan.parameter_sources):
             raise ValueError("not a model plan: a value for each parameter is missing")
+        self.named = bool(named)
         self._steady: dict[float, SteadyState] = {}
 
     # -- what the model is -----------------------------------------------------------

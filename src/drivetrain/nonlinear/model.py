@@ -447,7 +447,8 @@ class NonlinearModel:
         if plan is not None:
             try:
                 hit = NumericModel(plan, self.vehicle,
-                                   values=self._read_values(plan.parameter_sources))
+                                   values=self._read_values(plan.parameter_sources),
+                                   named=False)
             except (ValueError, KeyError, SyntaxError, AttributeError, ImportError,
                     ModelError) as exc:
                 discard_entry("plans", entry, str(exc))

@@ -9,19 +9,15 @@ changes the parameter vectors.
 
 from __future__ import annotations
 
-import numpy as np
 import sympy as sp
 
 from drivetrain.bondgraph import symbol
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.models.model import ENGINE_TORQUE
-from drivetrain.simulation.maneuvers import Segment
-from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_matrix
+from drivetrain.simulation.segments import SEGMENT_PARAMETERS
 
 __all__ = [
     "segment_torque_law",
-    "CompiledDriveline",
-    "compiled_driveline",
     "compiled_system",
     "maneuver_system",
     "structure_key",
@@ -131,34 +127,3 @@ def compiled_system(model, monitors=None):
         )
 
     return remember("compiled systems", structure_key(model, monitors), build)
-
-
-class CompiledDriveline:
-    """A compiled kernel of a model with its parameter layout.
-
-    Attributes
-    ----------
-    model : DrivelineModel
-    system : drivetrain.compiled.CompiledSystem
-    batch : drivetrain.models.batch.BatchModel
-        Parameter matrices and steady states of variants (the model's own).
-    output_names : tuple of str
-        Outputs of the system, in order.
-    """
-
-    def __init__(self, model):
-        self.model = model
-        self.batch = model.batch
-        self.system = compiled_system(model)
-        self.output_names = self.system.output_names
-
-    def segment_matrix(
-        self, base: np.ndarray, segments: list[Segment], steady_torque: np.ndarray, braking: float
-    ) -> np.ndarray:
-        """Parameter vectors (nv x nseg x np) for variants ``base`` (nv x n_model_params)."""
-        return segment_matrix(base, segments, steady_torque, braking)
-
-
-def compiled_driveline(model) -> CompiledDriveline:
-    """The compiled kernel of a model with the model's parameter values."""
-    return CompiledDriveline(model)

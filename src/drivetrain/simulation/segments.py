@@ -60,17 +60,20 @@ def segment_values(segment, steady_torque: float, braking: float) -> list[float]
     ]
 
 
-def segment_matrix(base, segments, steady_torque, braking: float) -> np.ndarray:
+def segment_matrix(base, segments, steady_torque, braking) -> np.ndarray:
     """Parameter vectors (nv x nseg x np) of variants `base` (nv x n_model_params).
 
-    `steady_torque` is one value [N m] or one per variant.
+    `steady_torque` [N m] and `braking` [N m s/rad] are one value each or one per
+    variant.
     """
     base = np.atleast_2d(np.asarray(base, dtype=float))
-    nv, nseg = len(base), len(segments)
-    P = np.empty((nv, nseg, base.shape[1] + len(SEGMENT_PARAMETERS)))
-    P[:, :, : base.shape[1]] = base[:, None, :]
+    nv, nseg, nb = len(base), len(segments), base.shape[1]
+    P = np.empty((nv, nseg, nb + len(SEGMENT_PARAMETERS)))
+    P[:, :, :nb] = base[:, None, :]
     te0 = np.broadcast_to(np.asarray(steady_torque, dtype=float), (nv,))
+    cb = np.broadcast_to(np.asarray(braking, dtype=float), (nv,))
     for k, s in enumerate(segments):
-        P[:, k, base.shape[1]:] = segment_values(s, 0.0, braking)
-        P[:, k, base.shape[1] + SEGMENT_PARAMETERS.index("seg_steady_torque")] = te0
+        P[:, k, nb:] = segment_values(s, 0.0, 0.0)
+        P[:, k, nb + SEGMENT_PARAMETERS.index("seg_steady_torque")] = te0
+        P[:, k, nb + SEGMENT_PARAMETERS.index("seg_braking")] = cb
     return P

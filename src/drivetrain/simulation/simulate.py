@@ -29,7 +29,7 @@ from drivetrain.simulation.driver import RestartLoop, StepLimit, StepWatch
 from drivetrain.simulation.excursions import check_start_in_map, map_excursions
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
 from drivetrain.simulation.result import TimeResult
-from drivetrain.simulation.segments import steady_segments
+from drivetrain.simulation.segments import segment_matrix, steady_segments
 from drivetrain.simulation.solvers import Solver, solver_of
 
 __all__ = [
@@ -322,11 +322,6 @@ def simulate(
         )
     te0 = steady.engine_torque if engine_torque is None else float(engine_torque)
     if solver.compiled:
-        if num is model:
-            raise ParameterError(
-                "a compiled solver runs a DrivelineModel (drivetrain.models.build_model), "
-                "not a NumericModel"
-            )
         time, X, outputs, info = _run_compiled(model, segments, te0, x, t_end, dt, rtol, atol,
                                                solver.name, max_steps)
     else:
@@ -412,23 +407,27 @@ def check_steady_start(model, steady, engine_map: EngineTorqueMap, v0: float) ->
 
 
 def _run_compiled(model, segments, te0, x0, t_end, dt, rtol, atol, method, max_steps):
-    """Time, states, outputs and info of a run in the compiled kernel."""
+    """Time, states, outputs and info of a run in the compiled kernel of the model's
+    structure, as one variant of its batch kernel: the machine code its sweeps run."""
     try:
-        from drivetrain.simulation.compiled import compiled_driveline
+        from drivetrain.sweep.kernel import model_kernel
     except ImportError as exc:  # pragma: no cover - numba is in the fast extra
         raise SimulationError(
             "the compiled solvers need numba: pip install 'drivetrain[fast]'"
         ) from exc
-    cd = compiled_driveline(model)
-    base = cd.batch.parameter_matrix({})[0]
-    P = cd.segment_matrix(
-        base, segments, np.array(te0), model.vehicle.engine.braking_coefficient
-    )[0]
-    t_breaks = [s.t_start for s in segments] + [segments[-1].t_end]
+    kernel = model_kernel(model)
+    system = kernel.system
+    base = kernel.batch.parameter_matrix({})[:1]
+    P = segment_matrix(base, segments, te0, model.vehicle.engine.braking_coefficient)
+    t_breaks = np.array([s.t_start for s in segments] + [segments[-1].t_end])
     time = np.arange(grid_samples(t_end, dt)) * dt
     time[-1] = min(time[-1], t_breaks[-1])
-    _, X, Y = cd.system.simulate(
-        x0, P, t_breaks, time, rtol=rtol, atol=atol, method=method, max_steps=max_steps
+    res = system.simulate_batch(
+        x0[None, :], P, t_breaks, time, rtol=rtol, atol=atol, method=method,
+        max_steps=max_steps, full=True, return_states=True, num_threads=1,
     )
-    outputs = {n: Y[:, i].copy() for i, n in enumerate(cd.output_names) if n in model.signals}
-    return time, X.T.copy(), outputs, {"method": method}
+    if res.status[0] != 0:
+        raise system.failure(res, 0, t_breaks)
+    outputs = {n: res.Y[0, :, i].copy() for i, n in enumerate(res.output_names)
+               if n in model.signals}
+    return time, res.X[0].T.copy(), outputs, {"method": method, "steps": int(res.n_steps[0])}

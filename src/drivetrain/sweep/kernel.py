@@ -479,18 +479,10 @@ class SweepKernel:
 
     def segment_parameters(self, base, settings: SweepSettings, steady_torque, braking):
         """Parameter vectors (nv, nseg, np) of variants ``base`` (nv, n_model_params)."""
-        segments = settings.maneuver.segments(settings.t_end)
-        nv, nb = base.shape
-        P = np.empty((nv, len(segments), nb + len(self.plan.segment_parameters)))
-        P[:, :, :nb] = base[:, None, :]
-        for k, s in enumerate(segments):
-            P[:, k, nb] = float(int(s.mode))
-            P[:, k, nb + 1] = s.throttle_start
-            P[:, k, nb + 2] = s.throttle_rate
-            P[:, k, nb + 3] = s.t_start
-            P[:, k, nb + 4] = steady_torque
-            P[:, k, nb + 5] = braking
-        return P
+        from drivetrain.simulation.segments import segment_matrix
+
+        return segment_matrix(base, settings.maneuver.segments(settings.t_end), steady_torque,
+                              braking)
 
     def prepare(self, names, values, settings: SweepSettings):
         """Initial states (nv, nx), segment parameters and state matrices of variants."""
@@ -750,6 +742,42 @@ def kernel_from_plan(
         return SweepKernel(kernel.plan, params, kernel.system)
     except ModelError:  # pragma: no cover - a plan of the set's structure reads its values
         return None
+
+
+def model_kernel(model) -> SweepKernel:
+    """The compiled kernel of a model for a run with a compiled solver: the one its
+    sweeps run.
+
+    A named model (:attr:`DrivelineModel.named`, or the numeric system of one) gets
+    the kernel of its structure's stored plan, without building its equations; a
+    model without a stored plan, a custom chain or a variant of a named model's graph
+    gets :func:`sweep_kernel` of the model (built for a named model's numeric system).
+
+    Parameters
+    ----------
+    model : DrivelineModel or NumericModel
+
+    Raises
+    ------
+    ParameterError
+        For the numeric system of a custom chain (its equations are not kept with
+        it): pass the :class:`~drivetrain.models.DrivelineModel`.
+    """
+    named = getattr(model, "named", False)
+    if named:
+        kernel = kernel_from_plan(model.name, model.vehicle, model.gear)
+        if kernel is not None:
+            return kernel
+    from drivetrain.models.model import DrivelineModel  # sympy: only to build a kernel
+
+    if isinstance(model, DrivelineModel):
+        return sweep_kernel(model)
+    if named:
+        return sweep_kernel(DrivelineModel(model.name, model.vehicle, model.gear))
+    raise ParameterError(
+        f"a compiled solver runs a DrivelineModel; model {model.name!r} is the numeric "
+        "system of a custom chain: pass the model itself (drivetrain.models.custom)"
+    )
 
 
 def evaluate_spec_chunk(
