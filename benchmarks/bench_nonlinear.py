@@ -24,7 +24,6 @@ import time
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
 from drivetrain.control import AntiJerkController
 from drivetrain.models import build_model
-from drivetrain.nonlinear import build_nonlinear_model
 from drivetrain.simulation import Launch, TipIn, simulate
 
 
@@ -47,10 +46,10 @@ def main() -> None:
     linear = build_model("clutch-driveshaft")
     # downhill: the steady motion coasts on the lash's rear flank, so the tip-in
     # crosses the gap
-    lash = build_nonlinear_model(
+    lash = build_model(
         "clutch-driveshaft", overrides={"vehicle.grade": -0.03}, lash={"driveshaft": 0.05}
     )
-    clutch = build_nonlinear_model(
+    clutch = build_model(
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters()
     )
     tip = TipIn(throttle=100.0, t_step=0.5)

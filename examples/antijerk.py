@@ -14,7 +14,7 @@ into the current folder.
 import argparse
 
 from drivetrain.control import AntiJerkController
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
 from drivetrain.simulation import TipIn, simulate
 
 CONTROLLERS = {
@@ -28,7 +28,7 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plot", action="store_true", help="write antijerk.png")
     args = parser.parse_args(argv)
-    model = build_nonlinear_model("clutch-driveshaft")
+    model = build_model("clutch-driveshaft")
     results = {
         label: simulate(model, TipIn(), t_end=2.5, controller=c)
         for label, c in CONTROLLERS.items()

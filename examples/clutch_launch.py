@@ -17,7 +17,8 @@ import math
 
 import numpy as np
 
-from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model
+from drivetrain.models import build_model
+from drivetrain.nonlinear import ClutchFrictionParameters
 from drivetrain.simulation import Launch, simulate
 
 
@@ -26,7 +27,7 @@ def main(argv=None):
     parser.add_argument("--plot", action="store_true", help="write clutch_launch.png")
     args = parser.parse_args(argv)
     friction = ClutchFrictionParameters()
-    model = build_nonlinear_model("clutch-driveshaft", clutch_friction=friction)
+    model = build_model("clutch-driveshaft", clutch_friction=friction)
     launch = Launch()
     r = simulate(model, launch, t_end=3.5)
     rpm = 30.0 / math.pi

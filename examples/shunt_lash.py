@@ -13,7 +13,8 @@ into the current folder.
 
 import argparse
 
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
+from drivetrain.nonlinear import regime_model
 from drivetrain.simulation import TipIn, simulate
 
 GRADE = -0.03  # rad, downhill: overrun before the tip-in
@@ -26,9 +27,10 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     results = {}
     for label, lash in (("with lash", {"driveshaft": WIDTH}), ("without lash", None)):
-        model = build_nonlinear_model(
+        # both with regimes, so that both report their energy balance
+        model = regime_model(build_model(
             "clutch-driveshaft", overrides={"vehicle.grade": GRADE}, lash=lash
-        )
+        ))
         results[label] = simulate(model, TipIn(), t_end=2.5)
     print(f"tip-in at 1 s, 5 m/s downhill (grade {GRADE} rad), driveshaft lash {WIDTH} rad")
     print(f"  {'':28s} {'with lash':>12s} {'without':>12s}")

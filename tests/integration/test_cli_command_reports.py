@@ -207,9 +207,9 @@ def test_campbell_says_why_nothing_crosses_and_shows_both(capsys, tmp_path):
     band_low = 2 * 1000.0 / 60.0  # order 2 at 1000 rpm [Hz]
     assert (f"below the lowest order line (order 2 at 1000 rpm is {band_low:.3g} Hz); "
             f"order 2 reaches {f_mode:.3g} Hz only at {60 * f_mode / 2:.0f} rpm") in out
-    from drivetrain.nonlinear import build_nonlinear_model, campbell_diagram
+    from drivetrain.nonlinear import campbell_diagram
 
-    diagram = campbell_diagram(build_nonlinear_model("clutch-driveshaft"),
+    diagram = campbell_diagram(build_model("clutch-driveshaft"),
                                np.linspace(1000.0, 6000.0, 11), (2.0, 4.0, 6.0))
     ax = diagram.plot().axes[0]
     low, high = ax.get_ylim()
@@ -217,7 +217,7 @@ def test_campbell_says_why_nothing_crosses_and_shows_both(capsys, tmp_path):
     assert ax.get_yscale() == "log"
     assert any("no crossing" in t.get_text() for t in ax.texts)
     # where the lines do meet the mode, no reason is given
-    crossing = campbell_diagram(build_nonlinear_model("clutch-driveshaft"),
+    crossing = campbell_diagram(build_model("clutch-driveshaft"),
                                 np.linspace(40.0, 200.0, 17), (2.0,))
     assert crossing.result.crossings and crossing.result.no_crossing_reason() is None
 

@@ -24,7 +24,7 @@ from numpy.testing import assert_allclose
 import drivetrain.cli.bode_cmd
 import drivetrain.cli.simulate_cmd
 import drivetrain.cli.sweep_cmd
-import drivetrain.nonlinear
+import drivetrain.models
 import drivetrain.report.build
 import drivetrain.simulation.result
 import drivetrain.sweep
@@ -52,7 +52,7 @@ def no_computing(monkeypatch):
     monkeypatch.setattr(drivetrain.cli.sweep_cmd, "_target", computed)
     monkeypatch.setattr(drivetrain.sweep, "run_sweep", computed)
     monkeypatch.setattr(drivetrain.cli.bode_cmd, "model_from_args", computed)
-    monkeypatch.setattr(drivetrain.nonlinear, "build_nonlinear_model", computed)
+    monkeypatch.setattr(drivetrain.models, "build_model", computed)
     monkeypatch.setattr(drivetrain.report.build, "compute_report", computed)
 
 

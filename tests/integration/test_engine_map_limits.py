@@ -15,7 +15,6 @@ from drivetrain.errors import ParameterError
 from drivetrain.models import build_model
 from drivetrain.nonlinear import (
     ClutchFrictionParameters,
-    build_nonlinear_model,
 )
 from drivetrain.simulation import Launch, TipIn, TipOut, simulate
 from drivetrain.sweep import make_design, parse_vary, run_sweep
@@ -38,7 +37,7 @@ def test_a_start_outside_the_map_is_refused(v0, rpm):
     for maneuver in (TipIn(), TipOut()):
         with pytest.raises(ParameterError, match=rf"at {rpm} rpm, outside its map's 1000-5300 rpm"):
             simulate(MODEL, maneuver, v0=v0)
-    nonlinear = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    nonlinear = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     with pytest.raises(ParameterError, match="--maneuver launch"):
         simulate(nonlinear, TipIn(), v0=v0)
 
@@ -77,7 +76,7 @@ def test_chapter_tip_in_stays_inside_the_map():
 
 def test_launch_from_idle_reports_its_time_below_the_map():
     """The engine idles at 800 rpm, below the 1000 rpm table: a launch runs there at first."""
-    model = build_nonlinear_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
+    model = build_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
     launch = Launch(throttle=40.0, t_step=0.2, clutch_start=0.3, clutch_duration=1.5)
     result = simulate(model, launch, t_end=3.0)
     below = [e for e in result.map_excursions if e.kind == "below"]

@@ -17,7 +17,6 @@ from numpy.testing import assert_allclose
 
 from drivetrain.cli.main import main
 from drivetrain.models import build_model
-from drivetrain.nonlinear import build_nonlinear_model
 from drivetrain.simulation import TipIn, TipOut, simulate
 
 T_ENDS = (2.5, 5.0)
@@ -66,8 +65,8 @@ def test_lash_tip_in_figures_do_not_depend_on_the_record_length():
     the engine in overrun, the lash must close before the torque reaches the wheels,
     which delays the response behind the demanded change at any record length."""
     downhill = {"vehicle.grade": -0.03}
-    model = build_nonlinear_model("clutch-driveshaft", "textbook", 1, downhill,
-                                  lash={"driveshaft": 0.05})
+    model = build_model("clutch-driveshaft", "textbook", 1, downhill,
+                        lash={"driveshaft": 0.05})
     long = simulate(model, TipIn(), v0=5.0, t_end=5.0).metrics.to_dict()
     short = simulate(model, TipIn(), v0=5.0, t_end=2.5).metrics.to_dict()
     assert_same_figures(short, long, "driveshaft lash 0.05 rad")

@@ -9,7 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.control import AntiJerkController
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
 from drivetrain.simulation import TipIn, simulate
 
 T_END = 2.5
@@ -17,7 +17,7 @@ T_END = 2.5
 
 @pytest.fixture(scope="module")
 def model():
-    return build_nonlinear_model("clutch-driveshaft")
+    return build_model("clutch-driveshaft")
 
 
 @pytest.fixture(scope="module")

@@ -12,12 +12,12 @@ import pytest
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
 from drivetrain.control import AntiJerkController
+from drivetrain.models import build_model
 from drivetrain.nonlinear import (
     BacklashParameters,
     DamperSpringParameters,
     DualMassFlywheelParameters,
     EnginePulsation,
-    build_nonlinear_model,
 )
 from drivetrain.simulation import Launch, ThrottlePulse, TipIn, TipOut, simulate
 
@@ -95,7 +95,7 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES))
 def test_input_work_equals_stored_plus_dissipated(case):
     name, build, maneuver, run = CASES[case]
-    result = simulate(build_nonlinear_model(name, **build), maneuver, **run)
+    result = simulate(build_model(name, **build), maneuver, **run)
     if case not in ("launch, smooth friction", "dual-mass flywheel, pulsating engine"):
         assert result.events, "the case is meant to change regimes"
     bal = result.energy

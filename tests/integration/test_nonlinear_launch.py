@@ -10,7 +10,7 @@ from numpy.testing import assert_allclose
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters, ClutchPhase
 from drivetrain.linear import modes
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
 from drivetrain.simulation import Launch, TipIn, simulate
 
 FRICTION = ClutchFrictionParameters()
@@ -20,7 +20,7 @@ T_END = 3.0
 
 @pytest.fixture(scope="module")
 def model():
-    return build_nonlinear_model("clutch-driveshaft", clutch_friction=FRICTION)
+    return build_model("clutch-driveshaft", clutch_friction=FRICTION)
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +89,7 @@ def test_slip_in_the_engaged_phase_starts_when_the_torque_reaches_the_capacity()
     weak = ClutchFrictionParameters(clamp_force=1500.0)
     capacity = weak.static_capacity(1500.0)
     r = simulate(
-        build_nonlinear_model("clutch-driveshaft", clutch_friction=weak), TipIn(), t_end=2.0
+        build_model("clutch-driveshaft", clutch_friction=weak), TipIn(), t_end=2.0
     )
     kinds = [(e.before, e.after) for e in r.events]
     assert kinds[:2] == [("locked", "slipping"), ("slipping", "locked")]
@@ -97,7 +97,7 @@ def test_slip_in_the_engaged_phase_starts_when_the_torque_reaches_the_capacity()
     # weak clutch's capacity exactly when the weak clutch breaks away
     strong = ClutchFrictionParameters(clamp_force=1e6)
     ref = simulate(
-        build_nonlinear_model("clutch-driveshaft", clutch_friction=strong), TipIn(), t_end=1.5,
+        build_model("clutch-driveshaft", clutch_friction=strong), TipIn(), t_end=1.5,
         dt=1e-5,
     )
     assert ref.events == []
@@ -109,7 +109,7 @@ def test_slip_in_the_engaged_phase_starts_when_the_torque_reaches_the_capacity()
 
 
 def test_a_smooth_friction_law_approaches_exact_stick_slip(model, launch):
-    smooth = build_nonlinear_model(
+    smooth = build_model(
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters(smoothing_speed=0.05)
     )
     r = simulate(smooth, LAUNCH, t_end=T_END)

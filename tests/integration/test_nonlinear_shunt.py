@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
+from drivetrain.nonlinear import regime_model
 from drivetrain.parameters import load_vehicle
 from drivetrain.simulation import TipIn, simulate
 
@@ -23,9 +24,10 @@ T_END = 2.5
 def runs():
     out = {}
     for key, lash in (("lash", {"driveshaft": WIDTH}), ("none", None)):
-        model = build_nonlinear_model(
+        # both with regimes: the balance of the run without lash is the reference
+        model = regime_model(build_model(
             "clutch-driveshaft", overrides={"vehicle.grade": GRADE}, lash=lash
-        )
+        ))
         out[key] = simulate(model, TipIn(), t_end=T_END)
     return out
 

@@ -89,7 +89,7 @@ def _chains():
     """Drivelines that together use every component type, and compliances the textbook
     set leaves out (crankshaft, tyres, wheel mass), and the non-linear structures."""
     from drivetrain.models.custom import build_custom_model
-    from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model
+    from drivetrain.nonlinear import ClutchFrictionParameters
     from drivetrain.parameters import load_vehicle
 
     textbook = load_vehicle("textbook")
@@ -116,8 +116,8 @@ def _chains():
               "engine.crank_stiffness": 5e3, "engine.crank_inertia": 0.05}
     for name in ("straight-ahead", "full"):
         yield [name], build_model(name, overrides=extras)
-    nonlinear = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05},
-                                      clutch_friction=ClutchFrictionParameters())
+    nonlinear = build_model("clutch-driveshaft", lash={"driveshaft": 0.05},
+                            clutch_friction=ClutchFrictionParameters())
     for phase in nonlinear.phases:
         yield ["lash", phase.value], nonlinear.phase_model(phase)
 

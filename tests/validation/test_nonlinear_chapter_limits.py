@@ -17,7 +17,7 @@ from numpy.testing import assert_allclose
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
 from drivetrain.models import build_model
-from drivetrain.nonlinear import EnginePulsation, build_nonlinear_model
+from drivetrain.nonlinear import EnginePulsation
 from drivetrain.simulation import TipIn, simulate
 
 T_END = 3.0
@@ -43,7 +43,7 @@ def test_zero_width_lash_is_the_chapters_driveshaft(example_6_5_3):
     q = example_6_5_3["driveshaft_twist"]
     rate = np.gradient(q, example_6_5_3.time)
     assert np.all(q > 0) and np.max(200.0 * rate / (10000.0 * q)) < 0.9  # R_Sv f < k_S q
-    model = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.0})
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.0})
     r = simulate(model, TipIn(), v0=V0, t_end=T_END, rtol=1e-10, atol=1e-12)
     assert np.all(r.regimes["driveshaft_lash"] == 1)  # the shaft stays loaded
     compare(r, example_6_5_3)
@@ -52,7 +52,7 @@ def test_zero_width_lash_is_the_chapters_driveshaft(example_6_5_3):
 def test_a_clutch_that_never_slips_is_the_engaged_clutch():
     # from 5 m/s, as in Example 6.5.3 itself
     disc = 0.01
-    model = build_nonlinear_model(
+    model = build_model(
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters(clamp_force=1e6,
                                                                       disc_inertia=disc)
     )
@@ -71,7 +71,7 @@ def test_a_clutch_that_never_slips_is_the_engaged_clutch():
 
 def test_firing_harmonics_ripple_as_the_state_space_frequency_response():
     pulsation = EnginePulsation(cylinders=4, relative_amplitudes=(0.5, 0.2))
-    model = build_nonlinear_model("clutch-driveshaft", pulsation=pulsation)
+    model = build_model("clutch-driveshaft", pulsation=pulsation)
     te0 = model.steady_state(5.0).engine_torque
     r = simulate(
         model,

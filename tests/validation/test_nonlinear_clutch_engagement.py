@@ -15,7 +15,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
 from drivetrain.parameters import load_vehicle
 from drivetrain.simulation import Launch, simulate
 
@@ -34,7 +34,7 @@ OMEGA0 = 150.0  # rad/s
 
 @pytest.fixture(scope="module")
 def engagement():
-    model = build_nonlinear_model("rigid", overrides=LOSSLESS, clutch_friction=FRICTION)
+    model = build_model("rigid", overrides=LOSSLESS, clutch_friction=FRICTION)
     launch = Launch(t_step=0.9, clutch_start=0.0, clutch_duration=0.0, idle_speed=OMEGA0)
     r = simulate(
         model, launch, t_end=1.0, dt=1e-4, engine_torque=0.0

@@ -319,10 +319,10 @@ class Study:
 
         maneuver = maneuver_from_args(req.args())
         if req.lash:
-            from drivetrain.nonlinear import build_nonlinear_model
+            from drivetrain.models import build_model
 
-            model = build_nonlinear_model(req.model, self.parameters(req), req.gear,
-                                          lash=req.lash)
+            model = build_model(req.model, self.parameters(req), req.gear,
+                                lash=req.lash)
             return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL)
         model = self.model_of(req)
         solver = "auto" if maneuver.needs_clutch_slip else _solver()

@@ -60,7 +60,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
-    from drivetrain.nonlinear import build_nonlinear_model, campbell_diagram, firing_orders
+    from drivetrain.models import build_model
+    from drivetrain.nonlinear import campbell_diagram, firing_orders
 
     check_output(args.plot, "--plot", FIGURE)
     if not 0 < args.rpm_min < args.rpm_max:
@@ -70,7 +71,7 @@ def run(args) -> int:
     if args.points < 2:
         raise ParameterError(f"--points {args.points}: expected at least 2")
     orders = args.orders if args.orders else firing_orders(args.cylinders)
-    model = build_nonlinear_model(
+    model = build_model(
         args.model,
         args.vehicle,
         args.gear,

@@ -113,13 +113,14 @@ def has_nonlinear_elements(args) -> bool:
 
 def nonlinear_model_from_args(args):
     """The non-linear model the options describe."""
-    from drivetrain.nonlinear import ClutchFrictionParameters, build_nonlinear_model
+    from drivetrain.models import build_model
+    from drivetrain.nonlinear import ClutchFrictionParameters
 
     friction = None
     if args.clutch_slip or args.clamp_force is not None:
         force = {} if args.clamp_force is None else {"clamp_force": args.clamp_force}
         friction = ClutchFrictionParameters(**force)
-    return build_nonlinear_model(
+    return build_model(
         args.model,
         args.vehicle,
         args.gear,

@@ -570,8 +570,15 @@ def build_model(
     vehicle: str | VehicleParameters = "textbook",
     gear: int = 1,
     overrides: dict | None = None,
-) -> DrivelineModel:
-    """Build a named model.
+    *,
+    lash=None,
+    clutch_friction=None,
+    clutch_spring=None,
+    dual_mass=None,
+    dual_mass_spring=None,
+    pulsation=None,
+):
+    """Build a named model, with non-linear elements where they are given.
 
     Parameters
     ----------
@@ -583,7 +590,26 @@ def build_model(
         Selected gear, 1-based.
     overrides : dict, optional
         Dotted parameter name -> value, applied to the vehicle.
+    lash, clutch_friction, clutch_spring, dual_mass, dual_mass_spring, pulsation : optional
+        Non-linear elements (:func:`drivetrain.nonlinear.model.build_with_elements`
+        documents each): lash by location [rad] or ``BacklashParameters``, the clutch
+        faces' ``ClutchFrictionParameters``, multi-stage ``DamperSpringParameters``, a
+        ``DualMassFlywheelParameters`` and ``EnginePulsation``.
+
+    Returns
+    -------
+    DrivelineModel
+        Without non-linear elements; with any, a model with regimes
+        (:class:`drivetrain.nonlinear.NonlinearModel`), which
+        :func:`drivetrain.simulation.simulate` runs with regime switching.
     """
+    elements = dict(lash=lash or None, clutch_friction=clutch_friction,
+                    clutch_spring=clutch_spring, dual_mass=dual_mass,
+                    dual_mass_spring=dual_mass_spring, pulsation=pulsation)
+    if any(v is not None for v in elements.values()):
+        from drivetrain.nonlinear.model import build_with_elements
+
+        return build_with_elements(name, vehicle, gear, overrides, **elements)
     if name not in MODEL_SPECS:
         model_spec(name)
     params = load_vehicle(vehicle) if isinstance(vehicle, str) else vehicle

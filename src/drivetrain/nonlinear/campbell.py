@@ -94,8 +94,8 @@ def campbell_diagram(
 
     Parameters
     ----------
-    model : NonlinearModel
-        Any model (without non-linear elements it is the chapter's linear model).
+    model : NonlinearModel or DrivelineModel
+        Any named model (without non-linear elements it is the chapter's linear model).
     speeds_rpm : sequence of float
         Engine speeds [rpm], positive and increasing.
     orders : sequence of float, optional
@@ -104,6 +104,9 @@ def campbell_diagram(
         Four-stroke firing orders ``j cylinders / 2``, j = 1..harmonics, when
         ``orders`` is not given.
     """
+    from drivetrain.nonlinear.model import regime_model
+
+    model = regime_model(model, why="a Campbell diagram follows the regimes")
     if orders is None:
         if model.pulsation is not None:
             cylinders = model.pulsation.cylinders

@@ -92,7 +92,8 @@ def linearise(
 
     Parameters
     ----------
-    model : NonlinearModel
+    model : NonlinearModel or DrivelineModel
+        A named linear model is linearised as a model with regimes without elements.
     states : array_like, optional
         States of ``phase`` at the operating point; by default the steady state at
         ``vehicle_speed`` (clutch locked).
@@ -121,7 +122,9 @@ def linearise(
     from drivetrain.bondgraph import symbol
     from drivetrain.linear import StateSpace
     from drivetrain.models.model import ENGINE_TORQUE
+    from drivetrain.nonlinear.model import regime_model
 
+    model = regime_model(model, why="linearise works on a model with regimes")
     phase = model.phases[0] if phase is None else phase
     if states is None:
         ss0 = model.steady_state(vehicle_speed)

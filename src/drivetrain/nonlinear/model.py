@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 
     from drivetrain.models import DrivelineModel
 
-__all__ = ["NonlinearModel", "build_nonlinear_model", "with_clutch_friction", "CLUTCH"]
+__all__ = ["NonlinearModel", "build_with_elements", "regime_model", "CLUTCH"]
 
 #: Key of the clutch in regime reports.
 CLUTCH = "clutch"
@@ -61,7 +61,9 @@ class _Config:
 class NonlinearModel:
     """One of the chapter's models with non-linear elements.
 
-    Build with :func:`build_nonlinear_model`.
+    Build with :func:`drivetrain.models.build_model` and its non-linear elements
+    (``lash=...``, ``clutch_friction=...``); :func:`regime_model` makes one of a
+    linear named model.
 
     Attributes
     ----------
@@ -644,13 +646,40 @@ class NonlinearModel:
         return f"NonlinearModel({', '.join(parts)})"
 
 
-def with_clutch_friction(model: NonlinearModel) -> NonlinearModel:
-    """The model itself if its clutch can slip, else the same model with the clutch
-    faces of :class:`ClutchFrictionParameters` (what a launch needs)."""
-    if model.clutch_friction is not None:
-        return model
-    config = replace(model._config, clutch_friction=ClutchFrictionParameters())
-    return NonlinearModel(model.name, model.vehicle, model.gear, config)
+def regime_model(model, *, clutch_slip: bool = False, why: str = "") -> NonlinearModel:
+    """`model` as a model with regimes: the regime-switching loop runs it.
+
+    Parameters
+    ----------
+    model : NonlinearModel or DrivelineModel
+        A model with non-linear elements is itself; a named linear model (as
+        :func:`drivetrain.models.build_model` builds it) is the same design without
+        elements.
+    clutch_slip : bool
+        Give a clutch without friction faces those of :class:`ClutchFrictionParameters`
+        (what a launch needs).
+    why : str
+        What needs the regimes, for the message of a refusal.
+
+    Raises
+    ------
+    ParameterError
+        For a custom driveline: drivetrain adds these elements to the named models only.
+    """
+    from drivetrain.models.specs import MODEL_NAMES
+
+    if not isinstance(model, NonlinearModel):
+        if model.name not in MODEL_NAMES or not getattr(model, "named", False):
+            raise ParameterError(
+                f"model {model.name!r}: {why or 'regimes are needed'}, which drivetrain adds "
+                f"to the named models ({', '.join(MODEL_NAMES)}) only"
+            )
+        model = NonlinearModel(model.name, model.vehicle, model.gear,
+                               _Config((), None, None, None, None, None))
+    if clutch_slip and model.clutch_friction is None:
+        config = replace(model._config, clutch_friction=ClutchFrictionParameters())
+        model = NonlinearModel(model.name, model.vehicle, model.gear, config)
+    return model
 
 
 def _first_guess(el: NonlinearElement) -> str:
@@ -659,7 +688,7 @@ def _first_guess(el: NonlinearElement) -> str:
     return el.regime_of(0.0)
 
 
-def build_nonlinear_model(
+def build_with_elements(
     name: str = "clutch-driveshaft",
     vehicle: str | VehicleParameters = "textbook",
     gear: int = 1,
@@ -672,7 +701,8 @@ def build_nonlinear_model(
     dual_mass_spring: DamperSpringParameters | None = None,
     pulsation: EnginePulsation | None = None,
 ) -> NonlinearModel:
-    """Build one of the chapter's models with non-linear elements.
+    """One of the chapter's models with non-linear elements (what
+    :func:`drivetrain.models.build_model` builds when it is given some).
 
     Parameters
     ----------

@@ -93,33 +93,13 @@ def _is_nonlinear(model) -> bool:
 
 def _with_regimes(model, maneuver: Maneuver):
     """The model a run needs: a clutch that can slip for a manoeuvre that needs one
-    (a launch), and the regime-switching loop for an engine-torque controller.
+    (a launch), and the regime-switching loop for an engine-torque controller
+    (:func:`drivetrain.nonlinear.model.regime_model`; a custom driveline is refused)."""
+    from drivetrain.nonlinear.model import regime_model
 
-    A linear named model becomes the same design with non-linear elements (the clutch
-    faces of :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`
-    where the manoeuvre needs them); a non-linear model without clutch friction gets
-    those faces. A custom driveline is refused (ParameterError): drivetrain adds
-    these elements to the named models only.
-    """
-    from drivetrain.nonlinear import build_nonlinear_model
-    from drivetrain.nonlinear.model import with_clutch_friction
-
-    if _is_nonlinear(model):
-        return with_clutch_friction(model) if maneuver.needs_clutch_slip else model
-    from drivetrain.models.specs import MODEL_NAMES
-
-    if model.name not in MODEL_NAMES:
-        need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
-                if maneuver.needs_clutch_slip else "an engine-torque controller needs regimes")
-        raise ParameterError(
-            f"model {model.name!r}: {need}, which drivetrain adds to the named models "
-            f"({', '.join(MODEL_NAMES)}) only"
-        )
-    from drivetrain.components.clutch_friction import ClutchFrictionParameters
-
-    friction = ClutchFrictionParameters() if maneuver.needs_clutch_slip else None
-    return build_nonlinear_model(model.name, model.vehicle, model.gear,
-                                 clutch_friction=friction)
+    need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
+            if maneuver.needs_clutch_slip else "an engine-torque controller needs regimes")
+    return regime_model(model, clutch_slip=maneuver.needs_clutch_slip, why=need)
 
 
 def _numeric(model):
@@ -196,7 +176,7 @@ def simulate(
     """Simulate a manoeuvre from steady motion.
 
     The one entry point for every model and every solver. A model with regimes (lash,
-    a slipping clutch; :func:`drivetrain.nonlinear.build_nonlinear_model`) runs with
+    a slipping clutch: :func:`drivetrain.models.build_model` with elements) runs with
     regime switching in the restart loop, every other on the model's numeric system
     in the same loop or in a compiled kernel. What the run needs is decided here: a
     manoeuvre that needs a slipping clutch (a launch) runs the model with the clutch

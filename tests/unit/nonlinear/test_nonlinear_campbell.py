@@ -5,10 +5,10 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.linear import modes
+from drivetrain.models import build_model
 from drivetrain.nonlinear import (
     BacklashParameters,
     EnginePulsation,
-    build_nonlinear_model,
     campbell_diagram,
 )
 
@@ -17,7 +17,7 @@ from drivetrain.nonlinear import (
 def model():
     # gear lash in contact adds a mesh mode of a few hundred hertz
     lash = {"gearbox": BacklashParameters(width=0.01, contact_stiffness=2e4)}
-    return build_nonlinear_model("clutch-driveshaft", lash=lash)
+    return build_model("clutch-driveshaft", lash=lash)
 
 
 def test_crossings_are_where_order_lines_meet_the_mode_frequencies(model):
@@ -42,7 +42,7 @@ def test_crossings_are_where_order_lines_meet_the_mode_frequencies(model):
 
 
 def test_orders_follow_the_pulsating_engine_and_json_is_clean():
-    model = build_nonlinear_model(
+    model = build_model(
         "driveshaft", pulsation=EnginePulsation(cylinders=6, relative_amplitudes=(0.3,))
     )
     diagram = campbell_diagram(model, [1000.0, 2000.0, 3000.0])

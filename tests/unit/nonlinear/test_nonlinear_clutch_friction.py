@@ -14,14 +14,14 @@ from drivetrain.components.clutch_friction import (
     torque_capacity,
 )
 from drivetrain.errors import ParameterError
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.models import build_model
 
 FRICTION = ClutchFrictionParameters(disc_inertia=0.02)
 
 
 @pytest.fixture(scope="module")
 def model():
-    return build_nonlinear_model("clutch-driveshaft", clutch_friction=FRICTION)
+    return build_model("clutch-driveshaft", clutch_friction=FRICTION)
 
 
 def test_capacity_is_mu_force_radius_faces():

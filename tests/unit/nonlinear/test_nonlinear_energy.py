@@ -5,11 +5,11 @@ import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.components.clutch_friction import ClutchFrictionParameters, ClutchPhase
+from drivetrain.models import build_model
 from drivetrain.nonlinear import (
     DamperSpringParameters,
     EnergyBalance,
     EnginePulsation,
-    build_nonlinear_model,
 )
 
 RNG = np.random.default_rng(6)
@@ -43,7 +43,7 @@ MODELS = {
 
 @pytest.mark.parametrize("case", list(MODELS))
 def test_stored_energy_rate_equals_the_net_power(case):
-    model = build_nonlinear_model("clutch-driveshaft", **MODELS[case])
+    model = build_model("clutch-driveshaft", **MODELS[case])
     c = model.compiled(model.superset_phase)
     x0 = model.map_state(
         model.steady_state(5.0).state_vector, model.phases[0], model.superset_phase
@@ -59,7 +59,7 @@ def test_stored_energy_rate_equals_the_net_power(case):
 
 
 def test_lash_damper_dissipation_is_counted():
-    model = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     c = model.compiled(ClutchPhase.LOCKED)
     assert "driveshaft_lash" in c.dissipation_groups
 

@@ -7,7 +7,7 @@ from numpy.testing import assert_allclose
 from drivetrain.components.clutch_friction import ClutchFrictionParameters, ClutchPhase
 from drivetrain.linear import modes
 from drivetrain.models import build_model
-from drivetrain.nonlinear import DamperSpringParameters, build_nonlinear_model, linearise
+from drivetrain.nonlinear import DamperSpringParameters, linearise
 from drivetrain.parameters import load_vehicle
 
 
@@ -17,7 +17,7 @@ def sorted_eigenvalues(ss):
 
 
 def test_lash_in_contact_is_the_chapters_shaft():
-    model = build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     lin = model.linearise(vehicle_speed=5.0)
     assert lin.regimes == {"driveshaft_lash": "positive_contact"}
     assert lin.phase is ClutchPhase.LOCKED
@@ -27,7 +27,7 @@ def test_lash_in_contact_is_the_chapters_shaft():
 
 
 def test_lash_on_the_coast_flank_is_reported():
-    model = build_nonlinear_model(
+    model = build_model(
         "driveshaft", overrides={"vehicle.grade": -0.03}, lash={"driveshaft": 0.05}
     )
     lin = linearise(model)
@@ -38,7 +38,7 @@ def test_lash_on_the_coast_flank_is_reported():
 
 def test_lash_in_the_gap_decouples_engine_side_and_wheel_side():
     p = load_vehicle("textbook")
-    model = build_nonlinear_model("driveshaft", lash={"driveshaft": 0.05})
+    model = build_model("driveshaft", lash={"driveshaft": 0.05})
     x = model.steady_state(5.0).state_vector.copy()
     x[model.phase_model().state_names.index("q_driveshaft_lash.spring")] = 0.0
     lin = linearise(model, x, engine_torque=20.0)
@@ -59,7 +59,7 @@ def test_lash_in_the_gap_decouples_engine_side_and_wheel_side():
 
 def test_slipping_clutch_leaves_the_engine_on_its_own():
     p = load_vehicle("textbook")
-    model = build_nonlinear_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
+    model = build_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
     x = model.standstill_state(90.0)
     lin = linearise(model, x, phase=ClutchPhase.SLIPPING, engine_torque=30.0, friction_torque=20.0)
     assert lin.regimes == {"clutch": "slipping"}
@@ -78,7 +78,7 @@ def test_slipping_clutch_leaves_the_engine_on_its_own():
 
 def test_damper_spring_is_linearised_with_its_stage_slope():
     spring = DamperSpringParameters(stiffnesses=(120.0, 700.0, 3000.0), breakpoints=(0.005, 0.3))
-    model = build_nonlinear_model("clutch-driveshaft", clutch_spring=spring)
+    model = build_model("clutch-driveshaft", clutch_spring=spring)
     lin = linearise(model, vehicle_speed=5.0)
     assert lin.regimes == {"clutch_spring": "drive_stage_2"}
     stage = build_model("clutch-driveshaft", overrides={"clutch.stiffness": 700.0}).state_space()
@@ -92,7 +92,7 @@ def test_damper_spring_is_linearised_with_its_stage_slope():
 
 
 def test_modes_of_a_regime_model_run_through_the_linear_tools():
-    model = build_nonlinear_model("clutch-driveshaft", lash={"gearbox": 0.01})
+    model = build_model("clutch-driveshaft", lash={"gearbox": 0.01})
     m = modes(linearise(model).state_space)
     assert m.natural_frequency_hz.size == 7
     with pytest.raises(Exception, match="states have shape"):

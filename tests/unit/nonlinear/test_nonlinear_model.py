@@ -7,7 +7,7 @@ from numpy.testing import assert_allclose
 from drivetrain.components.clutch_friction import ClutchFrictionParameters, ClutchPhase
 from drivetrain.errors import ModelError, ParameterError
 from drivetrain.models import build_model
-from drivetrain.nonlinear import BacklashParameters, DamperSpringParameters, build_nonlinear_model
+from drivetrain.nonlinear import BacklashParameters, DamperSpringParameters
 
 B = 0.05
 GRADE = {"vehicle.grade": -0.03}  # downhill: the driveshaft carries an overrun torque
@@ -15,17 +15,17 @@ GRADE = {"vehicle.grade": -0.03}  # downhill: the driveshaft carries an overrun 
 
 @pytest.fixture(scope="module")
 def lash_level():
-    return build_nonlinear_model("clutch-driveshaft", lash={"driveshaft": B})
+    return build_model("clutch-driveshaft", lash={"driveshaft": B})
 
 
 @pytest.fixture(scope="module")
 def lash_downhill():
-    return build_nonlinear_model("clutch-driveshaft", overrides=GRADE, lash={"driveshaft": B})
+    return build_model("clutch-driveshaft", overrides=GRADE, lash={"driveshaft": B})
 
 
 @pytest.fixture(scope="module")
 def clutch():
-    return build_nonlinear_model(
+    return build_model(
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters(disc_inertia=0.02)
     )
 
@@ -98,7 +98,7 @@ def test_standstill_state_has_only_the_engine_turning(clutch):
 def test_structures_and_regimes(clutch, lash_level):
     assert clutch.phases == (ClutchPhase.LOCKED, ClutchPhase.SLIPPING)
     assert clutch.exact_stick_slip
-    smooth = build_nonlinear_model(
+    smooth = build_model(
         "clutch-driveshaft", clutch_friction=ClutchFrictionParameters(smoothing_speed=1.0)
     )
     assert smooth.phases == (ClutchPhase.SLIPPING,)
@@ -111,21 +111,21 @@ def test_structures_and_regimes(clutch, lash_level):
 
 def test_bad_configurations_are_refused():
     with pytest.raises(ModelError, match="rigid clutch"):
-        build_nonlinear_model(
+        build_model(
             "rigid",
             clutch_spring=DamperSpringParameters(stiffnesses=(1.0, 2.0), breakpoints=(0.1,)),
         )
     with pytest.raises(ParameterError, match="lash location 'axle'"):
-        build_nonlinear_model("rigid", lash={"axle": 0.01})
+        build_model("rigid", lash={"axle": 0.01})
     with pytest.raises(ParameterError, match="clutch_friction must be"):
-        build_nonlinear_model("rigid", clutch_friction=3000.0)
+        build_model("rigid", clutch_friction=3000.0)
     with pytest.raises(ParameterError, match="lash.width"):
-        build_nonlinear_model("rigid", lash={"gearbox": BacklashParameters(width=-1.0)})
+        build_model("rigid", lash={"gearbox": BacklashParameters(width=-1.0)})
 
 
 def test_smooth_friction_steady_state_slips_just_enough():
     friction = ClutchFrictionParameters(smoothing_speed=0.2)
-    model = build_nonlinear_model("clutch-driveshaft", clutch_friction=friction)
+    model = build_model("clutch-driveshaft", clutch_friction=friction)
     ss = model.steady_state(5.0)
     c = model.compiled(ClutchPhase.SLIPPING)
     x = ss.state_vector

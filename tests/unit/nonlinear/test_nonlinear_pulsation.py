@@ -7,7 +7,8 @@ from numpy.testing import assert_allclose
 
 from drivetrain.bondgraph import symbol
 from drivetrain.errors import ParameterError
-from drivetrain.nonlinear import EnginePulsation, build_nonlinear_model, firing_orders
+from drivetrain.models import build_model
+from drivetrain.nonlinear import EnginePulsation, firing_orders
 from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE, pulsation_torque
 
 
@@ -42,7 +43,7 @@ def test_pulsating_torque_is_the_sum_of_the_harmonics():
 
 def test_crank_angle_integrates_the_engine_speed_and_the_source_drives_the_flywheel():
     p = EnginePulsation(relative_amplitudes=(0.5,))
-    model = build_nonlinear_model("clutch-driveshaft", pulsation=p)
+    model = build_model("clutch-driveshaft", pulsation=p)
     m = model.phase_model()
     assert m.state_names[-1] == CRANK_ANGLE_STATE
     rhs = m.equations.rhs_dict()

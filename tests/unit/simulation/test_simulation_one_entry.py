@@ -5,13 +5,13 @@ import pytest
 
 from drivetrain.errors import ParameterError
 from drivetrain.models import build_model
-from drivetrain.nonlinear import build_nonlinear_model
+from drivetrain.nonlinear import regime_model
 from drivetrain.simulation import Auto, Dopri5, Launch, Scipy, TipIn, TipOut, simulate, solver_of
 
 
 @pytest.fixture(scope="module")
 def lash_model():
-    return build_nonlinear_model("clutch-driveshaft", "textbook", 1, lash={"driveshaft": 0.02})
+    return build_model("clutch-driveshaft", "textbook", 1, lash={"driveshaft": 0.02})
 
 
 def test_a_model_with_regimes_runs_its_regime_switching(lash_model):
@@ -74,15 +74,15 @@ def test_simulate_gives_a_launch_the_slipping_clutch_it_needs():
     from drivetrain.nonlinear import ClutchFrictionParameters
 
     one = simulate(build_model("clutch"), Launch(), v0=0.0, t_end=2.0)
-    other = simulate(build_nonlinear_model("clutch", clutch_friction=ClutchFrictionParameters()),
+    other = simulate(build_model("clutch", clutch_friction=ClutchFrictionParameters()),
                      Launch(), v0=0.0, t_end=2.0)
     np.testing.assert_array_equal(one.outputs["vehicle_acceleration"],
                                   other.outputs["vehicle_acceleration"])
     assert np.isfinite(one.lock_up_time)
     # a lash model gets the faces too, and keeps its lash
-    lash = build_nonlinear_model("clutch", lash={"driveshaft": 0.02})
-    both = build_nonlinear_model("clutch", lash={"driveshaft": 0.02},
-                                 clutch_friction=ClutchFrictionParameters())
+    lash = build_model("clutch", lash={"driveshaft": 0.02})
+    both = build_model("clutch", lash={"driveshaft": 0.02},
+                       clutch_friction=ClutchFrictionParameters())
     np.testing.assert_array_equal(
         simulate(lash, Launch(), v0=0.0, t_end=2.0).outputs["driveshaft_twist"],
         simulate(both, Launch(), v0=0.0, t_end=2.0).outputs["driveshaft_twist"])
@@ -93,7 +93,8 @@ def test_a_controller_on_a_linear_model_runs_with_regime_switching():
 
     control = AntiJerkController(gain=1.0, time_constant=0.05)
     one = simulate(build_model("clutch"), TipIn(), t_end=1.5, controller=control)
-    other = simulate(build_nonlinear_model("clutch"), TipIn(), t_end=1.5, controller=control)
+    other = simulate(regime_model(build_model("clutch")), TipIn(), t_end=1.5,
+                     controller=control)
     np.testing.assert_array_equal(one.outputs["vehicle_acceleration"],
                                   other.outputs["vehicle_acceleration"])
     plain = simulate(build_model("clutch"), TipIn(), t_end=1.5)
@@ -136,3 +137,26 @@ def test_a_constant_demand_holds_a_linear_model_too(solver):
     more = simulate(model, TipIn(t_step=0.2), t_end=0.5, engine_torque=te0 + 10.0,
                     solver=solver)
     assert more.outputs["vehicle_speed"][-1] > 5.0 + 1e-3
+
+
+def test_build_model_with_elements_is_a_model_with_regimes():
+    """One builder: elements make a model with regimes, none the linear model; a named
+    linear model becomes one without elements, a custom chain cannot."""
+    from drivetrain.models import DrivelineModel
+    from drivetrain.models.custom import build_custom_model
+    from drivetrain.nonlinear import ClutchFrictionParameters, NonlinearModel
+
+    assert type(build_model("clutch", lash={})) is DrivelineModel
+    lash = build_model("clutch", lash={"driveshaft": 0.02})
+    assert isinstance(lash, NonlinearModel) and lash.lash["driveshaft"].width == 0.02
+    bare = regime_model(build_model("clutch"))
+    assert isinstance(bare, NonlinearModel) and bare.elements == ()
+    assert regime_model(lash) is lash
+    slipping = regime_model(lash, clutch_slip=True)
+    assert slipping.clutch_friction == ClutchFrictionParameters() and slipping.lash == lash.lash
+    chain = build_custom_model(
+        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 1}), ("final_drive", {}),
+         ("shaft", {"role": "drive"}), ("wheel", {}), ("vehicle", {})],
+        vehicle="textbook", name="my-chain")
+    with pytest.raises(ParameterError, match="'my-chain'.*named models"):
+        regime_model(chain)
