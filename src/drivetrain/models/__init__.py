@@ -28,7 +28,7 @@ _SOURCES = {
     "ENGINE_TORQUE": "model",
     "DrivelineModel": "model",
     "SteadyState": "steady",
-    "build_model": "model",
+    "build_model": "build",
 }
 
 __all__ = sorted(_SOURCES, key=lambda n: (not n.isupper(), n[0].islower(), n))

@@ -11,9 +11,9 @@ import sympy as sp
 from drivetrain.bondgraph import StateEquations, graph_dot, symbol
 from drivetrain.errors import ModelError
 from drivetrain.models.assembly import Assembly
-from drivetrain.models.library import MODEL_SPECS, assemble_model, model_spec
+from drivetrain.models.library import assemble_model, model_spec
 from drivetrain.models.steady import SteadyState
-from drivetrain.parameters import VehicleParameters, load_vehicle
+from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import (
     ACCELERATION,
     ANGLE,
@@ -27,7 +27,7 @@ from drivetrain.signals import (
     Signal,
 )
 
-__all__ = ["DrivelineModel", "SteadyState", "build_model", "ENGINE_TORQUE", "signal_outputs"]
+__all__ = ["DrivelineModel", "SteadyState", "ENGINE_TORQUE", "signal_outputs"]
 
 ENGINE_TORQUE = symbol("T_e")
 
@@ -563,56 +563,3 @@ def state_units(eq: StateEquations, outputs: dict, signals: dict[str, Signal]) -
             )
         units[sym.name] = quantity.unit
     return units
-
-
-def build_model(
-    name: str = "clutch-driveshaft",
-    vehicle: str | VehicleParameters = "textbook",
-    gear: int = 1,
-    overrides: dict | None = None,
-    *,
-    lash=None,
-    clutch_friction=None,
-    clutch_spring=None,
-    dual_mass=None,
-    dual_mass_spring=None,
-    pulsation=None,
-):
-    """Build a named model, with non-linear elements where they are given.
-
-    Parameters
-    ----------
-    name : str
-        One of ``rigid, clutch, driveshaft, clutch-driveshaft, straight-ahead, full``.
-    vehicle : str or VehicleParameters
-        A shipped parameter set name, a TOML path, or a parameter object.
-    gear : int
-        Selected gear, 1-based.
-    overrides : dict, optional
-        Dotted parameter name -> value, applied to the vehicle.
-    lash, clutch_friction, clutch_spring, dual_mass, dual_mass_spring, pulsation : optional
-        Non-linear elements (:func:`drivetrain.nonlinear.model.build_with_elements`
-        documents each): lash by location [rad] or ``BacklashParameters``, the clutch
-        faces' ``ClutchFrictionParameters``, multi-stage ``DamperSpringParameters``, a
-        ``DualMassFlywheelParameters`` and ``EnginePulsation``.
-
-    Returns
-    -------
-    DrivelineModel
-        Without non-linear elements; with any, a model with regimes
-        (:class:`drivetrain.nonlinear.NonlinearModel`), which
-        :func:`drivetrain.simulation.simulate` runs with regime switching.
-    """
-    elements = dict(lash=lash or None, clutch_friction=clutch_friction,
-                    clutch_spring=clutch_spring, dual_mass=dual_mass,
-                    dual_mass_spring=dual_mass_spring, pulsation=pulsation)
-    if any(v is not None for v in elements.values()):
-        from drivetrain.nonlinear.model import build_with_elements
-
-        return build_with_elements(name, vehicle, gear, overrides, **elements)
-    if name not in MODEL_SPECS:
-        model_spec(name)
-    params = load_vehicle(vehicle) if isinstance(vehicle, str) else vehicle
-    if overrides:
-        params = params.with_overrides(overrides)
-    return DrivelineModel(name, params, gear)
