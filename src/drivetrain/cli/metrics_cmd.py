@@ -88,12 +88,10 @@ def add_nonlinear_options(p) -> None:
     )
 
 
-#: Names of ``--solver``: scipy's methods and the compiled kernels.
-SOLVER_NAMES = ("auto", "LSODA", "Radau", "BDF", "RK45", "DOP853", "dopri5", "rosenbrock")
-
-
 def add_solver_options(p) -> None:
     """--rtol, --solver."""
+    from drivetrain.simulation.solvers import SOLVER_NAMES
+
     p.add_argument("--rtol", type=number, default=1e-8, help="relative tolerance (default 1e-8)")
     p.add_argument(
         "--solver",

@@ -34,6 +34,7 @@ __all__ = [
     "SCIPY_METHODS",
     "REGIME_METHODS",
     "COMPILED_SOLVERS",
+    "SOLVER_NAMES",
 ]
 
 #: Methods of :class:`Scipy` (``"auto"``: LSODA, or Radau where the model is stiff).
@@ -133,6 +134,9 @@ class Auto(Solver):
 #: The compiled solvers by name.
 COMPILED_SOLVERS = {"dopri5": Dopri5, "rosenbrock": Rosenbrock, "auto": Auto}
 
+#: The names :func:`solver_of` takes for a single run (``"auto"`` is scipy's).
+SOLVER_NAMES = (*SCIPY_METHODS, "dopri5", "rosenbrock")
+
 
 def solver_of(spec, *, what: str = "solver", compiled_only: bool = False) -> Solver:
     """The solver `spec` names.
@@ -164,7 +168,7 @@ def solver_of(spec, *, what: str = "solver", compiled_only: bool = False) -> Sol
             return COMPILED_SOLVERS[spec]()
         if not compiled_only and spec in SCIPY_METHODS:
             return Scipy(spec)
-    names = list(COMPILED_SOLVERS) if compiled_only else [*SCIPY_METHODS, "dopri5", "rosenbrock"]
+    names = COMPILED_SOLVERS if compiled_only else SOLVER_NAMES
     raise ParameterError(
         f"{what} = {spec!r}; allowed: a Solver (Scipy, Dopri5, Rosenbrock, Auto) or one of "
         f"{', '.join(names)}"
