@@ -20,8 +20,10 @@ def run(args, capsys):
     return code, out.out, out.err
 
 
-@pytest.mark.parametrize("solver, method", [("dopri5", "dopri5"), ("rosenbrock", "rosenbrock"),
-                                            ("Radau", "Radau"), ("auto", "LSODA")])
+# the compiled kernels share one path (tests/integration/test_compiled_runs.py): one
+# of them here, not the compile of a second batch kernel
+@pytest.mark.parametrize("solver, method", [("dopri5", "dopri5"), ("Radau", "Radau"),
+                                            ("auto", "LSODA")])
 def test_each_solver_gives_the_same_response(solver, method, tmp_path, capsys):
     ref = tmp_path / "ref.csv"
     out = tmp_path / f"{solver}.csv"

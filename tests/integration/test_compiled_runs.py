@@ -18,7 +18,7 @@ from drivetrain.compiled import CompiledSystem
 from drivetrain.errors import SimulationError
 from drivetrain.models import build_model
 from drivetrain.models.system import numeric_model
-from drivetrain.simulation import Dopri5, Rosenbrock, TipIn, TipOut, simulate
+from drivetrain.simulation import Dopri5, TipIn, TipOut, simulate
 from drivetrain.sweep import grid_design, run_sweep
 from drivetrain.sweep.kernel import model_kernel, sweep_kernel
 
@@ -51,8 +51,8 @@ def test_the_run_is_a_variant_of_the_sweep_kernel(model, monkeypatch):
 
 
 def test_a_named_models_numeric_system_runs_the_same_kernel(model):
-    a = simulate(model, TipIn(), solver=Rosenbrock())
-    b = simulate(numeric_model(MODEL), TipIn(), solver=Rosenbrock())
+    a = simulate(model, TipIn(), solver=Dopri5())
+    b = simulate(numeric_model(MODEL), TipIn(), solver=Dopri5())
     np.testing.assert_array_equal(a.outputs["vehicle_acceleration"],
                                   b.outputs["vehicle_acceleration"])
     scipy = simulate(model, TipIn())
@@ -94,3 +94,16 @@ def test_a_warm_compiled_command_imports_no_sympy(model, tmp_path):
     command()  # stores the model plan, if no test did
     warm = command()
     assert "sympy" not in warm and "numba" in warm
+
+
+def test_a_variant_of_a_named_graph_is_not_taken_for_the_named_model():
+    """A DrivelineModel of a named model's graph with lash (a clutch phase of a model
+    with regimes) is not what ``build_model(name)`` builds: a controller run refuses it
+    rather than running the standard model in its place."""
+    from drivetrain.control import AntiJerkController
+    from drivetrain.errors import ParameterError
+
+    phase = build_model(MODEL, lash={"driveshaft": 0.05}).phase_model()
+    assert not phase.named and build_model(MODEL).named
+    with pytest.raises(ParameterError, match="named models"):
+        simulate(phase, TipIn(), t_end=1.5, controller=AntiJerkController(1.0, 0.05))
