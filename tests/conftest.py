@@ -40,3 +40,15 @@ def _session_cache_dir(request):
         os.environ["DRIVETRAIN_CACHE_DIR"] = given
     else:
         os.environ.pop("DRIVETRAIN_CACHE_DIR", None)
+
+
+@pytest.fixture(scope="session")
+def custom_chain():
+    """A driveline from a component list (engine to vehicle body), named ``my-chain``:
+    the same parts as the clutch model, but not one of the named models."""
+    from drivetrain.models.custom import build_custom_model
+
+    return build_custom_model(
+        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 1}), ("final_drive", {}),
+         ("shaft", {"role": "drive"}), ("wheel", {}), ("vehicle", {})],
+        vehicle="textbook", name="my-chain")

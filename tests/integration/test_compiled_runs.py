@@ -65,16 +65,11 @@ def test_a_failed_run_says_when_and_where(model):
         simulate(model, TipIn(), solver=Dopri5(), max_steps=40)
 
 
-def test_a_custom_chains_numeric_system_is_refused_with_the_reason():
+def test_a_custom_chains_numeric_system_is_refused_with_the_reason(custom_chain):
     from drivetrain.errors import ParameterError
-    from drivetrain.models.custom import build_custom_model
 
-    chain = build_custom_model(
-        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 1}), ("final_drive", {}),
-         ("shaft", {"role": "drive"}), ("wheel", {}), ("vehicle", {})],
-        vehicle="textbook", name="my-chain")
     with pytest.raises(ParameterError, match="custom chain: pass the model itself"):
-        simulate(chain.numeric, TipIn(), solver=Dopri5())
+        simulate(custom_chain.numeric, TipIn(), solver=Dopri5())
 
 
 def test_a_warm_compiled_command_imports_no_sympy(model, tmp_path):

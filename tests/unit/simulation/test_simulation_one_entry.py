@@ -102,15 +102,9 @@ def test_a_controller_on_a_linear_model_runs_with_regime_switching():
                          - plain.outputs["vehicle_acceleration"])) > 1e-3
 
 
-def test_a_custom_driveline_launch_is_refused_with_the_reason():
-    from drivetrain.models.custom import build_custom_model
-
-    chain = build_custom_model(
-        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 1}), ("final_drive", {}),
-         ("shaft", {"role": "drive"}), ("wheel", {}), ("vehicle", {})],
-        vehicle="textbook", name="my-chain")
+def test_a_custom_driveline_launch_is_refused_with_the_reason(custom_chain):
     with pytest.raises(ParameterError, match="'my-chain'.*clutch that can slip.*named models"):
-        simulate(chain, Launch(), v0=0.0, t_end=2.0)
+        simulate(custom_chain, Launch(), v0=0.0, t_end=2.0)
 
 
 def test_a_constant_demand_is_the_steady_mode_of_the_torque_law(lash_model):
@@ -139,11 +133,10 @@ def test_a_constant_demand_holds_a_linear_model_too(solver):
     assert more.outputs["vehicle_speed"][-1] > 5.0 + 1e-3
 
 
-def test_build_model_with_elements_is_a_model_with_regimes():
+def test_build_model_with_elements_is_a_model_with_regimes(custom_chain):
     """One builder: elements make a model with regimes, none the linear model; a named
     linear model becomes one without elements, a custom chain cannot."""
     from drivetrain.models import DrivelineModel
-    from drivetrain.models.custom import build_custom_model
     from drivetrain.nonlinear import ClutchFrictionParameters, NonlinearModel
 
     assert type(build_model("clutch", lash={})) is DrivelineModel
@@ -154,9 +147,5 @@ def test_build_model_with_elements_is_a_model_with_regimes():
     assert regime_model(lash) is lash
     slipping = regime_model(lash, clutch_slip=True)
     assert slipping.clutch_friction == ClutchFrictionParameters() and slipping.lash == lash.lash
-    chain = build_custom_model(
-        [("engine", {}), ("clutch", {}), ("gearbox", {"gear": 1}), ("final_drive", {}),
-         ("shaft", {"role": "drive"}), ("wheel", {}), ("vehicle", {})],
-        vehicle="textbook", name="my-chain")
     with pytest.raises(ParameterError, match="'my-chain'.*named models"):
-        regime_model(chain)
+        regime_model(custom_chain)
