@@ -30,6 +30,7 @@ __all__ = [
     "format_bytes",
     "grid_samples",
     "memory_limit",
+    "output_times",
     "parse_size",
 ]
 
@@ -135,6 +136,27 @@ def memory_limit() -> MemoryLimit:
 def grid_samples(t_end: float, dt: float) -> int:
     """Points of the output grid ``0, dt, ..., t_end`` (as the simulations build it)."""
     return int(round(t_end / dt)) + 1
+
+
+def output_times(t_end: float, dt: float, t_last: float | None = None,
+                 first: int = 0):
+    """Points ``first, ..., n`` of the output grid of every simulation: ``k * dt`` [s],
+    the last capped at `t_last` (default `t_end`), so that rounding never puts it
+    after the run's end.
+
+    Built in place (no integer temporary); the values are those of
+    ``np.arange(n + 1) * dt`` to the last bit.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    import numpy as np
+
+    t = np.arange(first, grid_samples(t_end, dt), dtype=np.float64)
+    t *= dt
+    t[-1] = min(t[-1], t_end if t_last is None else t_last)
+    return t
 
 
 def check_memory(nbytes: float, what: str) -> None:

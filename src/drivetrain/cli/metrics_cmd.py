@@ -160,11 +160,10 @@ def _simulate(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    solver = getattr(args, "solver", "auto")
     if has_nonlinear_elements(args):
         model = nonlinear_model_from_args(args)
-    elif solver in ("dopri5", "rosenbrock") and str(args.model).endswith(".toml"):
-        # a custom chain's kernel is generated from its equations
+    elif str(args.model).endswith(".toml"):
+        # a custom chain is built every time; its kernel comes from its equations
         from drivetrain.cli.common import model_from_args
 
         model = model_from_args(args)
@@ -175,7 +174,7 @@ def _simulate(args, maneuver):
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
                           progress=progress, controller=controller_from_args(args),
-                          solver=solver)
+                          solver=args.solver)
     finally:
         progress.close()
     return model, result

@@ -378,8 +378,7 @@ def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int
     (and its equations, themselves cached per structure) and stored when the
     plan's sources reproduce the built model's values exactly.
     """
-    from drivetrain.cache import discard_entry
-    from drivetrain.models.plans import load_plan, plan_key, store_plan
+    from drivetrain.models.plans import plan_key
     from drivetrain.models.specs import MODEL_SPECS, model_spec
     from drivetrain.parameters import load_vehicle
 
@@ -389,19 +388,55 @@ def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int
     if overrides:
         params = params.with_overrides(overrides)
     params.gear_ratio(gear)  # validates the gear before anything is read or built
-    key = plan_key("model plan", name, gear, params)
+
+    def build():
+        from drivetrain.models.model import DrivelineModel
+
+        return DrivelineModel(name, params, gear).numeric
+
+    return served_numeric_model(plan_key("model plan", name, gear, params), params,
+                                lambda sources: read_values(params, sources, name), build)
+
+
+def served_numeric_model(key: str, vehicle, read, build, *, named: bool = True
+                         ) -> NumericModel:
+    """The numeric model of the plan stored under `key`, else `build()`'s, whose plan is
+    then stored if its sources reproduce its values.
+
+    Parameters
+    ----------
+    key : str
+        The plan's cache key (a structure's).
+    vehicle : VehicleParameters
+        The parameter set of the model.
+    read : callable
+        ``read(parameter_sources)``: the values [SI] of a plan's (path, scale) sources;
+        ModelError where a source is not there.
+    build : callable
+        Builds the model and returns its :class:`NumericModel` (sympy).
+    named : bool
+        As :class:`NumericModel` takes it, for a model served from the plan.
+
+    Notes
+    -----
+    A plan that cannot be used (unreadable source, values that do not fit) is removed
+    from the cache, and the model is built instead. A plan is kept only if it gives
+    the built model's values from its sources alone.
+    """
+    from drivetrain.cache import discard_entry
+    from drivetrain.models.plans import load_plan, store_plan
+
     plan = load_plan(ModelPlan, key)
     if plan is not None:
         try:
-            return NumericModel(plan, params)
-        except (ValueError, SyntaxError, AttributeError, ImportError, ModelError) as exc:
+            return NumericModel(plan, vehicle, values=read(plan.parameter_sources),
+                                named=named)
+        except (ValueError, KeyError, SyntaxError, AttributeError, ImportError,
+                ModelError) as exc:
             discard_entry("plans", key, str(exc))
-    from drivetrain.models.model import DrivelineModel
-
-    numeric = DrivelineModel(name, params, gear).numeric
+    numeric = build()
     try:
-        # a plan is kept only if it gives this model's values from the set alone
-        reproduces = numeric.plan.parameter_values(params) == numeric.values
+        reproduces = tuple(read(numeric.plan.parameter_sources)) == tuple(numeric.values)
     except ModelError:
         reproduces = False
     if reproduces:

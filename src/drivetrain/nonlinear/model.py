@@ -440,24 +440,13 @@ class NonlinearModel:
         hit = self._regime_models.get(key)
         if hit is not None:
             return hit
-        from drivetrain.cache import discard_entry
-        from drivetrain.models.plans import load_plan, store_plan
-        from drivetrain.models.system import ModelPlan, NumericModel
+        from drivetrain.models.system import served_numeric_model
 
-        entry = self._plan_key("regime model plan", repr(key))
-        plan = load_plan(ModelPlan, entry)
-        if plan is not None:
-            try:
-                hit = NumericModel(plan, self.vehicle,
-                                   values=self._read_values(plan.parameter_sources),
-                                   named=False)
-            except (ValueError, KeyError, SyntaxError, AttributeError, ImportError,
-                    ModelError) as exc:
-                discard_entry("plans", entry, str(exc))
-        if hit is None:
-            hit = self.phase_model(ClutchPhase.LOCKED, regimes, pulsation=False).numeric
-            if self._reproduces(hit.plan.parameter_sources, hit.values):
-                store_plan(entry, hit.plan)
+        hit = served_numeric_model(
+            self._plan_key("regime model plan", repr(key)), self.vehicle, self._read_values,
+            lambda: self.phase_model(ClutchPhase.LOCKED, regimes, pulsation=False).numeric,
+            named=False,
+        )
         self._regime_models[key] = hit
         return hit
 

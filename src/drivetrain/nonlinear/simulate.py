@@ -32,7 +32,7 @@ import numpy as np
 from drivetrain.components.clutch_friction import ClutchPhase
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
-from drivetrain.memory import check_memory, grid_samples
+from drivetrain.memory import check_memory, grid_samples, output_times
 from drivetrain.nonlinear.integrand import (
     Integrand,
     event_functions,
@@ -203,8 +203,7 @@ def simulate_regimes(
     regime = (phase, sign)
     for seg in segments:
         regime, y = loop.segment(seg, regime, y)
-    time = np.arange(int(round(t_end / dt)) + 1) * dt
-    time[-1] = min(time[-1], t_end)
+    time = output_times(t_end, dt)
     info = {
         "method": method,
         "rtol": rtol,

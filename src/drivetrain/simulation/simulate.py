@@ -24,7 +24,7 @@ import numpy as np
 
 from drivetrain.engine import EngineTorqueMap
 from drivetrain.errors import ParameterError, SimulationError
-from drivetrain.memory import check_memory, grid_samples
+from drivetrain.memory import check_memory, grid_samples, output_times
 from drivetrain.simulation.driver import RestartLoop, StepLimit, StepWatch
 from drivetrain.simulation.excursions import check_start_in_map, map_excursions
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
@@ -343,10 +343,9 @@ def _run_scipy(num, segments, te0, x, t_end, dt, rtol, atol, solver, max_steps, 
         index = stiffness_index(num, x, te0, t_end)
         method = "Radau" if index > STIFF_INDEX else "LSODA"
     implicit = method in ("Radau", "BDF")
-    n_out = grid_samples(t_end, dt) - 1
-    time = np.arange(n_out + 1) * dt
-    X = np.empty((len(x), n_out + 1))
-    Y = np.empty((n_out + 1, len(system.output_names)))
+    time = output_times(t_end, dt)
+    X = np.empty((len(x), len(time)))
+    Y = np.empty((len(time), len(system.output_names)))
     watch = StepWatch(int(max_steps), progress)
     linear = _Linear(num, te0, implicit)
     loop = RestartLoop(linear, method, rtol, atol, watch=watch, max_step=solver.max_step)
@@ -400,8 +399,7 @@ def _run_compiled(model, segments, te0, x0, t_end, dt, rtol, atol, method, max_s
     base = kernel.batch.parameter_matrix({})[:1]
     P = segment_matrix(base, segments, te0, model.vehicle.engine.braking_coefficient)
     t_breaks = np.array([s.t_start for s in segments] + [segments[-1].t_end])
-    time = np.arange(grid_samples(t_end, dt)) * dt
-    time[-1] = min(time[-1], t_breaks[-1])
+    time = output_times(t_end, dt, t_breaks[-1])
     res = system.simulate_batch(
         x0[None, :], P, t_breaks, time, rtol=rtol, atol=atol, method=method,
         max_steps=max_steps, full=True, return_states=True, num_threads=1,

@@ -28,7 +28,7 @@ import numpy as np
 
 from drivetrain.cache import discard_entry, remember
 from drivetrain.errors import ModelError, ParameterError
-from drivetrain.memory import grid_samples
+from drivetrain.memory import grid_samples, output_times
 from drivetrain.models.plans import load_plan, store_plan
 from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import DIMENSIONLESS, FREQUENCY, TIME, Quantity, Signal
@@ -222,15 +222,9 @@ class SweepSettings:
         return grid_samples(self.t_end, self.dt)
 
     def _times(self, first: int, t_last: float) -> np.ndarray:
-        """Points ``first, ..., n`` of the grid, ``k * dt`` with the last capped at `t_last`.
-
-        Built in place (no integer temporary): the values are those of
-        ``np.arange(n + 1) * dt`` to the last bit.
-        """
-        t = np.arange(first, self.n_samples, dtype=np.float64)
-        t *= self.dt
-        t[-1] = min(t[-1], t_last)
-        return t
+        """Points ``first, ..., n`` of the grid, the last capped at `t_last`
+        (:func:`drivetrain.memory.output_times`)."""
+        return output_times(self.t_end, self.dt, t_last, first)
 
     def _first_figure_point(self, t_last: float) -> int:
         """Index of the last grid point at or before the event (0 if none)."""
