@@ -33,6 +33,7 @@ from drivetrain.models.plans import load_plan, store_plan
 from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import DIMENSIONLESS, FREQUENCY, TIME, Quantity, Signal
 from drivetrain.simulation.maneuvers import Maneuver, TipIn
+from drivetrain.simulation.segments import segment_matrix
 from drivetrain.sweep.plan import SweepPlan, sweep_plan_key
 
 __all__ = [
@@ -473,8 +474,6 @@ class SweepKernel:
 
     def segment_parameters(self, base, settings: SweepSettings, steady_torque, braking):
         """Parameter vectors (nv, nseg, np) of variants ``base`` (nv, n_model_params)."""
-        from drivetrain.simulation.segments import segment_matrix
-
         return segment_matrix(base, settings.maneuver.segments(settings.t_end), steady_torque,
                               braking)
 
