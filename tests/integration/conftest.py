@@ -29,3 +29,10 @@ def app_server():
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+        # what the server wrote (a traceback of a failed request, say) is shown with
+        # the report of a test that failed
+        rest = []
+        while not lines.empty():
+            rest.append(lines.get())
+        if rest:
+            sys.stderr.write("drivetrain app server's stderr:\n" + "".join(rest))

@@ -27,11 +27,11 @@ from drivetrain.cli.main import main
 pytest.importorskip("flask", reason="the app needs the app extra (flask, plotly)")
 
 
-def get(url: str, path: str, query=()) -> tuple[int, dict | str]:
+def get(url: str, path: str, query=(), timeout: float = 60) -> tuple[int, dict | str]:
     """(status, JSON document or text) of a GET."""
     full = url.rstrip("/") + path + ("?" + urllib.parse.urlencode(query) if query else "")
     try:
-        with urllib.request.urlopen(full, timeout=60) as reply:
+        with urllib.request.urlopen(full, timeout=timeout) as reply:
             status, body, kind = reply.status, reply.read().decode(), reply.headers["Content-Type"]
     except urllib.error.HTTPError as exc:
         status, body, kind = exc.code, exc.read().decode(), exc.headers["Content-Type"]
@@ -415,14 +415,21 @@ def test_in_a_browser_moving_a_parameter_changes_the_plots_and_the_modes(app_ser
             assert shot.read_bytes()[:4] == b"\x89PNG"
 
             # lash on and a tip-out: the run crosses the free play. The first lash run
-            # of a cache directory derives the clutch phases and their linearisation,
-            # for the two changes' requests at once: on a loaded 2-core machine that
-            # has taken over a minute.
+            # of a cache directory derives the clutch phases and their linearisation
+            # (a minute on a loaded 2-core machine): done here first, one request at a
+            # time, so that a failure shows the server's message.
+            lash = {"lash": "driveshaft=0.05", "maneuver": "tip-out"}
+            for part in ("response", "analysis"):
+                status, doc = get(app_server, f"/api/page/{part}", lash, timeout=300)
+                assert status == 200 and not doc["error"], doc
             first.check("#lash_on")
             first.select_option("#maneuver", "tip-out")
             first.wait_for_function(
                 "() => /tip-out.*lash at driveshaft 0.05 rad, [1-9]\\d* regime changes/"
-                ".test(document.getElementById('summary').innerText)", timeout=180_000)
+                ".test(document.getElementById('summary').innerText)"
+                " || document.getElementById('error').innerText !== ''", timeout=120_000)
+            assert first.inner_text("#error") == ""
+            assert "regime changes" in first.inner_text("#summary")
 
             first.click("#reset")
             first.wait_for_function("t => document.querySelector('#modes').innerText === t",
