@@ -5,7 +5,9 @@ Each row runs one command line in a new process and takes the median wall time o
 numpy"``: the least any numeric Python command costs on this machine, so the ratio
 says how many of those start-ups a command is worth.
 
-Rows (targets from the numeric-pipeline plan, in seconds):
+Rows (targets from the numeric-pipeline plan, in seconds on the machine it was written
+on, where ``import numpy`` took 0.121 s; a row is "ok" when it is within as many
+start-ups here, so a slow day does not fail a row nor a fast one pass it):
 
 * warm caches: ``simulate --out f.csv`` (<= 1.0), the same with ``--plot f.png``
   (<= 1.5), ``modes``, ``steady --v0 5`` and ``equations`` (<= 1.0 each), and a model
@@ -101,8 +103,16 @@ def heavy_imports(args: list[str], cwd: Path, env: dict[str, str]) -> list[str]:
     return [name for name in HEAVY if name in seen]
 
 
-def verdict(t: float, target: float) -> str:
-    return "ok" if t <= target else "MISSED"
+#: ``python -c "import numpy"`` [s] on the machine the targets were set on. The
+#: speed of a shared machine varies by a factor of two and more from day to day, so a
+#: target is judged as this many start-ups: target / TARGET_BASELINE x the baseline
+#: measured in the same run (the column "target here").
+TARGET_BASELINE = 0.121
+
+
+def verdict(ratio: float, target: float) -> str:
+    """"ok" when `ratio` (time / baseline) is within the target's own ratio."""
+    return "ok" if ratio <= target / TARGET_BASELINE else "MISSED"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -160,10 +170,16 @@ def main(argv: list[str] | None = None) -> None:
     print(f"CLI benchmark: whole processes, {os.cpu_count()} cores, median of {args.repeat}")
     print(f"baseline: python -c 'import numpy' {base:.3f} s")
     print()
-    print(f"{'command':62s} {'time':>8s} {'x baseline':>11s} {'target':>8s}")
+    print(f"targets: seconds where import numpy takes {TARGET_BASELINE} s, and as many "
+          f"start-ups here ({base / TARGET_BASELINE:.2f} x those seconds)")
+    print()
+    print(f"{'command':62s} {'time':>8s} {'x baseline':>11s} {'target':>8s} "
+          f"{'target here':>12s}")
     for name, t, target, imports in rows:
         extra = "" if imports is None else f"  imports: {', '.join(imports) or 'neither'}"
-        goal = "" if target is None else f"{target:7.1f}s  {verdict(t, target)}"
+        goal = "" if target is None else (
+            f"{target:7.1f}s {target * base / TARGET_BASELINE:11.2f}s  "
+            f"{verdict(t / base, target)}")
         print(f"{name:62s} {t:7.2f}s {t / base:10.1f}x {goal}{extra}")
 
 

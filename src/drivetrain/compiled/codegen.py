@@ -64,7 +64,6 @@ from drivetrain.compiled.printer import NumbaPrinter
 
 __all__ = [
     "GENERATOR_VERSION",
-    "INTEGRATOR_MODULES",
     "SymbolicSystem",
     "generate_source",
     "hoist_parameters",
@@ -75,29 +74,13 @@ __all__ = [
 #: hash of the source and therefore the cache entry.
 GENERATOR_VERSION = "12"
 
-#: Modules of this package that a generated module runs (imports, directly or not).
-INTEGRATOR_MODULES = (
-    "binding.py",
-    "dense.py",
-    "dopri5.py",
-    "functions.py",
-    "integrators.py",
-    "layout.py",
-    "linalg.py",
-    "output.py",
-    "rosenbrock.py",
-    "special.py",
-    "steps.py",
-    "summary.py",
-    "tableaus.py",
-)
-
 _LEAF = '@njit(cache=True, error_model="numpy", _nrt=False)'
 _KERNEL_IMPORTS = (
     "import numpy as np",
     "from numba import njit",
     "",
     "from drivetrain.compiled import integrators as _integrators",
+    *(f"from drivetrain.compiled import {m} as _method_{m}" for m in METHODS),
     "from drivetrain.compiled.binding import SystemHandle",
     "from drivetrain.compiled.special import heaviside as _heaviside",
     "from drivetrain.compiled.special import sign as _sign",
@@ -568,7 +551,7 @@ def _bindings() -> list[str]:
     """Source of the kernels that bind the integrators to the module's SYSTEM."""
     kernels = []
     for method in METHODS:
-        marker = f"_integrators.{method}_segment"
+        marker = f"_method_{method}.method_segment"
         kernels.append((f"run_{method}", _RUN_ARGS, f"run(SYSTEM, {marker}, {_RUN_ARGS})"))
         kernels.append((f"batch_{method}", _BATCH_ARGS,
                         f"batch(SYSTEM, {marker}, {_BATCH_ARGS})"))
@@ -586,9 +569,12 @@ def _bindings() -> list[str]:
 
 
 def integrator_fingerprint() -> str:
-    """SHA-256 of the source of :data:`INTEGRATOR_MODULES` (written into every module)."""
-    here = Path(__file__).resolve().parent
+    """SHA-256 of the source of this package's modules (written into every module).
+
+    A generated module runs the integrators, which import more of the package; all
+    of it is hashed, so that no module a kernel runs can be left out.
+    """
     h = hashlib.sha256()
-    for name in INTEGRATOR_MODULES:
-        h.update(name.encode() + b"\0" + (here / name).read_bytes())
+    for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
+        h.update(path.name.encode() + b"\0" + path.read_bytes())
     return h.hexdigest()

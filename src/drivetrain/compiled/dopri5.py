@@ -32,6 +32,7 @@ from drivetrain.compiled.tableaus import DOPRI5
 __all__ = [
     "dense_coefficients",
     "error_norm",
+    "method_segment",
     "rejected_step",
     "segment",
     "stages",
@@ -276,3 +277,13 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             reject = True
             stats[3] += 1.0
         h = hnew
+
+
+@njit(error_model="numpy", inline="always")
+def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
+                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    """:func:`segment` with the arguments every method's segment function takes
+    (:mod:`drivetrain.compiled.integrators`; J, M, B and piv unused), the largest
+    step the segment's length."""
+    return segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a, max_steps,
+                   W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)

@@ -12,9 +12,11 @@ segment starts with a fresh step-size estimate.  Conventions:
 - return value: a status code (``STATUS_MESSAGES`` in
   :mod:`drivetrain.compiled.results`).
 
-The method is its segment function (:func:`dopri5_segment`,
-:func:`rosenbrock_segment`, :func:`auto_segment`), which a kernel passes to the
-drivers.  The drivers and the segment functions are inlined into the generated
+A method is a module of this package named in
+:data:`~drivetrain.compiled.layout.METHODS` (:mod:`.dopri5`, :mod:`.rosenbrock`,
+:mod:`.auto`) whose ``method_segment`` integrates one segment; every one takes the
+same arguments, and a kernel passes it to the drivers.  The drivers and the segment
+functions are inlined into the generated
 kernel that binds them (``inline="always"``), so numba compiles a kernel with the
 one method it is given, and without a layer of calls per driver: every compiled
 function of its own is one more module that numba links its callees into and
@@ -26,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from drivetrain.compiled import dopri5, rosenbrock
+from drivetrain.compiled.auto import stiffness
 from drivetrain.compiled.binding import (
     derive,
     jac,
@@ -38,80 +40,18 @@ from drivetrain.compiled.binding import (
     rhs,
 )
 from drivetrain.compiled.dense import CHUNK
-from drivetrain.compiled.layout import (
-    FLAG_OUTPUTS,
-    FLAG_STATES,
-    FLAG_SUMMARY,
-    NSTATS,
-    STIFFNESS_LIMIT,
-)
-from drivetrain.compiled.linalg import spectral_radius
+from drivetrain.compiled.layout import FLAG_OUTPUTS, FLAG_STATES, FLAG_SUMMARY, NSTATS
 from drivetrain.compiled.output import emit_start
-from drivetrain.compiled.steps import initial_step
 from drivetrain.compiled.summary import min_spacing
 
 __all__ = [
-    "auto_segment",
     "batch",
-    "dopri5_segment",
     "evaluate_jac",
     "evaluate_outputs",
     "evaluate_rhs",
-    "rosenbrock_segment",
     "run",
     "segment_is_stiff",
 ]
-
-
-@njit(error_model="numpy", _nrt=False)
-def _stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats):
-    # The rule of method "auto" at (t, x): (stiff, rho, expected step).  Counts the
-    # evaluations of f and of the Jacobian in stats.
-    rhs(system, t, x, p, q, W[0])
-    _, hacc = initial_step(system, t, x, p, q, W[0], hmax, rtol, atol, 5.0, W[1], W[2], stats)
-    jac(system, t, x, p, q, J)
-    stats[0] += 1.0
-    stats[1] += 1.0
-    rho = spectral_radius(system, J, B, C)
-    h = min(hmax, hacc)
-    return rho * h > STIFFNESS_LIMIT, rho, h
-
-
-# One segment [a, b] by each method, all with the same arguments; ``(status, k)``
-# as :func:`dopri5.segment`.  The largest step is the segment's length.
-
-
-@njit(error_model="numpy", inline="always")
-def dopri5_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
-                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
-    """One segment by Dormand-Prince 5(4) (J, M, B and piv unused)."""
-    return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a, max_steps,
-                          W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
-
-
-@njit(error_model="numpy", inline="always")
-def rosenbrock_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M,
-                       B, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
-    """One segment by RODAS4 (B unused), counted in stats[4]."""
-    stats[4] += 1.0
-    return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a,
-                              max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
-                              t_from, dtmin, stats)
-
-
-@njit(error_model="numpy", inline="always")
-def auto_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
-                 piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
-    """One segment by RODAS4 where the stiffness test at its start says stiff, else DOPRI5."""
-    hmax = b - a
-    stiff, _, _ = _stiffness(system, a, x, p, q, hmax, rtol, atol, W, J, M, B, stats)
-    if stiff:
-        stats[4] += 1.0
-        return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
-                                  max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
-                                  t_from, dtmin, stats)
-    return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-                          W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
 
 
 @njit(error_model="numpy", inline="always")
@@ -123,7 +63,7 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
     ----------
     system : SystemHandle
     segment : function
-        The method's segment function (:func:`dopri5_segment`, ...).
+        The method's segment function (``method_segment`` of its module).
     x0 : array, shape (nx,)
         Initial state at tb[0].
     P : array, shape (nseg, np)
@@ -221,7 +161,7 @@ def segment_is_stiff(system, t, x, p, hmax, rtol, atol):
     stats = np.zeros(NSTATS)
     q = np.empty(max(n_derived(system), 1))
     derive(system, p, q)
-    return _stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats)
+    return stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats)
 
 
 @njit(error_model="numpy")

@@ -28,7 +28,7 @@ from drivetrain.compiled.output import emit_step
 from drivetrain.compiled.steps import UROUND, initial_step
 from drivetrain.compiled.tableaus import RODAS4
 
-__all__ = ["segment"]
+__all__ = ["method_segment", "segment"]
 
 GAMMA = RODAS4["GAMMA"]
 C2, C3, C4 = RODAS4["C2"], RODAS4["C3"], RODAS4["C4"]
@@ -249,3 +249,14 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             reject = True
             stats[3] += 1.0
         h = hnew
+
+
+@njit(error_model="numpy", inline="always")
+def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
+                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+    """:func:`segment` with the arguments every method's segment function takes
+    (:mod:`drivetrain.compiled.integrators`; B unused), the largest step the
+    segment's length; counted in stats[4]."""
+    stats[4] += 1.0
+    return segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a, max_steps, W, J,
+                   M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)

@@ -18,6 +18,7 @@ from drivetrain.simulation.simulate import simulate
 from drivetrain.simulation.solvers import (
     SCIPY_METHODS,
     Auto,
+    Compiled,
     Dopri5,
     Rosenbrock,
     Scipy,
@@ -27,6 +28,7 @@ from drivetrain.simulation.solvers import (
 
 __all__ = [
     "Auto",
+    "Compiled",
     "Dopri5",
     "Rosenbrock",
     "Scipy",

@@ -11,6 +11,9 @@
 * :class:`Dopri5`, :class:`Rosenbrock`, :class:`Auto` -- the compiled kernels
   (numba, :mod:`drivetrain.compiled`): Dormand-Prince 5(4), the Rosenbrock method
   RODAS4 (stiff), or the choice between the two at every segment by a stiffness test.
+  Each is a :class:`Compiled` solver of a method of
+  :data:`drivetrain.compiled.layout.METHODS`; a method added there is
+  ``Compiled(name)`` and its name, without a class of its own.
 
 A solver may also be named by a string (:func:`solver_of`): a scipy method,
 ``"dopri5"`` or ``"rosenbrock"``; ``"auto"`` is the default of each entry point
@@ -20,13 +23,16 @@ A solver may also be named by a string (:func:`solver_of`): a scipy method,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import partial
 
+from drivetrain.compiled.layout import METHODS
 from drivetrain.errors import ParameterError
 
 __all__ = [
     "Solver",
     "Scipy",
+    "Compiled",
     "Dopri5",
     "Rosenbrock",
     "Auto",
@@ -107,35 +113,58 @@ class Scipy(Solver):
 
 
 @dataclass(frozen=True)
-class Dopri5(Solver):
+class Compiled(Solver):
+    """A compiled kernel (:mod:`drivetrain.compiled`) with one of its methods.
+
+    Parameters
+    ----------
+    method : str
+        One of :data:`drivetrain.compiled.layout.METHODS`.
+    """
+
+    method: str = "auto"
+    compiled = True
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ParameterError(
+                f"Compiled method = {self.method!r}; allowed: {', '.join(METHODS)}"
+            )
+
+    @property
+    def name(self) -> str:
+        return self.method
+
+
+@dataclass(frozen=True)
+class Dopri5(Compiled):
     """The compiled Dormand-Prince 5(4) method with dense output (explicit)."""
 
-    name = "dopri5"
-    compiled = True
+    method: str = field(default="dopri5", init=False, repr=False)
 
 
 @dataclass(frozen=True)
-class Rosenbrock(Solver):
+class Rosenbrock(Compiled):
     """The compiled Rosenbrock method RODAS4 with the model's exact Jacobian (stiff)."""
 
-    name = "rosenbrock"
-    compiled = True
+    method: str = field(default="rosenbrock", init=False, repr=False)
 
 
 @dataclass(frozen=True)
-class Auto(Solver):
+class Auto(Compiled):
     """The compiled kernels, Dormand-Prince or RODAS4 chosen at the start of every
-    segment by the stiffness test of :mod:`drivetrain.compiled.integrators`."""
+    segment by the stiffness test of :mod:`drivetrain.compiled.auto`."""
 
-    name = "auto"
-    compiled = True
+    method: str = field(default="auto", init=False, repr=False)
 
 
-#: The compiled solvers by name.
-COMPILED_SOLVERS = {"dopri5": Dopri5, "rosenbrock": Rosenbrock, "auto": Auto}
+_NAMED = {cls().method: cls for cls in (Dopri5, Rosenbrock, Auto)}
+
+#: The compiled solvers by name: the class of each method, or :class:`Compiled`.
+COMPILED_SOLVERS = {m: _NAMED.get(m, partial(Compiled, m)) for m in METHODS}
 
 #: The names :func:`solver_of` takes for a single run (``"auto"`` is scipy's).
-SOLVER_NAMES = (*SCIPY_METHODS, "dopri5", "rosenbrock")
+SOLVER_NAMES = (*SCIPY_METHODS, *(m for m in METHODS if m not in SCIPY_METHODS))
 
 
 def solver_of(spec, *, what: str = "solver", compiled_only: bool = False) -> Solver:
@@ -145,7 +174,8 @@ def solver_of(spec, *, what: str = "solver", compiled_only: bool = False) -> Sol
     ----------
     spec : Solver or str
         A solver, or a name: one of :data:`SCIPY_METHODS` (``"auto"`` is
-        ``Scipy("auto")``), ``"dopri5"`` or ``"rosenbrock"``.
+        ``Scipy("auto")``) or of the compiled methods, ``"dopri5"`` or
+        ``"rosenbrock"`` (:data:`COMPILED_SOLVERS`).
     what : str
         The parameter's name in error messages.
     compiled_only : bool
@@ -170,6 +200,7 @@ def solver_of(spec, *, what: str = "solver", compiled_only: bool = False) -> Sol
             return Scipy(spec)
     names = COMPILED_SOLVERS if compiled_only else SOLVER_NAMES
     raise ParameterError(
-        f"{what} = {spec!r}; allowed: a Solver (Scipy, Dopri5, Rosenbrock, Auto) or one of "
+        f"{what} = {spec!r}; allowed: a Solver (Scipy, Dopri5, Rosenbrock, Auto, Compiled) "
+        "or one of "
         f"{', '.join(names)}"
     )
