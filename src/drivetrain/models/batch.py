@@ -35,13 +35,18 @@ def _derive_entries(matrices: list[sp.Matrix], params: list[sp.Symbol]) -> Matri
     One ``lambdify`` of the list of all entries costs about as much as one of a
     single entry (most of its time is fixed), and prints each entry as its own
     expression, so the values are those of one function per entry.  Its source is
-    kept so that a later process can run it without linearising and printing again.
+    kept so that a later process can run it without linearising and printing again;
+    it names every function by its module (``numpy.sqrt``), so that it runs with only
+    those modules bound (:class:`~drivetrain.models.numeric.MatrixEntries`).
     """
+    from sympy.printing.numpy import NumPyPrinter
+
     entries = [_entries(m) for m in matrices]
     flat = [m[i, j] for m, ent in zip(matrices, entries, strict=True) for i, j in ent]
     source = None
     if flat:
-        source = inspect.getsource(sp.lambdify(params, flat, "numpy"))
+        printer = NumPyPrinter({"fully_qualified_modules": True, "inline": True})
+        source = inspect.getsource(sp.lambdify(params, flat, "numpy", printer=printer))
     return MatrixEntries(entries, [m.shape for m in matrices], source)
 
 

@@ -11,8 +11,7 @@ from the stored data alone (:mod:`drivetrain.sweep.plan`) without importing symp
 
 from __future__ import annotations
 
-import builtins
-import dis
+import functools
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
@@ -23,28 +22,16 @@ from drivetrain.parameters import parameter_info
 __all__ = ["BatchNumerics", "MatrixEntries"]
 
 
-def _compile(source: str):
-    """The function of a source from ``lambdify(..., "numpy")``.
+#: The modules the printed entries name their functions by (``numpy.sqrt``,
+#: ``functools.reduce`` of a Min or Max).
+_NAMESPACE = {"numpy": np, "functools": functools}
 
-    lambdify runs it in ``import numpy; from numpy import *; from numpy.linalg
-    import *`` (the star imports load numpy's lazy submodules, a few hundredths of a
-    second); only the global names the function reads are bound here, from the
-    same modules in the same order of precedence.
-    """
-    namespace: dict = {"numpy": np}
+
+def _compile(source: str):
+    """The function of a source printed by :func:`drivetrain.models.batch._derive_entries`."""
+    namespace = dict(_NAMESPACE)
     exec(compile(source, "<drivetrain-batch>", "exec"), namespace)  # noqa: S102
-    f = namespace["_lambdifygenerated"]
-    for ins in dis.get_instructions(f):
-        name = ins.argval
-        if ins.opname != "LOAD_GLOBAL" or name in namespace or hasattr(builtins, name):
-            continue
-        if name in getattr(np.linalg, "__all__", ()):
-            namespace[name] = getattr(np.linalg, name)
-        elif name in getattr(np, "__all__", ()):
-            namespace[name] = getattr(np, name)
-        else:
-            raise NameError(f"name {name!r} of the cached source is not defined")
-    return f
+    return namespace["_lambdifygenerated"]
 
 
 class MatrixEntries:
@@ -59,7 +46,8 @@ class MatrixEntries:
         Shape of each matrix.
     source : str or None
         Source of a ``lambdify(params, [entries...], "numpy")`` function of the
-        parameter columns; None when every matrix is zero.
+        parameter columns, its functions named by their modules (``numpy.sqrt``);
+        None when every matrix is zero.
     """
 
     def __init__(self, entries, shapes, source: str | None):
