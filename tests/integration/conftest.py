@@ -22,9 +22,15 @@ def app_server():
     lines: queue.Queue[str] = queue.Queue()
     threading.Thread(target=lambda: [lines.put(line) for line in proc.stderr], daemon=True).start()
     try:
-        # the first start in a new cache directory compiles the model's kernel
+        # the first start in a new cache directory compiles the model's kernels, and
+        # says so first
         line = lines.get(timeout=120)
+        notices = []
+        while line.startswith("drivetrain app: compiling"):
+            notices.append(line)
+            line = lines.get(timeout=120)
         assert line.startswith("drivetrain app: serving http://127.0.0.1:"), line
+        proc.notices = notices
         yield line.split()[3]
     finally:
         proc.terminate()

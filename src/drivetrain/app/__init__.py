@@ -10,8 +10,8 @@ from drivetrain.app.study import Request, Study
 __all__ = ["Request", "Study", "create_app"]
 
 
-def create_app(study):
+def create_app(study, notify=None):
     """The Flask application of a study (:func:`drivetrain.app.page.create_app`)."""
     from drivetrain.app.page import create_app as create
 
-    return create(study)
+    return create(study, notify)

@@ -128,12 +128,15 @@ def _page_context(study: Study, default: Request) -> dict:
     }
 
 
-def create_app(study: Study):
+def create_app(study: Study, notify=None):
     """The Flask application of a study: the page and its JSON API.
 
     Parameters
     ----------
     study : Study
+    notify : callable, optional
+        Called with one line of text before the kernels are compiled, where they
+        are (the first start in a cache directory).
 
     Returns
     -------
@@ -171,6 +174,11 @@ def create_app(study: Study):
         return baseline_for(key, part)
 
     # compiles the structure's kernels before the first page asks
+    if notify is not None:
+        names = study.kernels_to_compile(default)
+        if names:
+            notify(f"compiling the simulation kernels of {' and '.join(names)} once for this "
+                   "cache directory (15-40 s; later starts load the machine code from it)")
     result = baseline_of(default, "response")
     if result is not None:
         result_metrics(result, default.maneuver)  # the rigid-body trend's kernel too

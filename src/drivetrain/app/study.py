@@ -302,6 +302,22 @@ class Study:
         params = self._vehicle(req.vehicle)
         return params.with_overrides(req.overrides) if req.overrides else params
 
+    def kernels_to_compile(self, req: Request) -> list[str]:
+        """Names of the models whose compiled kernels a request's tip-in needs and that
+        numba has not compiled into the cache yet: the request's model, and the rigid
+        model whose response is the trend of the metrics (``[]`` on scipy's solver)."""
+        if _solver() != "dopri5" or req.lash:
+            return []
+        from drivetrain.models.model import DrivelineModel
+        from drivetrain.sweep.kernel import model_kernel
+
+        model = self.model_of(req)
+        models = [model]
+        if model.name != "rigid":
+            models.append(DrivelineModel("rigid", model.vehicle, model.gear))
+        return [m.name for m in models
+                if model_kernel(m).system.needs_compiling("batch_dopri5")]
+
     def model_of(self, req: Request):
         """The linear model of a request (its equations are derived once per structure)."""
         from drivetrain.models import build_model

@@ -28,6 +28,8 @@ def add_parser(sub):
 
 
 def run(args) -> int:
+    import sys
+
     from drivetrain.errors import ParameterError
 
     if not 0 <= args.port <= 65535:
@@ -42,7 +44,8 @@ def run(args) -> int:
     from drivetrain.cli.common import parse_sets
 
     study = Study(args.model, args.vehicle, args.gear, parse_sets(args.set))
-    app = create_app(study)
+    app = create_app(study, notify=lambda line: print(f"drivetrain app: {line}",
+                                                      file=sys.stderr, flush=True))
     serve(app, args.host, args.port, open_browser=not args.no_open)
     return 0
 

@@ -92,3 +92,19 @@ def test_the_time_plot_draws_the_run_thinned_and_the_baseline_beside(study):
     assert drawn == {"vehicle_acceleration", "engine_speed", "clutch_twist",
                      "driveshaft_twist", "engine_torque", "clutch_torque",
                      "driveshaft_torque"}
+
+
+def test_the_kernels_a_first_start_compiles_are_named(monkeypatch, tmp_path):
+    # a cache directory of its own: numba has compiled nothing into it
+    from drivetrain import cache
+
+    monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(tmp_path / "cache"))
+    cache.forget()
+    try:
+        study = Study()
+        default = study.request({})
+        assert study.kernels_to_compile(default) == ["clutch-driveshaft", "rigid"]
+        # a run with lash is the regime loop's: no kernel
+        assert study.kernels_to_compile(study.request({"lash": "driveshaft=0.05"})) == []
+    finally:
+        cache.forget()
