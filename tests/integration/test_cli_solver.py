@@ -58,3 +58,24 @@ def test_metrics_take_the_solver_too(capsys):
     got = json.loads(text)["metrics"]
     for key in ("first_peak_acceleration", "time_to_first_peak", "overshoot_ratio"):
         assert got[key] == pytest.approx(ref[key], rel=1e-4), key
+
+
+def test_a_kernel_about_to_be_compiled_is_announced(tmp_path, capsys, monkeypatch):
+    from drivetrain.compiled.system import CompiledSystem
+
+    asked = []
+
+    def needs_compiling(self, name):
+        asked.append(name)
+        return True  # as in a new cache directory
+
+    monkeypatch.setattr(CompiledSystem, "needs_compiling", needs_compiling)
+    code, _, err = run(["metrics", "--solver", "dopri5"], capsys)
+    assert code == 0 and asked == ["batch_dopri5"]
+    assert ("drivetrain metrics: compiling the dopri5 kernel once for this model "
+            "structure") in err
+    # scipy's solvers compile nothing, and a model with regimes runs on them: neither
+    # asks, nor says anything
+    for args in (["simulate"], ["simulate", "--lash", "driveshaft=0.05"]):
+        code, _, err = run([*args, "--out", str(tmp_path / "s.csv")], capsys)
+        assert code == 0 and "compiling" not in err and asked == ["batch_dopri5"]

@@ -160,7 +160,8 @@ def _simulate(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
 
-    if has_nonlinear_elements(args):
+    regimes = has_nonlinear_elements(args)
+    if regimes:
         model = nonlinear_model_from_args(args)
     elif str(args.model).endswith(".toml"):
         # a custom chain is built every time; its kernel comes from its equations
@@ -169,15 +170,35 @@ def _simulate(args, maneuver):
         model = model_from_args(args)
     else:
         model = numeric_model_from_args(args)
-    progress = SimulationProgress(f"drivetrain {getattr(args, 'command', 'simulate')}",
-                                  args.t_end)
+    command = f"drivetrain {getattr(args, 'command', 'simulate')}"
+    controller = controller_from_args(args)
+    if not regimes and controller is None and not maneuver.needs_clutch_slip:
+        _announce_compiling(command, model, args.solver)
+    progress = SimulationProgress(command, args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
-                          progress=progress, controller=controller_from_args(args),
-                          solver=args.solver)
+                          progress=progress, controller=controller, solver=args.solver)
     finally:
         progress.close()
     return model, result
+
+
+def _announce_compiling(command: str, model, solver_name: str) -> None:
+    """One line on stderr where a compiled solver's kernel of a model without regimes
+    is about to be compiled (the first run of its structure in a cache directory)."""
+    import sys
+
+    from drivetrain.simulation.solvers import solver_of
+
+    solver = solver_of(solver_name)
+    if not solver.compiled:
+        return
+    from drivetrain.sweep.kernel import model_kernel
+
+    if model_kernel(model).system.needs_compiling(f"batch_{solver.name}"):
+        print(f"{command}: compiling the {solver.name} kernel once for this model structure "
+              "(10-20 s; later runs of it load the machine code from the cache)",
+              file=sys.stderr, flush=True)
 
 
 def json_number(v):
