@@ -25,6 +25,7 @@ _SOURCES = {
     "ModelSpec": "library",
     "assemble_model": "library",
     "model_chain": "library",
+    "Model": "interface",
     "ENGINE_TORQUE": "model",
     "DrivelineModel": "model",
     "SteadyState": "steady",

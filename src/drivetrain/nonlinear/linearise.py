@@ -174,6 +174,9 @@ def linearise(
         state_names=tuple(rm.state_names),
         input_names=tuple(in_values),
         output_names=tuple(outputs),
+        state_units=tuple(rm.state_units[n] for n in rm.state_names),
+        input_units=("N m",) * len(in_values),
+        output_units=tuple(rm.signals[o].unit for o in outputs),
         state_components=comp,
         operating_point={**point, **in_values},
     )

@@ -101,6 +101,44 @@ class NonlinearModel:
         # build time
         self._phase_plans(None)
 
+    # -- what every model has (drivetrain.models.Model) ---------------------------------
+    @property
+    def state_names(self) -> list[str]:
+        """States of the first clutch phase (the structure of steady motion and of
+        ``initial_state``) in order."""
+        return list(self.compiled(self.phases[0]).state_names)
+
+    @property
+    def state_units(self) -> dict[str, str]:
+        """SI unit of each state of :attr:`state_names`."""
+        return dict(self.compiled(self.phases[0]).plan.state_units)
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """The outputs of the first clutch phase's structure, in order."""
+        return tuple(self.compiled(self.phases[0]).plan.model_outputs)
+
+    @property
+    def signals(self) -> dict:
+        """What each output of :attr:`output_names` is (unit, meaning)."""
+        return dict(self.compiled(self.phases[0]).plan.signals)
+
+    def state_space(
+        self,
+        outputs=("vehicle_speed", "vehicle_acceleration"),
+        *,
+        vehicle_speed: float | None = None,
+    ):
+        """The state-space model in the regimes of steady motion at `vehicle_speed`
+        [m/s] (default 5 m/s): :meth:`linearise` there, its ``state_space``.
+
+        Each non-linear law is replaced by its law in the regime of the steady state
+        (lash on the flank that carries the torque, a spring stage); the pulsating
+        part of the engine torque is left out.
+        """
+        speed = 5.0 if vehicle_speed is None else vehicle_speed
+        return self.linearise(vehicle_speed=speed, outputs=outputs).state_space
+
     # -- structure ------------------------------------------------------------------------
     @property
     def phases(self) -> tuple[ClutchPhase, ...]:

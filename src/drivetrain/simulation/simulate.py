@@ -185,8 +185,9 @@ def simulate(
 
     Parameters
     ----------
-    model : DrivelineModel, NumericModel or NonlinearModel
-        The driveline (see :func:`drivetrain.models.build_model`).
+    model : Model
+        The driveline (:class:`drivetrain.models.Model`: see
+        :func:`drivetrain.models.build_model`), with regimes or without.
     maneuver : Maneuver, optional
         Default :class:`TipIn` at 100 % throttle at 1 s. A
         :class:`~drivetrain.simulation.Launch` starts from rest with the clutch open.
