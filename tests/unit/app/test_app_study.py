@@ -94,17 +94,25 @@ def test_the_time_plot_draws_the_run_thinned_and_the_baseline_beside(study):
                      "driveshaft_torque"}
 
 
-def test_the_kernels_a_first_start_compiles_are_named(monkeypatch, tmp_path):
-    # a cache directory of its own: numba has compiled nothing into it
-    from drivetrain import cache
+def test_the_kernels_a_first_start_compiles_are_named(study, monkeypatch):
+    from drivetrain.compiled.system import CompiledSystem
 
-    monkeypatch.setenv("DRIVETRAIN_CACHE_DIR", str(tmp_path / "cache"))
-    cache.forget()
-    try:
-        study = Study()
-        default = study.request({})
-        assert study.kernels_to_compile(default) == ["clutch-driveshaft", "rigid"]
-        # a run with lash is the regime loop's: no kernel
-        assert study.kernels_to_compile(study.request({"lash": "driveshaft=0.05"})) == []
-    finally:
-        cache.forget()
+    asked = []
+    compiled = {"value": False}
+
+    def needs_compiling(self, name):
+        asked.append(name)
+        return not compiled["value"]
+
+    monkeypatch.setattr(CompiledSystem, "needs_compiling", needs_compiling)
+    default = study.request({})
+    # a new cache directory: the model's kernel and the rigid model's (the metrics'
+    # trend), both the batch kernel a compiled run is one variant of
+    assert study.kernels_to_compile(default) == ["clutch-driveshaft", "rigid"]
+    assert asked == ["batch_dopri5", "batch_dopri5"]
+    compiled["value"] = True
+    assert study.kernels_to_compile(default) == []
+    # a run with lash is the regime loop's: no kernel is asked about
+    asked.clear()
+    assert study.kernels_to_compile(study.request({"lash": "driveshaft=0.05"})) == []
+    assert asked == []
