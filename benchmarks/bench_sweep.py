@@ -395,7 +395,8 @@ def run(args, cache: str) -> None:
           f"whole run of a 1-variant sweep {t_cli_tiny:.2f} s, so about "
           f"{t_cli - t_cli_tiny:.2f} s of the {t_cli:.2f} s are the {nv - 1} further variants")
     print(f"compilation (fresh cache): code generation {t_generate:.2f} s, batch kernel "
-          f"{t_compile_batch:.2f} s, single-run kernel {t_compile_single:.2f} s; "
+          f"{t_compile_batch:.2f} s, then a single run (a batch of one: nothing "
+          f"more to compile) {t_compile_single:.2f} s; "
           f"numba cache misses {misses}")
     print(f"same structure, other gear and values: kernel shared {all(shared)}, "
           f"new compilations {misses_after - misses}")

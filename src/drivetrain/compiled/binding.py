@@ -18,7 +18,7 @@ a value by the address of its Python object, and a compiled function that holds
 such an address cannot be cached on disk; nor is the type of a jitted function
 the same in two processes.  The numba type of a handle is its key (the module
 name, a hash of the module's source), so the kernels that the generated module
-binds (``run_dopri5 = ...`` calling :func:`drivetrain.compiled.integrators.run`)
+binds (``batch_dopri5 = ...`` calling :func:`drivetrain.compiled.integrators.batch`)
 are cached next to the module, and a later process loads them without compiling.
 (A jitted function passed to an inlined function, as the drivers take a method's
 segment function, is no value at run time: inlined, it is a direct call.)

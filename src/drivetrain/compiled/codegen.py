@@ -16,8 +16,8 @@ The generated module holds only what is specific to the system:
   kernel module ``HAS_TIME`` and ``SYSTEM``, the module's handle
   (:class:`drivetrain.compiled.binding.SystemHandle`);
 - the kernels callers use, each one line that binds an integrator of
-  :mod:`drivetrain.compiled.integrators` to ``SYSTEM``: ``run_<method>``,
-  ``batch_<method>``, ``segment_is_stiff``, and ``rhs``, ``outputs``, ``jac``
+  :mod:`drivetrain.compiled.integrators` to ``SYSTEM``: ``batch_<method>``
+  (a single run is a batch of one), ``segment_is_stiff``, and ``rhs``, ``outputs``, ``jac``
   (``(t, x, p, out)``).  numba compiles each with the
   integrator specialised to this system and caches it next to the module.
 
@@ -543,7 +543,6 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True,
 
 
 # The kernels of a generated module: (name, arguments, integrator call).
-_RUN_ARGS = "x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, stats"
 _BATCH_ARGS = "X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, status, stats"
 
 
@@ -552,7 +551,6 @@ def _bindings() -> list[str]:
     kernels = []
     for method in METHODS:
         marker = f"_method_{method}.method_segment"
-        kernels.append((f"run_{method}", _RUN_ARGS, f"run(SYSTEM, {marker}, {_RUN_ARGS})"))
         kernels.append((f"batch_{method}", _BATCH_ARGS,
                         f"batch(SYSTEM, {marker}, {_BATCH_ARGS})"))
     kernels += [

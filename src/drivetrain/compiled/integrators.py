@@ -1,9 +1,9 @@
 """Drivers of the integrators: one variant, batches of variants, the stiffness test.
 
 A generated kernel module binds these to its system (``SYSTEM``) under the names
-that :class:`drivetrain.compiled.system.CompiledSystem` calls: ``run_<method>``
-(:func:`run`), ``batch_<method>`` (:func:`batch`), ``segment_is_stiff`` and
-``rhs``, ``outputs``, ``jac``.
+that :class:`drivetrain.compiled.system.CompiledSystem` calls: ``batch_<method>``
+(:func:`batch`, which runs :func:`run` for each variant; a single run is a batch of
+one), ``segment_is_stiff`` and ``rhs``, ``outputs``, ``jac``.
 
 A manoeuvre is a sequence of segments with their own parameter vectors; each
 segment starts with a fresh step-size estimate.  Conventions:

@@ -49,7 +49,7 @@ NSUMMARY = len(SUMMARY_FIELDS)
 #: Integration methods of the compiled kernels. Each is the module of this package of
 #: its name, whose ``method_segment`` integrates one segment with the arguments of
 #: every method (:mod:`drivetrain.compiled.integrators`); a generated kernel module
-#: has ``run_<method>`` and ``batch_<method>`` for each.
+#: has ``batch_<method>`` for each.
 METHODS = ("dopri5", "rosenbrock", "auto")
 
 #: Boundary of the stability region of Dormand-Prince 5(4) on the negative real

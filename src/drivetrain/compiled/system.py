@@ -539,7 +539,8 @@ class CompiledSystem:
         method: str = "dopri5",
         max_steps: int = 200_000,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Integrate one variant over all segments.
+        """Integrate one variant over all segments (one variant of the batch kernel,
+        :meth:`simulate_batch`).
 
         Parameters
         ----------
@@ -580,21 +581,23 @@ class CompiledSystem:
         x0 = np.ascontiguousarray(x0, dtype=np.float64)
         if x0.shape != (self.n_states,) or not np.all(np.isfinite(x0)):
             raise ParameterError(f"x0 must be {self.n_states} finite values; got shape {x0.shape}")
-        X = np.empty((to.size, self.n_states))
-        Y = np.empty((to.size, self.n_outputs))
-        S = np.empty((1, NSUMMARY))
-        stats = np.zeros(NSTATS)
-        name = f"run_{method}"
+        # one variant of the batch kernel: the machine code a batch of this system runs
+        X = np.empty((1, to.size, self.n_states))
+        Y = np.empty((1, to.size, self.n_outputs))
+        S = np.empty((1, max(len(self.monitor_names), 1), NSUMMARY))
+        status = np.zeros(1, dtype=np.int64)
+        stats = np.zeros((1, NSTATS))
+        name = f"batch_{method}"
         try:
-            status = self._kernel(name)(
-                x0, P, tb, to, rtol, atol, max_steps, X, Y, S, FLAG_STATES | FLAG_OUTPUTS,
-                float(tb[0]), stats,
+            self._kernel(name)(
+                x0[None, :], P[None], tb, to, rtol, atol, max_steps, X, Y, S,
+                FLAG_STATES | FLAG_OUTPUTS, float(tb[0]), status, stats,
             )
         finally:
             self._called(name)
-        if status != 0:
-            raise self._error(int(status), stats, tb)
-        return to, X, Y
+        if status[0] != 0:
+            raise self._error(int(status[0]), stats[0], tb)
+        return to, X[0], Y[0]
 
     def simulate_batch(
         self,

@@ -50,9 +50,10 @@ def _kernel_source() -> str:
 def test_generated_kernels_bind_each_method_by_its_module(method):
     src = _kernel_source()
     assert f"from drivetrain.compiled import {method} as _method_{method}" in src
-    for kind in ("run", "batch"):
-        assert f"def {kind}_{method}(" in src
-        assert f"_integrators.{kind}(SYSTEM, _method_{method}.method_segment," in src
+    assert f"def batch_{method}(" in src
+    assert f"_integrators.batch(SYSTEM, _method_{method}.method_segment," in src
+    # a single run is a batch of one: no second kernel per method
+    assert f"def run_{method}(" not in src
 
 
 @pytest.mark.parametrize("method", METHODS)
