@@ -1,4 +1,5 @@
-"""The command line reaches the non-linear models: --lash, launch, metrics, campbell."""
+"""The command line reaches the non-linear models: --lash, launch, metrics, campbell,
+modes and bode."""
 
 import json
 
@@ -100,10 +101,47 @@ def test_campbell_json_plot_and_text(tmp_path, capsys):
     assert rc == 0 and "orders 3, 6, 9" in out
 
 
+def test_modes_with_lash_in_contact_are_the_linear_modes(capsys):
+    # the lash's contact is as stiff as the driveshaft by default: the same modes
+    rc, out, _ = run_command(capsys, "modes", "--json", "--lash", "driveshaft=0.05")
+    assert rc == 0
+    lash = json.loads(out)
+    rc, out, _ = run_command(capsys, "modes", "--json")
+    plain = json.loads(out)
+    assert lash["regimes"] == {"driveshaft_lash": "positive_contact"}
+    assert "regimes" not in plain
+    assert [m["name"] for m in lash["modes"]] == [m["name"] for m in plain["modes"]]
+    assert_allclose([m["natural_frequency_hz"] for m in lash["modes"]],
+                    [m["natural_frequency_hz"] for m in plain["modes"]], rtol=1e-9)
+    rc, out, _ = run_command(capsys, "modes", "--lash", "driveshaft=0.05")
+    assert rc == 0 and "regimes: driveshaft_lash positive_contact" in out
+
+
+def test_gearbox_lash_splits_the_gearbox_into_two_inertias_and_a_contact(capsys):
+    rc, out, _ = run_command(capsys, "modes", "--json", "--lash", "gearbox=0.03")
+    assert rc == 0
+    doc = json.loads(out)
+    assert doc["regimes"] == {"gearbox_lash": "positive_contact"}
+    assert len(doc["modes"]) == len(build_model().state_names) + 2
+
+
+def test_bode_with_lash_in_contact_is_the_linear_bode(tmp_path, capsys):
+    lash, plain = tmp_path / "lash.csv", tmp_path / "plain.csv"
+    assert run_command(capsys, "bode", "--points", "50", "--csv", str(lash), "--lash",
+                       "driveshaft=0.05")[0] == 0
+    assert run_command(capsys, "bode", "--points", "50", "--csv", str(plain))[0] == 0
+    a = np.genfromtxt(lash, delimiter=",", names=True)
+    b = np.genfromtxt(plain, delimiter=",", names=True)
+    assert a.dtype.names == b.dtype.names
+    for name in a.dtype.names:
+        assert_allclose(a[name], b[name], rtol=1e-7, atol=1e-9, err_msg=name)
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
         (["simulate", "--lash", "axle=0.1"], "not a lash location"),
+        (["modes", "--lash", "axle=0.1"], "not a lash location"),
         (["simulate", "--lash", "gearbox"], "expected NAME=RAD"),
         (["simulate", "--lash", "gearbox=-1"], ">= 0 rad"),
         (["campbell", "--rpm-min", "3000", "--rpm-max", "2000"], "--rpm-min"),

@@ -13,6 +13,7 @@ from drivetrain.cli.common import (
     model_from_args,
     output_error,
 )
+from drivetrain.cli.metrics_cmd import add_lash_option
 from drivetrain.errors import ParameterError
 from drivetrain.figures import save_figure
 from drivetrain.linear import frequency_response, transfer_function
@@ -30,6 +31,7 @@ def add_parser(sub):
         "say so too).",
     )
     add_model_options(p)
+    add_lash_option(p, linearised=True)
     p.add_argument("--csv", default=None, metavar="FILE.csv", help="write magnitude and phase CSV")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="write the Bode plot")
     p.add_argument(
@@ -51,8 +53,16 @@ def run(args) -> int:
         )
     check_output(args.csv, "--csv", CSV)
     check_output(args.plot, "--plot", FIGURE)
-    model = model_from_args(args)
-    ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
+    if args.lash:
+        from drivetrain.cli.metrics_cmd import linearisable_model_from_args
+
+        model = linearisable_model_from_args(args)
+        # the driveline's own input: a slipping clutch's torque is no design input
+        ss = model.state_space(("vehicle_speed", "vehicle_acceleration")).select(
+            inputs="engine_torque")
+    else:
+        model = model_from_args(args)
+        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
     omega = 2 * np.pi * np.logspace(-2, 2, args.points)
     fr = frequency_response(ss, omega)
     if args.csv:

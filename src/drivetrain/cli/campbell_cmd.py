@@ -14,7 +14,7 @@ from drivetrain.cli.common import (
     output_error,
     parse_sets,
 )
-from drivetrain.cli.metrics_cmd import parse_lash
+from drivetrain.cli.metrics_cmd import add_lash_option, parse_lash
 from drivetrain.errors import ParameterError
 from drivetrain.figures import save_figure
 
@@ -29,13 +29,7 @@ def add_parser(sub):
         "regime every lash is in there) and cross its modes with the engine-order lines.",
     )
     add_model_options(p)
-    p.add_argument(
-        "--lash",
-        action="append",
-        default=[],
-        metavar="NAME=RAD",
-        help="lash in gearbox, final_drive or driveshaft (repeatable); linearised in contact",
-    )
+    add_lash_option(p, linearised=True)
     p.add_argument(
         "--cylinders",
         type=int,

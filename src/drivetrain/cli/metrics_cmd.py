@@ -18,6 +18,8 @@ __all__ = [
     "add_parser",
     "run",
     "add_nonlinear_options",
+    "add_lash_option",
+    "linearisable_model_from_args",
     "has_nonlinear_elements",
     "parse_lash",
     "nonlinear_model_from_args",
@@ -51,15 +53,35 @@ def parse_lash(items: list[str]) -> dict[str, float]:
     return out
 
 
-def add_nonlinear_options(p) -> None:
-    """--lash, --clutch-slip, --clamp-force, --antijerk-gain, --antijerk-tau."""
+def add_lash_option(p, linearised: bool = False) -> None:
+    """--lash NAME=RAD (repeatable); `linearised` for a command that linearises in the
+    regime of steady motion."""
     p.add_argument(
         "--lash",
         action="append",
         default=[],
         metavar="NAME=RAD",
-        help="lash (total free play, rad) in gearbox, final_drive or driveshaft (repeatable)",
+        help="lash (total free play, rad) in gearbox, final_drive or driveshaft (repeatable)"
+        + ("; linearised in the regime of steady motion (lash in contact)"
+           if linearised else ""),
     )
+
+
+def linearisable_model_from_args(args):
+    """The model of a command that analyses a state space: with its ``--lash``, a model
+    with regimes (its state space is its linearisation in the regimes of steady
+    motion); without, the model's numeric system (no sympy where its plan is stored)."""
+    if args.lash:
+        from drivetrain.models import build_model
+
+        return build_model(args.model, args.vehicle, args.gear, parse_sets(args.set) or None,
+                           lash=parse_lash(args.lash))
+    return numeric_model_from_args(args)
+
+
+def add_nonlinear_options(p) -> None:
+    """--lash, --clutch-slip, --clamp-force, --antijerk-gain, --antijerk-tau."""
+    add_lash_option(p)
     p.add_argument(
         "--clutch-slip",
         action="store_true",

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import json
 
-from drivetrain.cli.common import add_model_options, numeric_model_from_args
+from drivetrain.cli.common import add_model_options
+from drivetrain.cli.metrics_cmd import add_lash_option, linearisable_model_from_args
 
 __all__ = ["add_parser", "run", "modes_document"]
 
@@ -19,6 +20,7 @@ def add_parser(sub):
         "of it (clutch, driveshaft, final_drive).",
     )
     add_model_options(p)
+    add_lash_option(p, linearised=True)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument(
         "--shapes",
@@ -33,8 +35,9 @@ def modes_document(model, *, shapes: bool = False) -> dict:
 
     Parameters
     ----------
-    model : DrivelineModel or NumericModel
-        The model (anything with ``name`` and ``state_space``).
+    model : Model
+        The model (:class:`drivetrain.models.Model`: anything with ``name`` and
+        ``state_space``).
     shapes : bool
         Also list each mode's dominant states and components.
     """
@@ -44,6 +47,9 @@ def modes_document(model, *, shapes: bool = False) -> dict:
     # compare mode shapes by stored energy, not by the states' mixed units
     energy = mode_shapes(model.state_space(energy_coordinates=True))
     doc = {"model": model.name, **result.to_json_dict()}
+    regimes = _regimes(model)
+    if regimes:
+        doc["regimes"] = regimes
     for entry, name in zip(doc["modes"], mode_names(energy), strict=True):
         entry["name"] = name
     if shapes:
@@ -55,10 +61,18 @@ def modes_document(model, *, shapes: bool = False) -> dict:
     return doc
 
 
+def _regimes(model) -> dict[str, str]:
+    """The regime of every element of a model with regimes at steady motion at 5 m/s
+    (where its state space is taken), else {}."""
+    if not getattr(model, "elements", ()):
+        return {}
+    return model.steady_regimes(5.0)
+
+
 def run(args) -> int:
     from drivetrain.linear import mode_names, mode_shapes, modes
 
-    model = numeric_model_from_args(args)
+    model = linearisable_model_from_args(args)
     if args.json:
         print(json.dumps(modes_document(model, shapes=args.shapes), indent=2))
         return 0
@@ -67,6 +81,9 @@ def run(args) -> int:
     shapes = mode_shapes(model.state_space(energy_coordinates=True))
     names = mode_names(shapes)
     print(f"{model.name}, gear {model.gear}")
+    regimes = _regimes(model)
+    if regimes:
+        print("  regimes: " + ", ".join(f"{k} {v}" for k, v in regimes.items()))
     header, rule, *rows = result.table().split("\n")
     print(f"{header}  Mode")
     print(rule + "-" * 12)

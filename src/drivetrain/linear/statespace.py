@@ -8,7 +8,7 @@ The driveline chapter, Section 6.5.4, Eqs. (6.50) and (6.51).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
@@ -204,6 +204,35 @@ class StateSpace:
             else tuple(self.output_units[i] for i in rows),
             state_components=self.state_components,
             operating_point=self.operating_point,
+        )
+
+    def in_energy_coordinates(self, weights: ArrayLike) -> StateSpace:
+        """The same system in states z = sqrt(w) x, whose stored energy is sum(z**2).
+
+        Parameters
+        ----------
+        weights : array_like, shape (n,)
+            Energy weight w_i > 0 of each state, stored energy sum(w_i x_i**2)
+            [J per squared state unit].
+
+        Returns
+        -------
+        StateSpace
+            A' = S A S^-1, B' = S B, C' = C S^-1 with S = diag(sqrt(w)); the states
+            keep their names, their unit is sqrt(J) (no SI unit given). The fair basis
+            for comparing mode shapes, whose states have mixed units otherwise.
+        """
+        w = np.asarray(weights, dtype=float)
+        if w.shape != (self.n_states,) or not np.all(np.isfinite(w)) or np.any(w <= 0):
+            raise ParameterError(
+                f"weights must be {self.n_states} finite numbers > 0; got {weights!r}")
+        scale = np.sqrt(w)
+        return replace(
+            self,
+            A=(scale[:, None] * self.A) / scale[None, :],
+            B=scale[:, None] * self.B,
+            C=self.C / scale[None, :],
+            state_units=None,
         )
 
     # ------------------------------------------------------- python-control

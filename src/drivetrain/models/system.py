@@ -336,23 +336,17 @@ class NumericModel:
             x0, te = np.zeros(self.n_states), 0.0
         cols = [self.plan.outputs.index(o) for o in outputs]
         _, _, A, B, C, D = self._linearised(x0, te, cols)
-        if energy_coordinates:
-            scale = np.sqrt(self.energy_weights)
-            A = (scale[:, None] * A) / scale[None, :]
-            B = scale[:, None] * B
-            C = C / scale[None, :]
-        return StateSpace(
+        ss = StateSpace(
             A, B, C, D,
             state_names=tuple(self.plan.state_names),
             input_names=("engine_torque",),
             output_names=tuple(outputs),
-            # energy coordinates are scaled states, of unit sqrt(J)
-            state_units=None if energy_coordinates else tuple(
-                self.plan.state_units[s] for s in self.plan.state_names),
+            state_units=tuple(self.plan.state_units[s] for s in self.plan.state_names),
             input_units=("N m",),
             output_units=tuple(self.plan.signals[o].unit for o in outputs),
             state_components=dict(self.plan.state_components),
         )
+        return ss.in_energy_coordinates(self.energy_weights) if energy_coordinates else ss
 
     def __repr__(self) -> str:
         return (f"NumericModel({self.name!r}, vehicle={self.vehicle.name!r}, gear={self.gear}, "

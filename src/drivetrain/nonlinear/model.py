@@ -128,16 +128,24 @@ class NonlinearModel:
         outputs=("vehicle_speed", "vehicle_acceleration"),
         *,
         vehicle_speed: float | None = None,
+        energy_coordinates: bool = False,
     ):
         """The state-space model in the regimes of steady motion at `vehicle_speed`
         [m/s] (default 5 m/s): :meth:`linearise` there, its ``state_space``.
 
         Each non-linear law is replaced by its law in the regime of the steady state
         (lash on the flank that carries the torque, a spring stage); the pulsating
-        part of the engine torque is left out.
+        part of the engine torque is left out. With `energy_coordinates` the states
+        are scaled by the energy weights of the springs and inertias in those regimes
+        (:meth:`drivetrain.linear.StateSpace.in_energy_coordinates`).
         """
         speed = 5.0 if vehicle_speed is None else vehicle_speed
-        return self.linearise(vehicle_speed=speed, outputs=outputs).state_space
+        lin = self.linearise(vehicle_speed=speed, outputs=outputs)
+        if not energy_coordinates:
+            return lin.state_space
+        regimes = {el.label: lin.regimes[el.label] for el in self.elements}
+        weights = self.phase_model(lin.phase, regimes, pulsation=False).energy_weights()
+        return lin.state_space.in_energy_coordinates(weights)
 
     # -- structure ------------------------------------------------------------------------
     @property
