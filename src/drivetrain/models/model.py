@@ -462,20 +462,31 @@ def signal_outputs(
 
 # outputs of a split axle as the straight-ahead models name them: (name, the two
 # side outputs, their mean rather than their sum, quantity, meaning)
-_AXLE_OUTPUTS = (
-    ("driveshaft_twist", ("driveshaft_left_twist", "driveshaft_right_twist"), True, ANGLE,
-     "mean twist of the left and right driveshafts"),
-    ("driveshaft_torque", ("driveshaft_left_torque", "driveshaft_right_torque"), False, TORQUE,
-     "torque of the left and right driveshafts together"),
-    ("wheel_speed", ("wheel_speedL", "wheel_speedR"), True, ANGULAR_SPEED,
-     "mean speed of the left and right wheels"),
+# Each split shaft's pair of signals, <shaft>_left_<kind> and <shaft>_right_<kind>,
+# gives the axle's <shaft>_<kind>: (kind, mean of the two or their sum, quantity, meaning)
+_SHAFT_PAIRS = (
+    ("twist", True, ANGLE, "mean twist of the left and right {shaft}s"),
+    ("torque", False, TORQUE, "torque of the left and right {shaft}s together"),
 )
+# the wheels' signals carry the side in a suffix, whatever the wheel is called
+_WHEEL_PAIR = ("wheel_speed", ("wheel_speedL", "wheel_speedR"), ANGULAR_SPEED,
+               "mean speed of the left and right wheels")
 
 
 def _add_axle_outputs(out: dict, sigs: dict) -> None:
-    """Add the axle's driveshaft twist and torque and wheel speed from the two sides'."""
-    for name, (left, right), mean, quantity, meaning in _AXLE_OUTPUTS:
-        if left in out and right in out:
+    """Add each split shaft's twist (mean) and torque (sum) and the wheel speed (mean)
+    from the two sides' signals."""
+    pairs = []
+    for kind, mean, quantity, meaning in _SHAFT_PAIRS:
+        tail = f"_left_{kind}"
+        for left in [n for n in out if n.endswith(tail)]:
+            shaft = left[: -len(tail)]
+            pairs.append((f"{shaft}_{kind}", left, f"{shaft}_right_{kind}", mean, quantity,
+                          meaning.format(shaft=shaft)))
+    name, (left, right), quantity, meaning = _WHEEL_PAIR
+    pairs.append((name, left, right, True, quantity, meaning))
+    for name, left, right, mean, quantity, meaning in pairs:
+        if left in out and right in out and name not in out:
             total = out[left] + out[right]
             out[name] = total / 2 if mean else total
             sigs[name] = Signal(name, quantity, meaning)

@@ -93,6 +93,27 @@ def test_split_chain_from_toml_with_every_compliance_is_the_full_model(tmp_path)
     assert_allclose(got.natural_frequency, ref.natural_frequency, rtol=1e-10)
 
 
+def test_a_split_shaft_of_any_name_gives_the_axles_twist_and_torque():
+    model = build_custom_model(
+        [ComponentSpec("engine"), ComponentSpec("clutch"), ComponentSpec("gearbox"),
+         ComponentSpec("final_drive", {"split": True}),
+         ComponentSpec("shaft", {"role": "drive"}, name="halfshaft"), ComponentSpec("wheel"),
+         ComponentSpec("vehicle")],
+        vehicle="textbook", name="halfshafts")
+    out, sigs = model.outputs, model.signals
+    assert out["halfshaft_twist"] == (out["halfshaft_left_twist"]
+                                      + out["halfshaft_right_twist"]) / 2
+    assert out["halfshaft_torque"] == out["halfshaft_left_torque"] + out["halfshaft_right_torque"]
+    assert (sigs["halfshaft_twist"].unit, sigs["halfshaft_torque"].unit) == ("rad", "N m")
+    assert sigs["halfshaft_twist"].meaning == "mean twist of the left and right halfshafts"
+    assert "driveshaft_twist" not in out
+    # the axle's steady torque: each side carries half, the pair all of it
+    steady = model.steady_state(5.0).outputs
+    reference = build_model("full").steady_state(5.0).outputs
+    assert steady["halfshaft_torque"] == pytest.approx(reference["driveshaft_torque"],
+                                                        rel=1e-9)
+
+
 def test_lash_after_the_split_is_placed_once_per_side():
     """The full model's driveshaft lash: one elasto-backlash per side, its contact values
     half the shaft's and its width the whole free play."""
