@@ -142,6 +142,8 @@ def test_bode_with_lash_in_contact_is_the_linear_bode(tmp_path, capsys):
     [
         (["simulate", "--lash", "axle=0.1"], "not a lash location"),
         (["modes", "--lash", "axle=0.1"], "not a lash location"),
+        (["modes", "--model", "chain.toml", "--lash", "driveshaft=0.05"],
+         "model 'chain.toml' is a custom driveline: lash"),
         (["simulate", "--lash", "gearbox"], "expected NAME=RAD"),
         (["simulate", "--lash", "gearbox=-1"], ">= 0 rad"),
         (["campbell", "--rpm-min", "3000", "--rpm-max", "2000"], "--rpm-min"),

@@ -759,6 +759,14 @@ def build_with_elements(
     pulsation : EnginePulsation, optional
         Firing-order harmonics of the engine torque.
     """
+    if str(name).endswith(".toml"):
+        from drivetrain.models.specs import MODEL_NAMES
+
+        raise ParameterError(
+            f"model {name!r} is a custom driveline: lash, clutch friction, damper "
+            f"springs and pulsation are added to the named models ({', '.join(MODEL_NAMES)}) "
+            "only"
+        )
     model_spec(name)
     params = load_vehicle(vehicle) if isinstance(vehicle, str) else vehicle
     if overrides:
