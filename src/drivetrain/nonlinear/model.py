@@ -135,11 +135,21 @@ class NonlinearModel:
 
         Each non-linear law is replaced by its law in the regime of the steady state
         (lash on the flank that carries the torque, a spring stage); the pulsating
-        part of the engine torque is left out. With `energy_coordinates` the states
-        are scaled by the energy weights of the springs and inertias in those regimes
+        part of the engine torque and the crank angle are left out. With
+        `energy_coordinates` the states are scaled by the energy weights of the
+        springs and inertias in those regimes
         (:meth:`drivetrain.linear.StateSpace.in_energy_coordinates`).
         """
         speed = 5.0 if vehicle_speed is None else vehicle_speed
+        if self.phases[0] is ClutchPhase.LOCKED:
+            # the locked structure with each law of its steady regime is a linear model
+            # of its own, whose numeric system the steady state already solved
+            # (sympy-free where its plan is stored); the clutch's slipping structure
+            # needs the symbolic linearisation, with the friction torque as an input
+            regimes = self.steady_regimes(speed)
+            num = self._regime_model({el.label: regimes[el.label] for el in self.elements})
+            return num.state_space(outputs, vehicle_speed=speed,
+                                   energy_coordinates=energy_coordinates)
         lin = self.linearise(vehicle_speed=speed, outputs=outputs)
         if not energy_coordinates:
             return lin.state_space

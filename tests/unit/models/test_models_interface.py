@@ -62,3 +62,17 @@ def test_a_stiffer_contact_stiffens_the_shuffle_mode():
     # the same as the linear model with the driveshaft that stiff
     stiffer_shaft = build_model(overrides={"driveshaft.stiffness": 4 * k})
     assert_allclose(_eigenvalues(stiff), _eigenvalues(stiffer_shaft), rtol=1e-10)
+
+
+@pytest.mark.parametrize("lash", [{"driveshaft": 0.05}, {"gearbox": 0.03},
+                                  {"final_drive": 0.02, "driveshaft": 0.04}])
+def test_a_regime_models_state_space_is_its_symbolic_linearisation(lash):
+    # state_space runs the numeric system of the regime's linear model; the symbolic
+    # linearisation in the same regimes is the independent route
+    model = build_model(lash=lash)
+    for speed in (5.0, 20.0):
+        fast = model.state_space(vehicle_speed=speed)
+        symbolic = model.linearise(vehicle_speed=speed).state_space
+        assert fast.state_names == symbolic.state_names
+        for got, ref in ((fast.A, symbolic.A), (fast.B, symbolic.B), (fast.C, symbolic.C)):
+            assert_allclose(got, ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))
