@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivetrain.linear import CampbellResult, campbell
-from drivetrain.nonlinear.linearise import linearise
 from drivetrain.nonlinear.model import NonlinearModel
 from drivetrain.nonlinear.pulsation import firing_orders
 
@@ -117,9 +116,8 @@ def campbell_diagram(
 
     def at(speed_rpm: float):
         v = speed_rpm * np.pi / 30.0 * r_w / n
-        lin = linearise(model, vehicle_speed=v)
-        regimes.append(lin.regimes)
-        return lin.state_space
+        regimes.append(model.steady_regimes(v))
+        return model.state_space(vehicle_speed=v)
 
     result = campbell(at, speeds_rpm, orders)
     return CampbellDiagram(result, tuple(regimes), model.name)
