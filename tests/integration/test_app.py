@@ -85,12 +85,17 @@ def test_api_launch_is_the_cli_launch(app_server, tmp_path, capsys):
                         atol=1e-6 * np.max(np.abs(values)), err_msg=name)
 
 
-def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys):
-    status, doc = get(app_server, "/api/modes", {"clutch.stiffness": 800, "gear": 2})
+@pytest.mark.parametrize("query, options", [
+    ({"clutch.stiffness": 800, "gear": 2}, ["--set", "clutch.stiffness=800", "--gear", "2"]),
+    # lash: the modes in the regime of steady motion, gearbox lash two states more
+    ({"lash": "gearbox=0.03"}, ["--lash", "gearbox=0.03"]),
+])
+def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys, query, options):
+    status, doc = get(app_server, "/api/modes", query)
     assert status == 200
-    rc, out, _ = run_command(capsys, "modes", "--json", "--set", "clutch.stiffness=800",
-                             "--gear", "2")
+    rc, out, _ = run_command(capsys, "modes", "--json", *options)
     expected = json.loads(out)
+    assert doc.get("regimes") == expected.get("regimes")
     assert doc["model"] == expected["model"]
     assert [m["name"] for m in doc["modes"]] == [m["name"] for m in expected["modes"]]
     for got, want in zip(doc["modes"], expected["modes"], strict=True):

@@ -319,10 +319,12 @@ class Study:
                 if model_kernel(m).system.needs_compiling("batch_dopri5")]
 
     def model_of(self, req: Request):
-        """The linear model of a request (its equations are derived once per structure)."""
+        """The model of a request: with its lash a model with regimes (analysed in the
+        regimes of steady motion), else the linear model (its equations are derived
+        once per structure)."""
         from drivetrain.models import build_model
 
-        return build_model(req.model, self.parameters(req), req.gear)
+        return build_model(req.model, self.parameters(req), req.gear, lash=req.lash or None)
 
     # -- computations ---------------------------------------------------------------
     def simulate(self, req: Request):
@@ -334,14 +336,9 @@ class Study:
         from drivetrain.simulation import simulate
 
         maneuver = maneuver_from_args(req.args())
-        if req.lash:
-            from drivetrain.models import build_model
-
-            model = build_model(req.model, self.parameters(req), req.gear,
-                                lash=req.lash)
-            return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL)
         model = self.model_of(req)
-        solver = "auto" if maneuver.needs_clutch_slip else _solver()
+        # regime switching runs on scipy's solvers
+        solver = "auto" if req.lash or maneuver.needs_clutch_slip else _solver()
         return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
                                solver=solver)
 
