@@ -5,6 +5,9 @@ the model, its structures and their generated functions exist already):
 
 * tip-in with driveshaft lash (``clutch-driveshaft`` 3 % downhill, 0.05 rad, 3 s):
   the lash crosses its gap and rattles, every change a restart of the integration;
+  on scipy's LSODA, and in the compiled kernel with the events located in its step
+  loop (``solver="dopri5"``; its compilation, once per cache directory, is not in
+  the row: the warm-up run does it);
 * the same with the anti-jerk controller (feedback and demand shaping);
 * a launch with clutch stick-slip (``clutch-driveshaft``, 2 s): slipping, lock-up,
   a change of structure.
@@ -57,6 +60,8 @@ def main() -> None:
     rows = [
         ("linear tip-in (baseline)", lambda: simulate(linear, tip, t_end=3.0)),
         ("tip-in with driveshaft lash", lambda: simulate(lash, tip, t_end=3.0)),
+        ("same, compiled dopri5",
+         lambda: simulate(lash, tip, t_end=3.0, solver="dopri5")),
         ("same, anti-jerk controller",
          lambda: simulate(lash, tip, t_end=3.0, controller=ctrl)),
         ("launch, clutch stick-slip", lambda: simulate(clutch, Launch(), t_end=2.0)),

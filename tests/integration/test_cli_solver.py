@@ -40,13 +40,26 @@ def test_each_solver_gives_the_same_response(solver, method, tmp_path, capsys):
         assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
 
 
-def test_a_model_with_regimes_refuses_a_compiled_solver(tmp_path, capsys):
-    out = tmp_path / "lash.csv"
-    code, _, err = run(["simulate", "--lash", "driveshaft=0.05", "--solver", "dopri5",
-                        "--out", str(out)], capsys)
+def test_a_model_with_lash_runs_on_a_compiled_solver(tmp_path, capsys):
+    ref, out = tmp_path / "lsoda.csv", tmp_path / "dopri5.csv"
+    for path, solver in ((ref, "LSODA"), (out, "dopri5")):
+        code, text, _ = run(["simulate", "--lash", "driveshaft=0.05", "--solver", solver,
+                             "--rtol", "1e-9", "--json", "--out", str(path)], capsys)
+        assert code == 0 and json.loads(text)["method"] == solver
+    a, b = pd.read_csv(ref), pd.read_csv(out)
+    assert list(a.columns) == list(b.columns)
+    for col in a.columns[1:]:
+        scale = np.max(np.abs(a[col])) or 1.0
+        assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
+
+
+def test_a_slipping_clutch_refuses_a_compiled_solver(tmp_path, capsys):
+    out = tmp_path / "launch.csv"
+    code, _, err = run(["simulate", "--maneuver", "launch", "--v0", "0", "--solver",
+                        "dopri5", "--out", str(out)], capsys)
     assert code == 2
     assert err.count("\n") == 1 and "Traceback" not in err
-    assert "a model with regimes" in err and "LSODA, Radau, BDF" in err
+    assert "the compiled solvers run lash" in err and "LSODA, Radau, BDF" in err
     assert not out.exists()
 
 
@@ -74,8 +87,7 @@ def test_a_kernel_about_to_be_compiled_is_announced(tmp_path, capsys, monkeypatc
     assert code == 0 and asked == ["batch_dopri5"]
     assert ("drivetrain metrics: compiling the dopri5 kernel once for this model "
             "structure") in err
-    # scipy's solvers compile nothing, and a model with regimes runs on them: neither
-    # asks, nor says anything
+    # scipy's solvers compile nothing: they neither ask nor say anything
     for args in (["simulate"], ["simulate", "--lash", "driveshaft=0.05"]):
         code, _, err = run([*args, "--out", str(tmp_path / "s.csv")], capsys)
         assert code == 0 and "compiling" not in err and asked == ["batch_dopri5"]

@@ -194,8 +194,8 @@ def _simulate(args, maneuver):
         model = numeric_model_from_args(args)
     command = f"drivetrain {getattr(args, 'command', 'simulate')}"
     controller = controller_from_args(args)
-    if not regimes and controller is None and not maneuver.needs_clutch_slip:
-        _announce_compiling(command, model, args.solver)
+    if controller is None and not maneuver.needs_clutch_slip:
+        _announce_compiling(command, model, args.solver, regimes)
     progress = SimulationProgress(command, args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
@@ -205,19 +205,25 @@ def _simulate(args, maneuver):
     return model, result
 
 
-def _announce_compiling(command: str, model, solver_name: str) -> None:
-    """One line on stderr where a compiled solver's kernel of a model without regimes
-    is about to be compiled (the first run of its structure in a cache directory)."""
+def _announce_compiling(command: str, model, solver_name: str, regimes: bool) -> None:
+    """One line on stderr where a compiled solver's kernel is about to be compiled (the
+    first run of its structure in a cache directory): the batch kernel a run of a
+    linear model is one variant of, or the kernel with regime events of a model with
+    lash (a slipping clutch refuses a compiled solver)."""
     import sys
 
     from drivetrain.simulation.solvers import solver_of
 
     solver = solver_of(solver_name)
-    if not solver.compiled:
+    if not solver.compiled or getattr(model, "clutch_friction", None) is not None:
         return
-    from drivetrain.sweep.kernel import model_kernel
+    if regimes:
+        system, kernel = model.kernel(), f"events_{solver.name}"
+    else:
+        from drivetrain.sweep.kernel import model_kernel
 
-    if model_kernel(model).system.needs_compiling(f"batch_{solver.name}"):
+        system, kernel = model_kernel(model).system, f"batch_{solver.name}"
+    if system.needs_compiling(kernel):
         print(f"{command}: compiling the {solver.name} kernel once for this model structure "
               "(10-20 s; later runs of it load the machine code from the cache)",
               file=sys.stderr, flush=True)

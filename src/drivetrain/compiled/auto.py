@@ -8,10 +8,11 @@ be limited by stability rather than accuracy, and the segment runs with RODAS4.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from drivetrain.compiled import dopri5, rosenbrock
-from drivetrain.compiled.binding import jac, rhs
+from drivetrain.compiled.binding import jac, n_states, rhs
 from drivetrain.compiled.layout import STIFFNESS_LIMIT
 from drivetrain.compiled.linalg import spectral_radius
 from drivetrain.compiled.steps import initial_step
@@ -36,17 +37,23 @@ def stiffness(system, t, x, p, q, hmax, rtol, atol, W, J, B, C, stats):
 
 
 @njit(error_model="numpy", inline="always")
-def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
-                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, XT, TH,
+                   YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER):
     """One segment by RODAS4 where the test at its start says stiff, else by DOPRI5
     (the arguments every method's segment function takes,
-    :mod:`drivetrain.compiled.integrators`)."""
+    :mod:`drivetrain.compiled.integrators`); the matrices of the test and of RODAS4
+    are the segment's own."""
+    nx = n_states(system)
+    J = np.empty((nx, nx))
+    M = np.empty((nx, nx))
+    B = np.empty((nx, nx))
+    piv = np.empty(nx, np.int64)
     hmax = b - a
     stiff, _, _ = stiffness(system, a, x, p, q, hmax, rtol, atol, W, J, M, B, stats)
     if stiff:
         stats[4] += 1.0
         return rosenbrock.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax,
                                   max_steps, W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
-                                  t_from, dtmin, stats)
+                                  t_from, dtmin, stats, EV, ER)
     return dopri5.segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-                          W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+                          W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER)

@@ -544,6 +544,7 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True,
 
 # The kernels of a generated module: (name, arguments, integrator call).
 _BATCH_ARGS = "X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from, status, stats"
+_EVENTS_ARGS = "x0, P, tb, tout, rtol, atol, max_steps, X, Y, flags, stats, EV, R"
 
 
 def _bindings() -> list[str]:
@@ -553,6 +554,9 @@ def _bindings() -> list[str]:
         marker = f"_method_{method}.method_segment"
         kernels.append((f"batch_{method}", _BATCH_ARGS,
                         f"batch(SYSTEM, {marker}, {_BATCH_ARGS})"))
+        # one run with regime events (a model with lash): compiled where it is called
+        kernels.append((f"events_{method}", _EVENTS_ARGS,
+                        f"events(SYSTEM, {marker}, {_EVENTS_ARGS})"))
     kernels += [
         ("segment_is_stiff", "t, x, p, hmax, rtol, atol",
          "segment_is_stiff(SYSTEM, t, x, p, hmax, rtol, atol)"),

@@ -25,6 +25,7 @@ import math
 from numba import njit
 
 from drivetrain.compiled.binding import n_states, rhs
+from drivetrain.compiled.events import EVENT, crossings, earliest
 from drivetrain.compiled.output import emit_step
 from drivetrain.compiled.steps import UROUND, initial_step
 from drivetrain.compiled.tableaus import DOPRI5
@@ -176,7 +177,7 @@ def dense_coefficients(system, h, x, W):
 # Without reference counting: the parts of a step take views of W.
 @njit(error_model="numpy", _nrt=False)
 def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-            W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+            W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER):
     """Integrate one variant over the segment [a, b] and write its grid points.
 
     Parameters
@@ -202,11 +203,17 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
         Output arrays and settings of :func:`drivetrain.compiled.output.emit_step`.
     stats : array, shape (NSTATS,)
         Counters of the run (updated).
+    EV, ER
+        The regime events (:mod:`drivetrain.compiled.events`): the event table, or
+        None for a run without events, and the time and row of the one that ends the
+        segment.
 
     Returns
     -------
     status : int
-        0, or the failure code (1 too many steps, 2 step underflow, 3 not finite).
+        0, :data:`~drivetrain.compiled.events.EVENT` (x holds the state at the
+        event, ER its time and row), or the failure code (1 too many steps, 2 step
+        underflow, 3 not finite).
     k : int
         First grid point not written yet.
     """
@@ -257,10 +264,24 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             log_facold_beta = BETA * max(lerr, LOG_1EM4)
             stats[2] += 1.0
             tlim = tn if last else min(tn, b_below)
+            th = 2.0
+            # None in a batch kernel: numba drops the branch, events and all
+            if EV is not None:
+                if crossings(system, EV, x, xn):
+                    dense_coefficients(system, h, x, W)
+                    th = earliest(system, EV, ER, t, h, x, W[9], W[10], W[11], W[12])
+                    if th <= 1.0:
+                        tlim = min(tlim, ER[0])
             if k < tout.shape[0] and tout[k] <= tlim:
                 dense_coefficients(system, h, x, W)
                 k = emit_step(system, tout, k, tlim, t, 1.0 / h, x, W[9], W[10], W[11],
                               W[12], p, q, AC, XT, TH, YM, X, Y, S, SW, flags, t_from, dtmin)
+            if th <= 1.0:
+                # the state at the event, from the step's polynomial
+                for i in range(nx):
+                    x[i] = x[i] + th * (W[9, i] + th * (W[10, i] + th * (W[11, i]
+                                                                           + th * W[12, i])))
+                return EVENT, k
             for i in range(nx):
                 k1[i] = k7[i]
                 x[i] = xn[i]
@@ -280,10 +301,10 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
 
 
 @njit(error_model="numpy", inline="always")
-def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
-                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, XT, TH,
+                   YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER):
     """:func:`segment` with the arguments every method's segment function takes
-    (:mod:`drivetrain.compiled.integrators`; J, M, B and piv unused), the largest
-    step the segment's length."""
+    (:mod:`drivetrain.compiled.integrators`), the largest step the segment's
+    length."""
     return segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a, max_steps,
-                   W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+                   W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER)

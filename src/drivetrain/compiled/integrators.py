@@ -40,12 +40,20 @@ from drivetrain.compiled.binding import (
     rhs,
 )
 from drivetrain.compiled.dense import CHUNK
-from drivetrain.compiled.layout import FLAG_OUTPUTS, FLAG_STATES, FLAG_SUMMARY, NSTATS
+from drivetrain.compiled.events import EVENT, record_event
+from drivetrain.compiled.layout import (
+    FLAG_OUTPUTS,
+    FLAG_STATES,
+    FLAG_SUMMARY,
+    NSTATS,
+    NSUMMARY,
+)
 from drivetrain.compiled.output import emit_start
 from drivetrain.compiled.summary import min_spacing
 
 __all__ = [
     "batch",
+    "events",
     "evaluate_jac",
     "evaluate_outputs",
     "evaluate_rhs",
@@ -56,7 +64,7 @@ __all__ = [
 
 @njit(error_model="numpy", inline="always")
 def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags, t_from,
-        stats):
+        stats, EV, R):
     """Integrate one variant over all segments.
 
     Parameters
@@ -86,21 +94,23 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
         Start of the first-cycle search [s].
     stats : array, shape (NSTATS,)
         Counters of the run (written).
+    EV : array, shape (nev, 3), or None
+        Event table (state index, boundary, watched direction), updated as events
+        fire; None without events (a batch: numba then compiles no event code).
+    R : array, shape (max_events, 3), or None
+        Record of the events: time [s], row of EV and the direction it crossed in;
+        stats[7] counts them.
 
     Returns
     -------
     int
         Status: 0, or the failure code; stats[5] and stats[6] hold the time and
-        segment of a failure.
+        segment of a failure (6: more than max_events events).
     """
     nx = n_states(system)
     nmon = max(n_monitors(system), 1)
     nseg = P.shape[0]
     W = np.empty((17, nx))
-    J = np.empty((nx, nx))
-    M = np.empty((nx, nx))
-    B = np.empty((nx, nx))
-    piv = np.empty(nx, np.int64)
     SW = np.zeros((nmon, 5))
     AC = np.empty((nmon, 6))
     dtmin = min_spacing(tout) if monitors_affine(system) and flags == FLAG_SUMMARY else 0.0
@@ -113,6 +123,7 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
         x[i] = x0[i]
     for i in range(NSTATS):
         stats[i] = 0.0
+    ER = np.empty(2)  # written before it is read
     k = np.int64(0)  # not a literal: emit_start is compiled once, for int64
     for s in range(nseg):
         a = tb[s]
@@ -120,9 +131,20 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
         p = P[s]
         derive(system, p, q)
         k = emit_start(system, tout, k, a, x, p, q, XT, YM, X, Y, S, SW, flags, t_from)
-        status, k = segment(system, a, b, x, p, q, tout, k, s == nseg - 1, rtol, atol,
-                            max_steps, W, J, M, B, piv, XT, TH, YM, X, Y, S, SW, AC, flags,
-                            t_from, dtmin, stats)
+        while True:
+            # at most 30 arguments: a longer call is one with *args, which numba
+            # cannot inline
+            status, k = segment(system, a, b, x, p, q, tout, k, s == nseg - 1, rtol, atol,
+                                max_steps, W, XT, TH, YM, X, Y, S, SW, AC, flags, t_from,
+                                dtmin, stats, EV, ER)
+            if status != EVENT:
+                break
+            status = record_event(EV, ER, R, x, stats)
+            if status != 0:
+                stats[5] = ER[0]
+                stats[6] = s
+                return status
+            a = ER[0]  # on from the event
         if status != 0:
             stats[6] = s
             return status
@@ -147,7 +169,17 @@ def batch(system, segment, X0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flag
         iy = v * ((flags & FLAG_OUTPUTS) >> 1)
         i_s = v * ((flags & FLAG_SUMMARY) >> 2)
         status[v] = run(system, segment, X0[v], P[v], tb, tout, rtol, atol, max_steps, X[ix],
-                        Y[iy], S[i_s], flags, t_from, stats[v])
+                        Y[iy], S[i_s], flags, t_from, stats[v], None, None)
+
+
+@njit(error_model="numpy", inline="always")
+def events(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, flags, stats, EV,
+           R):
+    """:func:`run` of one variant with regime events (the event table EV, the record
+    R), its states and outputs on the grid."""
+    S = np.empty((1, NSUMMARY))
+    return run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
+               tb[0], stats, EV, R)
 
 
 @njit(error_model="numpy")

@@ -8,7 +8,8 @@ arguments and size arrays before anything is compiled.
   monitored outputs (``SUMMARY_FIELDS``, the last axis of the summary array).
 - ``stats`` (length ``NSTATS``) of a run: function evaluations, Jacobian
   evaluations, accepted steps, rejected steps, segments integrated with the
-  Rosenbrock method, time of failure, segment of failure (and a spare slot).
+  Rosenbrock method, time of failure, segment of failure and the number of regime
+  events (:mod:`drivetrain.compiled.events`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ __all__ = [
     "NSUMMARY",
     "STIFFNESS_LIMIT",
     "SUMMARY_FIELDS",
+    "TOO_MANY_EVENTS",
 ]
 
 FLAG_STATES = 1
@@ -29,6 +31,9 @@ FLAG_OUTPUTS = 2
 FLAG_SUMMARY = 4
 
 NSTATS = 8
+
+#: Status of a run with more regime events than its record holds.
+TOO_MANY_EVENTS = 6
 
 #: Names of the summary figures, in the order of the last axis of the summary array.
 SUMMARY_FIELDS = (

@@ -15,6 +15,7 @@ STATUS_MESSAGES = {
     2: "step size underflow",
     3: "state not finite",
     4: "iteration matrix singular (Rosenbrock method)",
+    6: "more regime events than max_events (lash chatter?)",
 }
 
 

@@ -20,15 +20,17 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from drivetrain.compiled.binding import has_time, jac, n_states, rhs, tgrad
+from drivetrain.compiled.events import EVENT, crossings, earliest
 from drivetrain.compiled.linalg import lu_factor, lu_solve
 from drivetrain.compiled.output import emit_step
 from drivetrain.compiled.steps import UROUND, initial_step
 from drivetrain.compiled.tableaus import RODAS4
 
-__all__ = ["method_segment", "segment"]
+__all__ = ["hermite", "method_segment", "segment"]
 
 GAMMA = RODAS4["GAMMA"]
 C2, C3, C4 = RODAS4["C2"], RODAS4["C3"], RODAS4["C4"]
@@ -55,10 +57,23 @@ MAX_SINGULAR = 5
 MAX_NONFINITE = 40
 
 
+@njit(error_model="numpy", inline="always")
+def hermite(system, h, x, xn, f0, f1, hf, e2, e3):
+    """The step's cubic Hermite interpolant in the power basis: c1 = hf = h f0, c2 = e2,
+    c3 = e3 (c4 = 0)."""
+    for i in range(n_states(system)):
+        d = xn[i] - x[i]
+        g0 = h * f0[i]
+        g1 = h * f1[i]
+        e2[i] = 3.0 * d - 2.0 * g0 - g1
+        e3[i] = g0 + g1 - 2.0 * d
+        hf[i] = g0
+
+
 # Without reference counting: the parts of a step take views of W.
 @njit(error_model="numpy", _nrt=False)
 def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
-            W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+            W, J, M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER):
     """Integrate one variant over the segment [a, b] and write its grid points.
 
     The arguments are those of :func:`drivetrain.compiled.dopri5.segment`, with the
@@ -219,18 +234,23 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             rhs(system, tn, xn, p, q, f1)
             stats[0] += 1.0
             tlim = tn if last else min(tn, b_below)
+            th = 2.0
+            # None in a batch kernel: numba drops the branch, events and all
+            if EV is not None:
+                if crossings(system, EV, x, xn):
+                    hermite(system, h, x, xn, f0, f1, hf, e2, e3)
+                    th = earliest(system, EV, ER, t, h, x, hf, e2, e3, zero)
+                    if th <= 1.0:
+                        tlim = min(tlim, ER[0])
             if k < nt and tout[k] <= tlim:
-                # Cubic Hermite interpolant in the power basis (c1 = h f0, c4 = 0).
-                for i in range(nx):
-                    d = xn[i] - x[i]
-                    g0 = h * f0[i]
-                    g1 = h * f1[i]
-                    e2[i] = 3.0 * d - 2.0 * g0 - g1
-                    e3[i] = g0 + g1 - 2.0 * d
-                for i in range(nx):
-                    hf[i] = h * f0[i]
+                hermite(system, h, x, xn, f0, f1, hf, e2, e3)
                 k = emit_step(system, tout, k, tlim, t, 1.0 / h, x, hf, e2, e3, zero, p, q,
                               AC, XT, TH, YM, X, Y, S, SW, flags, t_from, dtmin)
+            if th <= 1.0:
+                # the state at the event, from the step's polynomial
+                for i in range(nx):
+                    x[i] = x[i] + th * (hf[i] + th * (e2[i] + th * e3[i]))
+                return EVENT, k
             for i in range(nx):
                 x[i] = xn[i]
                 f0[i] = f1[i]
@@ -252,11 +272,16 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
 
 
 @njit(error_model="numpy", inline="always")
-def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, J, M, B,
-                   piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats):
+def method_segment(system, a, b, x, p, q, tout, k, last, rtol, atol, max_steps, W, XT, TH,
+                   YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER):
     """:func:`segment` with the arguments every method's segment function takes
-    (:mod:`drivetrain.compiled.integrators`; B unused), the largest step the
-    segment's length; counted in stats[4]."""
+    (:mod:`drivetrain.compiled.integrators`), the largest step the segment's length;
+    counted in stats[4]. The Jacobian, the iteration matrix and its pivots are the
+    segment's own."""
+    nx = n_states(system)
+    J = np.empty((nx, nx))
+    M = np.empty((nx, nx))
+    piv = np.empty(nx, np.int64)
     stats[4] += 1.0
     return segment(system, a, b, x, p, q, tout, k, last, rtol, atol, b - a, max_steps, W, J,
-                   M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats)
+                   M, piv, XT, TH, YM, X, Y, S, SW, AC, flags, t_from, dtmin, stats, EV, ER)

@@ -521,11 +521,22 @@ class CompiledSystem:
             2: "; the solution may be singular or the tolerances too tight",
             3: "; check the parameters and initial state",
             4: "; check the Jacobian (a state without dynamics?)",
+            6: "; raise max_events or add contact damping",
         }.get(status, "")
         return SimulationError(
             f"simulation failed: {msg} at t={stats[5]:.9g} s in segment {seg} "
             f"[{tb[seg]:.9g}, {tb[seg + 1]:.9g}] s{hint}"
         )
+
+    def _one_variant(self, x0, p_segments, t_breaks, t_out, rtol, atol, max_steps, method):
+        """The checked arguments of a run of one variant."""
+        rtol, atol, max_steps = self._tolerances(rtol, atol, max_steps, method)
+        tb, to = self._grid(t_breaks, t_out)
+        P = self._params(p_segments, tb.size - 1, batch=False)
+        x0 = np.ascontiguousarray(x0, dtype=np.float64)
+        if x0.shape != (self.n_states,) or not np.all(np.isfinite(x0)):
+            raise ParameterError(f"x0 must be {self.n_states} finite values; got shape {x0.shape}")
+        return rtol, atol, max_steps, tb, to, P, x0
 
     # -- simulation -------------------------------------------------------------
     def simulate(
@@ -575,12 +586,8 @@ class CompiledSystem:
             If the integration fails (too many steps, step size underflow, state not
             finite, singular iteration matrix).
         """
-        rtol, atol, max_steps = self._tolerances(rtol, atol, max_steps, method)
-        tb, to = self._grid(t_breaks, t_out)
-        P = self._params(p_segments, tb.size - 1, batch=False)
-        x0 = np.ascontiguousarray(x0, dtype=np.float64)
-        if x0.shape != (self.n_states,) or not np.all(np.isfinite(x0)):
-            raise ParameterError(f"x0 must be {self.n_states} finite values; got shape {x0.shape}")
+        rtol, atol, max_steps, tb, to, P, x0 = self._one_variant(
+            x0, p_segments, t_breaks, t_out, rtol, atol, max_steps, method)
         # one variant of the batch kernel: the machine code a batch of this system runs
         X = np.empty((1, to.size, self.n_states))
         Y = np.empty((1, to.size, self.n_outputs))
@@ -598,6 +605,66 @@ class CompiledSystem:
         if status[0] != 0:
             raise self._error(int(status[0]), stats[0], tb)
         return to, X[0], Y[0]
+
+    def simulate_events(
+        self,
+        x0,
+        p_segments,
+        t_breaks,
+        t_out,
+        events,
+        rtol: float = 1e-6,
+        atol: float = 1e-9,
+        method: str = "dopri5",
+        max_steps: int = 200_000,
+        max_events: int = 5000,
+    ):
+        """Integrate one variant with regime events (:mod:`drivetrain.compiled.events`).
+
+        Parameters
+        ----------
+        x0, p_segments, t_breaks, t_out, rtol, atol, method, max_steps
+            As in :meth:`simulate`.
+        events : array_like, shape (nev, 3)
+            Per event: the index of the state, the boundary it crosses and the
+            direction watched first (+1: the state rising through the boundary, -1:
+            falling). After it fires an event is watched the other way.
+        max_events : int
+            Most events the run may record.
+
+        Returns
+        -------
+        t_out, X, Y : numpy.ndarray
+            As in :meth:`simulate`.
+        record : numpy.ndarray, shape (n, 3)
+            The events in order: time [s], row of `events` and the direction crossed.
+        steps : int
+            Accepted steps.
+
+        Raises
+        ------
+        SimulationError
+            As :meth:`simulate`, and for more than `max_events` events.
+        """
+        rtol, atol, max_steps, tb, to, P, x0 = self._one_variant(
+            x0, p_segments, t_breaks, t_out, rtol, atol, max_steps, method)
+        EV = np.array(events, dtype=np.float64).reshape(-1, 3)
+        if (np.any((EV[:, 0] < 0) | (EV[:, 0] >= self.n_states) | (EV[:, 0] % 1 != 0))
+                or not np.all(np.isin(EV[:, 2], (-1.0, 1.0))) or not np.all(np.isfinite(EV))):
+            raise ParameterError("events must be rows of (state index, finite boundary, +1 or -1)")
+        R = np.zeros((int(max_events), 3))
+        X = np.empty((to.size, self.n_states))
+        Y = np.empty((to.size, self.n_outputs))
+        stats = np.zeros(NSTATS)
+        name = f"events_{method}"
+        try:
+            status = self._kernel(name)(x0, P, tb, to, rtol, atol, max_steps, X, Y,
+                                        FLAG_STATES | FLAG_OUTPUTS, stats, EV, R)
+        finally:
+            self._called(name)
+        if status != 0:
+            raise self._error(int(status), stats, tb)
+        return to, X, Y, R[: int(stats[7])].copy(), int(stats[2])
 
     def simulate_batch(
         self,

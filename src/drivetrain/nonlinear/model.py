@@ -97,6 +97,7 @@ class NonlinearModel:
         self._plans: dict[tuple | None, tuple] = {}
         self._regime_models: dict[tuple, object] = {}
         self._compiled: dict[tuple, PhaseSystem] = {}
+        self._kernel = None
         # a structure without a stored plan is derived here, so that errors show at
         # build time
         self._phase_plans(None)
@@ -469,6 +470,23 @@ class NonlinearModel:
                             None if friction is None else friction.smoothing_speed)
             self._compiled[key] = c
         return c
+
+    def kernel(self):
+        """The compiled kernels of the locked structure, for a compiled solver (a model
+        without clutch friction): the system of its plan, derived on first use in a
+        process (sympy), its machine code kept in the cache directory
+        (:func:`drivetrain.nonlinear.numeric.phase_kernel`)."""
+        if self.clutch_friction is not None:
+            raise ModelError("a model with clutch friction has no compiled kernel: its "
+                             "clutch changes the structure")
+        if self._kernel is None:
+            from drivetrain.engine import EngineTorqueMap
+            from drivetrain.nonlinear.numeric import phase_kernel
+
+            self._kernel = phase_kernel(self.phase_model(ClutchPhase.LOCKED),
+                                        self.nonlinear_energy(), self.energy_layout,
+                                        EngineTorqueMap.from_vehicle(self.vehicle))
+        return self._kernel
 
     @property
     def energy_layout(self) -> tuple[list[str], list[str]]:

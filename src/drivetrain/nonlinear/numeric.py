@@ -36,7 +36,8 @@ from drivetrain.signals import Signal
 from drivetrain.simulation.maneuvers import Segment, TorqueMode
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["NonlinearPlan", "PhasePlan", "PhaseSystem", "phase_plan", "FRICTION_AMPLITUDE",
+__all__ = ["NonlinearPlan", "PhasePlan", "PhaseSystem", "phase_plan", "phase_kernel",
+           "FRICTION_AMPLITUDE",
            "SMOOTHING_PARAMETER", "STORED_ENERGY"]
 
 #: The input of the generated functions: the friction amplitude [N m].
@@ -143,39 +144,20 @@ class NonlinearPlan(PlanData):
     phases: dict[str, PhasePlan]
 
 
-def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
-               control=None) -> PhasePlan:
-    """Derive the plan of one structure (sympy: its equations, energy and laws).
-
-    Parameters
-    ----------
-    model : DrivelineModel
-        One structure (clutch phase) of a non-linear model.
-    nonlinear_energy : dict
-        C element name -> stored energy expression (see
-        :func:`drivetrain.nonlinear.energy.energy_expressions`).
-    layout : tuple of (list of str, list of str)
-        Source groups and dissipating groups of the model's quadrature states.
-    engine_map : EngineTorqueMap
-    smoothing_speed : float or None
-        The smooth friction law's eps [rad/s]; None for the exact law.
-    control : tuple or None
-        :attr:`AntiJerkController.structure` of the controller in the loop.
-
-    Raises
-    ------
-    ModelError
-        If the structure has inputs the simulation does not supply.
-    """
+def _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
+                     control=None) -> dict:
+    """The symbolic system of one structure (sympy: its equations, energy and laws) and
+    what its plan records of it; the arguments are those of :func:`phase_plan`, which
+    generates the plain module of the system and :func:`phase_kernel` the compiled
+    one."""
     import sympy as sp
 
     from drivetrain.bondgraph import symbol
-    from drivetrain.compiled.system import _cached_source, symbolic_system
     from drivetrain.components.clutch_friction import FRICTION_TORQUE_SIGNAL
     from drivetrain.control.antijerk import CONTROL_PARAMETERS, anti_jerk_law
     from drivetrain.models.model import ENGINE_TORQUE
     from drivetrain.nonlinear.energy import energy_expressions
-    from drivetrain.simulation.compiled import TIME, segment_torque_law
+    from drivetrain.simulation.compiled import segment_torque_law
 
     eq = model.equations
     states = list(eq.states)
@@ -242,33 +224,85 @@ def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None
         rows += [sp.diff(flow, s) for s in states]
         inertias.append((name, sp.sympify(el.value)))
     constants = [v for _, v in inertias] + rows
+    return {
+        "states": states + ctrl_states + work, "params": params, "rhs": rhs,
+        "outputs": outputs, "amplitude": amplitude, "groups": groups,
+        "constants": constants, "plan": dict(
+            state_names=tuple(s.name for s in states),
+            state_units=dict(model.state_units),
+            momenta=tuple(j for j, info in enumerate(eq.state_info) if info.kind == "p"),
+            model_outputs=tuple(outs),
+            signals={n: model.signals[n] for n in outs},
+            params=tuple(s.name for s in model_params),
+            parameter_sources=tuple((bindings[s.name].path, bindings[s.name].scale)
+                                    for s in model_params),
+            nc=len(ctrl_states),
+            nw=len(powers),
+            input_groups=tuple(input_groups),
+            dissipation_groups=tuple(dissipation_groups),
+            slots=tuple(slots),
+            inertias=tuple(n for n, _ in inertias),
+            n_control=0 if control is None else len(CONTROL_PARAMETERS),
+            smooth=smoothing_speed is not None,
+        ),
+    }
+
+
+def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
+               control=None) -> PhasePlan:
+    """Derive the plan of one structure (sympy: its equations, energy and laws).
+
+    Parameters
+    ----------
+    model : DrivelineModel
+        One structure (clutch phase) of a non-linear model.
+    nonlinear_energy : dict
+        C element name -> stored energy expression (see
+        :func:`drivetrain.nonlinear.energy.energy_expressions`).
+    layout : tuple of (list of str, list of str)
+        Source groups and dissipating groups of the model's quadrature states.
+    engine_map : EngineTorqueMap
+    smoothing_speed : float or None
+        The smooth friction law's eps [rad/s]; None for the exact law.
+    control : tuple or None
+        :attr:`AntiJerkController.structure` of the controller in the loop.
+
+    Raises
+    ------
+    ModelError
+        If the structure has inputs the simulation does not supply.
+    """
+    from drivetrain.compiled.system import _cached_source, symbolic_system
+    from drivetrain.simulation.compiled import TIME
+
+    e = _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed,
+                         control)
     symbolic, names = symbolic_system(
-        states + ctrl_states + work, params, rhs, outputs, time=TIME,
-        inputs=[amplitude], groups=groups, constants=constants,
+        e["states"], e["params"], e["rhs"], e["outputs"], time=TIME,
+        inputs=[e["amplitude"]], groups=e["groups"], constants=e["constants"],
     )
     # no Jacobian: LSODA, Radau and BDF run as fast on their own difference
     # quotients (benchmarks/bench_nonlinear.py), and deriving it was four fifths
     # of the generation (docs/architecture.md)
     source = _cached_source(symbolic, compiled=False, jacobian=False)
-    return PhasePlan(
-        state_names=tuple(s.name for s in states),
-        state_units=dict(model.state_units),
-        momenta=tuple(j for j, info in enumerate(eq.state_info) if info.kind == "p"),
-        model_outputs=tuple(outs),
-        signals={n: model.signals[n] for n in outs},
-        params=tuple(s.name for s in model_params),
-        parameter_sources=tuple((bindings[s.name].path, bindings[s.name].scale)
-                                for s in model_params),
-        output_names=tuple(names[2]),
-        nc=len(ctrl_states),
-        nw=len(powers),
-        input_groups=tuple(input_groups),
-        dissipation_groups=tuple(dissipation_groups),
-        slots=tuple(slots),
-        inertias=tuple(n for n, _ in inertias),
-        n_control=0 if control is None else len(CONTROL_PARAMETERS),
-        smooth=smoothing_speed is not None,
-        source=source,
+    return PhasePlan(output_names=tuple(names[2]), source=source, **e["plan"])
+
+
+def phase_kernel(model, nonlinear_energy, layout, engine_map):
+    """The compiled kernels (:class:`~drivetrain.compiled.CompiledSystem`) of a locked
+    structure without clutch friction and without a controller: the system of its
+    plan (the same states, parameters and outputs), for the compiled solvers."""
+    import sympy as sp
+
+    from drivetrain.compiled.system import compile_system
+    from drivetrain.simulation.compiled import TIME
+
+    e = _phase_equations(model, nonlinear_energy, layout, engine_map)
+    no_friction = {e["amplitude"]: sp.Integer(0)}
+    return compile_system(
+        e["states"], e["params"], [sp.sympify(r).xreplace(no_friction) for r in e["rhs"]],
+        {n: sp.sympify(v).xreplace(no_friction) for n, v in e["outputs"].items()},
+        time=TIME,
     )
 
 

@@ -42,7 +42,7 @@ from drivetrain.nonlinear.integrand import (
 from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.recording import record
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
-from drivetrain.simulation.driver import RestartLoop
+from drivetrain.simulation.driver import Piece, RestartLoop
 from drivetrain.simulation.excursions import map_excursions
 from drivetrain.simulation.maneuvers import Launch, Maneuver
 from drivetrain.simulation.segments import steady_segments
@@ -130,6 +130,63 @@ class _Regimes:
         return (phase, sign), y
 
 
+class _GridSolution:
+    """The states of a compiled run at its output grid, as a piece's dense output is
+    sampled there (:meth:`RestartLoop.sample` asks for grid times only)."""
+
+    def __init__(self, time: np.ndarray, X: np.ndarray):
+        self.time = time
+        self.X = X
+
+    def __call__(self, t):
+        return self.X[np.searchsorted(self.time, t)].T
+
+
+def _compiled_run(run: Integrand, segments, y0, time, rtol, atol, method, max_steps,
+                  max_events):
+    """The run in the model's compiled kernel with its regime events located in the
+    step loop (:mod:`drivetrain.compiled.events`): (the loop's pieces, one per
+    segment, sampled at the grid; the events).
+
+    Each lash and spring-stage boundary is an event on its state, watched first in the
+    direction that leaves the side the run starts on (on a boundary: the side its
+    motion heads to, from the right-hand side there).
+    """
+    model = run.model
+    phase = ClutchPhase.LOCKED
+    c = run.system(phase)
+    system = model.kernel()
+    P = np.array([run.parameters(phase, seg)[0] for seg in segments])
+    tb = np.array([s.t_start for s in segments] + [segments[-1].t_end])
+    f0 = None
+    table, rows = [], []
+    for el in model.elements:
+        j = c.state_names.index(el.state)
+        for beta in el.boundaries():
+            g = y0[j] - beta
+            if abs(g) <= 1e-12 * (1.0 + abs(beta)):
+                if f0 is None:
+                    f0 = run.rhs(phase, 1.0, segments[0])(tb[0], np.asarray(y0))
+                g = f0[j]  # moving up: on the upper side, watched downwards
+            table.append((j, beta, 1.0 if g < 0 else -1.0))
+            rows.append((el, beta))
+    _, X, _, record_, steps = system.simulate_events(
+        y0, P, tb, time, table, rtol=rtol, atol=atol, method=method, max_steps=max_steps,
+        max_events=max_events,
+    )
+    events = []
+    for t_e, e, d in record_:
+        el, beta = rows[int(e)]
+        step = 1e-12 + 1e-9 * abs(beta)
+        events.append(RegimeEvent(float(t_e), el.label, el.regime_of(beta - d * step),
+                                  el.regime_of(beta + d * step)))
+    loop = RestartLoop(None, method, rtol, atol)
+    sol = _GridSolution(time, X)
+    loop.pieces = [Piece(seg.t_start, seg.t_end, sol, (phase, 1.0), seg) for seg in segments]
+    loop.steps = steps
+    return loop, events
+
+
 def simulate_regimes(
     model: NonlinearModel,
     maneuver: Maneuver,
@@ -145,10 +202,13 @@ def simulate_regimes(
     initial_state=None,
     max_step: float = math.inf,
     max_events: int = 5000,
+    compiled: bool = False,
+    max_steps: int = 200_000,
 ) -> NonlinearResult:
     """Simulate a manoeuvre of a model with regimes (for
     :func:`drivetrain.simulation.simulate`, which documents and checks the arguments;
-    `method` is one of scipy's LSODA, Radau or BDF).
+    `method` is one of scipy's LSODA, Radau or BDF, or with `compiled` a compiled
+    method, for a model without clutch friction and controller: :func:`_compiled_run`).
 
     Returns
     -------
@@ -198,12 +258,18 @@ def simulate_regimes(
             x0 = model.map_state(x0, phase, ClutchPhase.SLIPPING)
             phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl))
     y = np.concatenate([x0, c0, np.zeros(run.n_w)])
-    regimes = _Regimes(run, method, max_events)
-    loop = RestartLoop(regimes, method, rtol, atol, max_step=max_step)
-    regime = (phase, sign)
-    for seg in segments:
-        regime, y = loop.segment(seg, regime, y)
     time = output_times(t_end, dt)
+    if compiled:
+        loop, events_seen = _compiled_run(run, segments, y, time, rtol, atol, method,
+                                          max_steps, max_events)
+        switch_loss = 0.0
+    else:
+        regimes = _Regimes(run, method, max_events)
+        loop = RestartLoop(regimes, method, rtol, atol, max_step=max_step)
+        regime = (phase, sign)
+        for seg in segments:
+            regime, y = loop.segment(seg, regime, y)
+        events_seen, switch_loss = regimes.events_seen, regimes.switch_loss
     info = {
         "method": method,
         "rtol": rtol,
@@ -214,11 +280,11 @@ def simulate_regimes(
         "v0": v0,
         "controller": controller,
         "steady_torque": te0,
-        "switch_loss": regimes.switch_loss,
+        "switch_loss": switch_loss,
     }
     # a torque law of the caller's own has no rigid-body counterpart to measure against
     driveline = model if engine_torque is None else None
-    result = record(run, loop, regimes.events_seen, time, maneuver, info, driveline)
+    result = record(run, loop, events_seen, time, maneuver, info, driveline)
     if engine_torque is None:  # a prescribed torque does not use the map
         result.map_excursions = map_excursions(
             time, result.outputs["engine_speed"], maneuver.segments(t_end),

@@ -197,7 +197,10 @@ def simulate(
         :func:`stiffness_index` exceeds :data:`STIFF_INDEX`), or a compiled kernel,
         ``Dopri5()``, ``Rosenbrock()`` (RODAS4, stiff) or ``Auto()``; or a name of one
         (:func:`~drivetrain.simulation.solvers.solver_of`). A model with regimes runs
-        with Scipy's LSODA (``"auto"``), Radau or BDF.
+        with Scipy's LSODA (``"auto"``), Radau or BDF, and one with lash and damper
+        springs (no clutch friction, no controller) with a compiled kernel too, its
+        regime events located in the kernel's step loop
+        (:mod:`drivetrain.compiled.events`).
     v0 : float
         Initial vehicle speed [m/s]; the initial state is the steady state there (not
         used by a launch, which starts from rest).
@@ -260,17 +263,19 @@ def simulate(
     if dt > t_end:
         raise ParameterError(f"dt = {dt} s must not exceed t_end = {t_end} s")
     if regimes:
-        solver.check_regimes()
+        solver.check_regimes(model, controller)
         if (isinstance(max_events, bool) or not isinstance(max_events, int | np.integer)
                 or max_events < 1):
             raise ParameterError(f"max_events = {max_events!r} must be an integer >= 1")
         from drivetrain.nonlinear.simulate import simulate_regimes
 
+        scipy_auto = solver.name == "auto" and not solver.compiled
         result = simulate_regimes(
             model, maneuver, v0=v0, t_end=t_end, dt=dt, rtol=rtol, atol=atol,
-            method="LSODA" if solver.name == "auto" else solver.name,
+            method="LSODA" if scipy_auto else solver.name,
             controller=controller, engine_torque=engine_torque,
-            initial_state=initial_state, max_step=solver.max_step, max_events=max_events,
+            initial_state=initial_state, max_step=getattr(solver, "max_step", math.inf),
+            max_events=max_events, compiled=solver.compiled, max_steps=max_steps,
         )
         result.info["solver"] = solver
         return result

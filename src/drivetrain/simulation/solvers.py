@@ -5,12 +5,15 @@
 
 * :class:`Scipy` -- ``scipy.integrate.solve_ivp`` on the model's generated
   plain-Python system, with one of its methods or ``"auto"`` (LSODA, or Radau with
-  the model's Jacobian where the model is stiff over the run). The only solver for a
-  model with regimes (lash, a slipping clutch, a controller): regime changes are
-  terminal events of its restart loop.
+  the model's Jacobian where the model is stiff over the run). It runs every model
+  with regimes (lash, a slipping clutch, a controller): regime changes are terminal
+  events of its restart loop.
 * :class:`Dopri5`, :class:`Rosenbrock`, :class:`Auto` -- the compiled kernels
   (numba, :mod:`drivetrain.compiled`): Dormand-Prince 5(4), the Rosenbrock method
   RODAS4 (stiff), or the choice between the two at every segment by a stiffness test.
+  They run a model with lash and damper-spring stages too, its regime events located
+  in their step loop (:mod:`drivetrain.compiled.events`); a clutch that locks and
+  slips changes the structure, and a controller adds states: those run on scipy.
   Each is a :class:`Compiled` solver of a method of
   :data:`drivetrain.compiled.layout.METHODS`; a method added there is
   ``Compiled(name)`` and its name, without a class of its own.
@@ -67,8 +70,9 @@ class Solver:
     name: str = ""
     compiled: bool = False
 
-    def check_regimes(self) -> None:
-        """ParameterError unless this solver integrates a model with regimes."""
+    def check_regimes(self, model, controller=None) -> None:
+        """ParameterError unless this solver integrates `model`, a model with regimes,
+        with `controller` (an engine-torque controller or None)."""
         raise ParameterError(
             f"solver = {self!r}: a model with regimes (lash, a slipping clutch, an "
             "engine-torque controller) runs with Scipy() and one of the methods "
@@ -107,9 +111,9 @@ class Scipy(Solver):
     def name(self) -> str:
         return self.method
 
-    def check_regimes(self) -> None:
+    def check_regimes(self, model, controller=None) -> None:
         if self.method not in REGIME_METHODS:
-            super().check_regimes()
+            super().check_regimes(model, controller)
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,16 @@ class Compiled(Solver):
         if self.method not in METHODS:
             raise ParameterError(
                 f"Compiled method = {self.method!r}; allowed: {', '.join(METHODS)}"
+            )
+
+    def check_regimes(self, model, controller=None) -> None:
+        # lash and damper stages are events on a state (drivetrain.compiled.events); a
+        # clutch that locks and slips changes the structure, a controller adds states
+        if getattr(model, "clutch_friction", None) is not None or controller is not None:
+            raise ParameterError(
+                f"solver = {self!r}: the compiled solvers run lash and multi-stage "
+                "springs; a slipping clutch or an engine-torque controller runs with "
+                f"Scipy() and one of the methods {', '.join(REGIME_METHODS)}"
             )
 
     @property

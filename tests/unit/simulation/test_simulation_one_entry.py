@@ -25,15 +25,17 @@ def test_a_model_with_regimes_runs_its_regime_switching(lash_model):
                                r.outputs["vehicle_acceleration"], atol=2e-3)
 
 
-@pytest.mark.parametrize("solver", [Dopri5(), "rosenbrock", Auto(), Scipy("RK45"), "DOP853"])
+@pytest.mark.parametrize("solver", [Scipy("RK45"), "DOP853"])
 def test_solvers_a_model_with_regimes_cannot_use_are_refused(lash_model, solver):
     with pytest.raises(ParameterError, match="model with regimes.*LSODA, Radau, BDF"):
         simulate(lash_model, TipIn(), t_end=1.5, solver=solver)
 
 
-def test_a_launch_needs_regimes_whatever_the_model(lash_model):
-    with pytest.raises(ParameterError, match="model with regimes"):
-        simulate(build_model("clutch"), Launch(), t_end=1.5, solver=Dopri5())
+@pytest.mark.parametrize("solver", [Dopri5(), "rosenbrock", Auto()])
+def test_a_launch_needs_a_slipping_clutch_which_the_compiled_solvers_refuse(solver):
+    # the launch gives the model clutch faces: a change of structure at lock-up
+    with pytest.raises(ParameterError, match="compiled solvers run lash.*LSODA, Radau, BDF"):
+        simulate(build_model("clutch"), Launch(), t_end=1.5, solver=solver)
 
 
 @pytest.mark.parametrize("bad", ["lsoda", "Euler", 3, None, Scipy])

@@ -1,0 +1,61 @@
+"""Compiled solvers run models with lash: its regime events located in the step loop.
+
+Against the regime loop on scipy's LSODA at tight tolerances: the same events (which
+element, from which regime to which, when), the same response, and an energy balance
+as exact, for lash in the driveshaft and on both sides of a split axle (whose two
+lash elements close together: the compiled loop records both).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from drivetrain.errors import ParameterError
+from drivetrain.models import build_model
+from drivetrain.nonlinear import ClutchFrictionParameters
+from drivetrain.simulation import TipOut, simulate
+
+T_END = 3.0
+# a tip-out from 10 m/s: the lash opens, crosses and closes on the coast flank
+OPTIONS = {"v0": 10.0, "t_end": T_END, "rtol": 1e-10, "atol": 1e-10}
+
+
+# each case compiles a kernel (15-20 s on 2 cores): both methods on one model, the
+# symmetric axle on one
+@pytest.mark.parametrize("name, solver", [
+    ("clutch-driveshaft", "dopri5"),
+    ("clutch-driveshaft", "rosenbrock"),
+    ("full", "dopri5"),
+])
+def test_a_tip_out_through_the_lash_is_the_regime_loops(name, solver):
+    model = build_model(name, lash={"driveshaft": 0.05})
+    reference = simulate(model, TipOut(), solver="LSODA", **OPTIONS)
+    run = simulate(model, TipOut(), solver=solver, **OPTIONS)
+    assert run.info["method"] == solver
+    assert len(reference.events) >= 2
+    elements = [el.label for el in model.elements]
+    # the regime loop records one element of a pair that changes regime at the same
+    # instant (the two sides of a symmetric axle); the compiled loop records each
+    for label in elements:
+        mine = [e for e in run.events if e.element == label]
+        ref = [e for e in reference.events if e.element in (label, elements[-1])]
+        assert [(e.before, e.after) for e in mine] == [(e.before, e.after) for e in ref]
+        assert_allclose([e.time for e in mine], [e.time for e in ref], rtol=0, atol=1e-6)
+    for signal in ("vehicle_acceleration", "engine_speed", "driveshaft_torque"):
+        ref = reference.outputs[signal]
+        assert np.max(np.abs(run.outputs[signal] - ref)) <= 1e-5 * np.max(np.abs(ref)), signal
+    assert run.energy.relative_error < 1e-6
+    assert list(run.regimes) == list(reference.regimes)
+
+
+def test_a_slipping_clutch_or_a_controller_needs_scipy():
+    from drivetrain.control import AntiJerkController
+
+    lash = build_model(lash={"driveshaft": 0.05})
+    with pytest.raises(ParameterError, match="the compiled solvers run lash"):
+        simulate(build_model(clutch_friction=ClutchFrictionParameters()), solver="dopri5")
+    with pytest.raises(ParameterError, match="the compiled solvers run lash"):
+        simulate(lash, solver="dopri5",
+                 controller=AntiJerkController(gain=1.0, time_constant=0.05))

@@ -1,0 +1,68 @@
+"""Regime events in the compiled loop: a state crossing a boundary, located on the step.
+
+A mass coasting at 1 m/s into a spring that only pushes beyond x = 0.5 m: the event
+times and the motion between them are known in closed form.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+from numpy.testing import assert_allclose
+
+from drivetrain.compiled import compile_system
+from drivetrain.errors import ParameterError, SimulationError
+
+x, v, a = sp.symbols("x v a")
+BOUNDARY = 0.5
+# beyond the boundary a constant deceleration a: x = b + s - a s^2 / 2, s = t - 0.5 s
+RHS = [v, sp.Piecewise((-a, x > BOUNDARY), (0.0, True))]
+
+
+@pytest.fixture(scope="module")
+def system():
+    return compile_system([x, v], [a], RHS, {"position": x})
+
+
+def _closed_form(t, decel):
+    out = np.empty_like(t)
+    t_back = 0.5 + 2.0 / decel  # back at the boundary, at -1 m/s
+    s = t - 0.5
+    out[t <= 0.5] = t[t <= 0.5]
+    inside = (t > 0.5) & (t <= t_back)
+    out[inside] = BOUNDARY + s[inside] - decel * s[inside] ** 2 / 2
+    out[t > t_back] = BOUNDARY - (t[t > t_back] - t_back)
+    return out, t_back
+
+
+@pytest.mark.parametrize("method", ["dopri5", "rosenbrock"])
+def test_events_at_the_crossings_and_the_motion_between(system, method):
+    decel = 10.0
+    t_out = np.linspace(0.0, 1.0, 1001)
+    events = [[0, BOUNDARY, 1.0]]  # watched rising first
+    _, X, Y, record, steps = system.simulate_events(
+        [0.0, 1.0], [[decel]], [0.0, 1.0], t_out, events, rtol=1e-10, atol=1e-12,
+        method=method)
+    exact, t_back = _closed_form(t_out, decel)
+    assert record.shape == (2, 3)
+    assert_allclose(record[:, 0], [0.5, t_back], rtol=0, atol=1e-8)
+    assert list(record[:, 1]) == [0, 0] and list(record[:, 2]) == [1.0, -1.0]
+    assert_allclose(X[:, 0], exact, rtol=0, atol=1e-8)
+    assert_allclose(Y[:, 0], X[:, 0])
+    assert steps > 0
+
+
+def test_a_bound_on_the_events_ends_the_run(system):
+    with pytest.raises(SimulationError, match="more regime events than max_events"):
+        system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], np.linspace(0, 1, 11),
+                               [[0, BOUNDARY, 1.0]], max_events=1)
+
+
+def test_the_event_table_is_checked(system):
+    with pytest.raises(ParameterError, match="events must be rows"):
+        system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
+                               [[2, BOUNDARY, 1.0]])
+    with pytest.raises(ParameterError, match="events must be rows"):
+        system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
+                               [[0, BOUNDARY, 0.5]])
