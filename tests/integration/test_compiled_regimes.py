@@ -8,6 +8,10 @@ lash elements close together: the compiled loop records both).
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -59,3 +63,23 @@ def test_a_slipping_clutch_or_a_controller_needs_scipy():
     with pytest.raises(ParameterError, match="the compiled solvers run lash"):
         simulate(lash, solver="dopri5",
                  controller=AntiJerkController(gain=1.0, time_constant=0.05))
+
+
+def test_a_warm_compiled_lash_command_imports_no_sympy(tmp_path):
+    # the phase's kernel is kept as a plan per structure: a later process, with a new
+    # lash width too, loads it without deriving anything
+    env = dict(os.environ, MPLBACKEND="Agg")  # this worker's cache directory
+
+    def command(width):
+        proc = subprocess.run(
+            [sys.executable, "-X", "importtime", "-m", "drivetrain.cli.main", "simulate",
+             "--lash", f"driveshaft={width}", "--solver", "dopri5", "--out", "f.csv"],
+            cwd=tmp_path, env=env, capture_output=True, text=True,
+        )
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        return {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines()
+                if line.startswith("import time:")}
+
+    command(0.05)  # stores the plans, if no test did
+    warm = command(0.061)
+    assert "sympy" not in warm and "numba" in warm

@@ -473,19 +473,29 @@ class NonlinearModel:
 
     def kernel(self):
         """The compiled kernels of the locked structure, for a compiled solver (a model
-        without clutch friction): the system of its plan, derived on first use in a
-        process (sympy), its machine code kept in the cache directory
-        (:func:`drivetrain.nonlinear.numeric.phase_kernel`)."""
+        without clutch friction): the system of its plan
+        (:func:`drivetrain.nonlinear.numeric.phase_kernel`), read from the kernel plan
+        an earlier process stored for the structure (no sympy), else derived and
+        stored; numba's machine code is kept in the cache directory."""
         if self.clutch_friction is not None:
             raise ModelError("a model with clutch friction has no compiled kernel: its "
                              "clutch changes the structure")
         if self._kernel is None:
-            from drivetrain.engine import EngineTorqueMap
-            from drivetrain.nonlinear.numeric import phase_kernel
+            from drivetrain.models.plans import load_plan, store_plan
+            from drivetrain.nonlinear.numeric import KernelPlan, phase_kernel
 
-            self._kernel = phase_kernel(self.phase_model(ClutchPhase.LOCKED),
-                                        self.nonlinear_energy(), self.energy_layout,
-                                        EngineTorqueMap.from_vehicle(self.vehicle))
+            # one kernel per structure, the values a runtime vector: the plan's key
+            key = self._plan_key("kernel plan", repr(ClutchPhase.LOCKED.value))
+            stored = load_plan(KernelPlan, key)
+            if stored is not None:
+                self._kernel = stored.load()
+            else:
+                from drivetrain.engine import EngineTorqueMap
+
+                self._kernel = phase_kernel(self.phase_model(ClutchPhase.LOCKED),
+                                            self.nonlinear_energy(), self.energy_layout,
+                                            EngineTorqueMap.from_vehicle(self.vehicle))
+                store_plan(key, KernelPlan.of(self._kernel))
         return self._kernel
 
     @property

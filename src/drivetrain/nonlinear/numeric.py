@@ -36,8 +36,8 @@ from drivetrain.signals import Signal
 from drivetrain.simulation.maneuvers import Segment, TorqueMode
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
-__all__ = ["NonlinearPlan", "PhasePlan", "PhaseSystem", "phase_plan", "phase_kernel",
-           "FRICTION_AMPLITUDE",
+__all__ = ["NonlinearPlan", "PhasePlan", "PhaseSystem", "KernelPlan", "phase_plan",
+           "phase_kernel", "FRICTION_AMPLITUDE",
            "SMOOTHING_PARAMETER", "STORED_ENERGY"]
 
 #: The input of the generated functions: the friction amplitude [N m].
@@ -142,6 +142,36 @@ class NonlinearPlan(PlanData):
     inputs: tuple[str, ...]
     losses: tuple[str, ...]
     phases: dict[str, PhasePlan]
+
+
+@dataclass(frozen=True)
+class KernelPlan(PlanData):
+    """A structure's compiled kernels (:func:`phase_kernel`) as plain data: the names of
+    the system's states, parameters, outputs and monitors, and the generated module's
+    source, so that a later process loads the kernels without sympy."""
+
+    WHAT = "kernel plan"
+
+    state_names: tuple[str, ...]
+    param_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    monitor_names: tuple[str, ...]
+    source: str
+
+    @classmethod
+    def of(cls, system) -> KernelPlan:
+        """The plan of a :class:`~drivetrain.compiled.CompiledSystem`."""
+        return cls(system.state_names, system.param_names, system.output_names,
+                   system.monitor_names, system.source)
+
+    def load(self):
+        """The :class:`~drivetrain.compiled.CompiledSystem` (numba loads its machine
+        code from the cache where it compiled it before)."""
+        from drivetrain.compiled.system import CompiledSystem
+
+        module = load_kernel_module(self.source)
+        return CompiledSystem(module, self.state_names, self.param_names, self.output_names,
+                              self.monitor_names, self.source)
 
 
 def _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
