@@ -3,7 +3,7 @@
 Against the regime loop on scipy's LSODA at tight tolerances: the same events (which
 element, from which regime to which, when), the same response, and an energy balance
 as exact, for lash in the driveshaft and on both sides of a split axle (whose two
-lash elements close together: the compiled loop records both).
+lash elements close together: both loops record both).
 """
 
 from __future__ import annotations
@@ -38,13 +38,12 @@ def test_a_tip_out_through_the_lash_is_the_regime_loops(name, solver):
     reference = simulate(model, TipOut(), solver="LSODA", **OPTIONS)
     run = simulate(model, TipOut(), solver=solver, **OPTIONS)
     assert run.info["method"] == solver
-    assert len(reference.events) >= 2
-    elements = [el.label for el in model.elements]
-    # the regime loop records one element of a pair that changes regime at the same
-    # instant (the two sides of a symmetric axle); the compiled loop records each
-    for label in elements:
-        mine = [e for e in run.events if e.element == label]
-        ref = [e for e in reference.events if e.element in (label, elements[-1])]
+    # each element by itself: the two sides of a symmetric axle change regime at the
+    # same instant, recorded by both loops in either order
+    for el in model.elements:
+        mine = [e for e in run.events if e.element == el.label]
+        ref = [e for e in reference.events if e.element == el.label]
+        assert len(ref) >= 2
         assert [(e.before, e.after) for e in mine] == [(e.before, e.after) for e in ref]
         assert_allclose([e.time for e in mine], [e.time for e in ref], rtol=0, atol=1e-6)
     for signal in ("vehicle_acceleration", "engine_speed", "driveshaft_torque"):

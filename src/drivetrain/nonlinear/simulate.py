@@ -79,6 +79,7 @@ class _Regimes:
     def events(self, regime, seg, t, y, f, fired):
         evs, info = event_functions(self.run, *regime, seg)
         set_directions(evs, info, t, y, f, fired)
+        self._watched = (evs, info)
         return evs, info
 
     def options(self, regime, seg) -> dict:
@@ -104,6 +105,7 @@ class _Regimes:
             self.events_seen.append(
                 RegimeEvent(t, el.label, el.regime_of(extra - step), el.regime_of(extra + step))
             )
+            self._simultaneous(k, fired, seg, t, regime, y)
         elif kind == "stick":
             xl = model.map_state(x, phase, ClutchPhase.LOCKED)
             tl = run.locked_torque(seg, t, np.concatenate([xl, cs]))
@@ -128,6 +130,28 @@ class _Regimes:
                 "(lash chatter?); raise max_events or add contact damping"
             )
         return (phase, sign), y
+
+    def _simultaneous(self, k, fired, seg, t, regime, y) -> None:
+        """Record the other elements on a boundary at the event that just fired (the two
+        sides of a symmetric axle close together), in the direction they move, and
+        watch each the other way from now on (as the fired one)."""
+        evs, info = self._watched
+        f = None
+        for i, (kind, el, beta) in enumerate(info):
+            if i == k or kind != "element":
+                continue
+            j = self.run.system(regime[0]).state_names.index(el.state)
+            if abs(y[j] - beta) > 1e-12 * (1.0 + abs(beta)):
+                continue
+            if f is None:
+                f = np.asarray(self.rhs(regime, seg)(t, y))
+            if f[j] == 0.0:
+                continue
+            d = 1.0 if f[j] > 0 else -1.0
+            fired[i] = d
+            step = d * (1e-12 + 1e-9 * abs(beta))
+            self.events_seen.append(
+                RegimeEvent(t, el.label, el.regime_of(beta - step), el.regime_of(beta + step)))
 
 
 class _GridSolution:
