@@ -417,6 +417,13 @@ class CompiledSystem:
         stem = self.module_path.stem
         return not any(pycache.glob(f"{stem}.{name}-*.nbi"))
 
+    def _call(self, name: str, *args):
+        """Call kernel `name` with `args`, then record what numba wrote (:meth:`_called`)."""
+        try:
+            return self._kernel(name)(*args)
+        finally:
+            self._called(name)
+
     def _called(self, name: str) -> None:
         """After a kernel call: record the files numba wrote if it compiled something."""
         overloads = getattr(getattr(self._module, name), "overloads", None)
@@ -594,14 +601,8 @@ class CompiledSystem:
         S = np.empty((1, max(len(self.monitor_names), 1), NSUMMARY))
         status = np.zeros(1, dtype=np.int64)
         stats = np.zeros((1, NSTATS))
-        name = f"batch_{method}"
-        try:
-            self._kernel(name)(
-                x0[None, :], P[None], tb, to, rtol, atol, max_steps, X, Y, S,
-                FLAG_STATES | FLAG_OUTPUTS, float(tb[0]), status, stats,
-            )
-        finally:
-            self._called(name)
+        self._call(f"batch_{method}", x0[None, :], P[None], tb, to, rtol, atol, max_steps, X,
+                   Y, S, FLAG_STATES | FLAG_OUTPUTS, float(tb[0]), status, stats)
         if status[0] != 0:
             raise self._error(int(status[0]), stats[0], tb)
         return to, X[0], Y[0]
@@ -656,12 +657,8 @@ class CompiledSystem:
         X = np.empty((to.size, self.n_states))
         Y = np.empty((to.size, self.n_outputs))
         stats = np.zeros(NSTATS)
-        name = f"events_{method}"
-        try:
-            status = self._kernel(name)(x0, P, tb, to, rtol, atol, max_steps, X, Y,
-                                        FLAG_STATES | FLAG_OUTPUTS, stats, EV, R)
-        finally:
-            self._called(name)
+        status = self._call(f"events_{method}", x0, P, tb, to, rtol, atol, max_steps, X, Y,
+                            FLAG_STATES | FLAG_OUTPUTS, stats, EV, R)
         if status != 0:
             raise self._error(int(status), stats, tb)
         return to, X, Y, R[: int(stats[7])].copy(), int(stats[2])

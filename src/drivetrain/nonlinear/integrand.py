@@ -14,9 +14,11 @@ import numpy as np
 
 from drivetrain.components.clutch_friction import ClutchPhase
 from drivetrain.nonlinear.model import NonlinearModel
+from drivetrain.nonlinear.result import RegimeEvent
 from drivetrain.simulation.maneuvers import Launch, Segment
 
-__all__ = ["Integrand", "split_segments", "event_functions", "set_directions"]
+__all__ = ["Integrand", "split_segments", "event_functions", "set_directions", "on_boundary",
+           "crossing_event"]
 
 
 def split_segments(segments: list[Segment], cuts) -> list[Segment]:
@@ -182,6 +184,20 @@ def event_functions(run: Integrand, phase: ClutchPhase, sign: float, seg: Segmen
     return events, info
 
 
+def on_boundary(gap: float, boundary: float) -> bool:
+    """True where an element's state is at its `boundary` to rounding (`gap`: the
+    state minus the boundary)."""
+    return abs(gap) <= 1e-12 * (1.0 + abs(boundary))
+
+
+def crossing_event(t: float, element, boundary: float, direction: float) -> RegimeEvent:
+    """The regime change of `element` crossing `boundary` in `direction` (+1 rising)
+    at time `t` [s]."""
+    step = direction * (1e-12 + 1e-9 * abs(boundary))
+    return RegimeEvent(t, element.label, element.regime_of(boundary - step),
+                       element.regime_of(boundary + step))
+
+
 def set_directions(events, info, t0, y0, f, fired: dict[int, float]) -> None:
     """Watch each event only in the direction that leaves the current side.
 
@@ -200,7 +216,7 @@ def set_directions(events, info, t0, y0, f, fired: dict[int, float]) -> None:
         gv = g(t0, y0)
         if i in fired:
             g.direction = -fired[i]
-        elif abs(gv) > 1e-12 * (1.0 + abs(extra)):
+        elif not on_boundary(gv, extra):
             g.direction = -1.0 if gv > 0 else 1.0
         else:
             if probe is None:

@@ -35,7 +35,9 @@ from drivetrain.errors import ParameterError, SimulationError
 from drivetrain.memory import check_memory, grid_samples, output_times
 from drivetrain.nonlinear.integrand import (
     Integrand,
+    crossing_event,
     event_functions,
+    on_boundary,
     set_directions,
     split_segments,
 )
@@ -99,12 +101,8 @@ class _Regimes:
         n = run.system(phase).n
         x, cs, w = y[:n], y[n : n + run.nc], y[n + run.nc :]
         if kind == "element":
-            d = g.direction
-            fired[k] = d
-            step = d * (1e-12 + 1e-9 * abs(extra))
-            self.events_seen.append(
-                RegimeEvent(t, el.label, el.regime_of(extra - step), el.regime_of(extra + step))
-            )
+            fired[k] = g.direction
+            self.events_seen.append(crossing_event(t, el, extra, g.direction))
             self._simultaneous(k, fired, seg, t, regime, y)
         elif kind == "stick":
             xl = model.map_state(x, phase, ClutchPhase.LOCKED)
@@ -135,23 +133,20 @@ class _Regimes:
         """Record the other elements on a boundary at the event that just fired (the two
         sides of a symmetric axle close together), in the direction they move, and
         watch each the other way from now on (as the fired one)."""
-        evs, info = self._watched
+        _, info = self._watched
         f = None
         for i, (kind, el, beta) in enumerate(info):
             if i == k or kind != "element":
                 continue
             j = self.run.system(regime[0]).state_names.index(el.state)
-            if abs(y[j] - beta) > 1e-12 * (1.0 + abs(beta)):
+            if not on_boundary(y[j] - beta, beta):
                 continue
             if f is None:
                 f = np.asarray(self.rhs(regime, seg)(t, y))
             if f[j] == 0.0:
                 continue
-            d = 1.0 if f[j] > 0 else -1.0
-            fired[i] = d
-            step = d * (1e-12 + 1e-9 * abs(beta))
-            self.events_seen.append(
-                RegimeEvent(t, el.label, el.regime_of(beta - step), el.regime_of(beta + step)))
+            fired[i] = 1.0 if f[j] > 0 else -1.0
+            self.events_seen.append(crossing_event(t, el, beta, fired[i]))
 
 
 class _GridSolution:
@@ -173,37 +168,23 @@ def _compiled_run(run: Integrand, segments, y0, time, rtol, atol, method, max_st
     segment, sampled at the grid; the events).
 
     Each lash and spring-stage boundary is an event on its state, watched first in the
-    direction that leaves the side the run starts on (on a boundary: the side its
-    motion heads to, from the right-hand side there).
+    direction the scipy loop watches it (:func:`set_directions`).
     """
-    model = run.model
     phase = ClutchPhase.LOCKED
     c = run.system(phase)
-    system = model.kernel()
     P = np.array([run.parameters(phase, seg)[0] for seg in segments])
     tb = np.array([s.t_start for s in segments] + [segments[-1].t_end])
-    f0 = None
-    table, rows = [], []
-    for el in model.elements:
-        j = c.state_names.index(el.state)
-        for beta in el.boundaries():
-            g = y0[j] - beta
-            if abs(g) <= 1e-12 * (1.0 + abs(beta)):
-                if f0 is None:
-                    f0 = run.rhs(phase, 1.0, segments[0])(tb[0], np.asarray(y0))
-                g = f0[j]  # moving up: on the upper side, watched downwards
-            table.append((j, beta, 1.0 if g < 0 else -1.0))
-            rows.append((el, beta))
-    _, X, _, record_, steps = system.simulate_events(
+    # the element events and their first directions, as the scipy loop watches them
+    evs, info = event_functions(run, phase, 1.0, segments[0])
+    set_directions(evs, info, tb[0], np.asarray(y0), run.rhs(phase, 1.0, segments[0]), {})
+    table = [(c.state_names.index(el.state), beta, g.direction)
+             for g, (_, el, beta) in zip(evs, info, strict=True)]
+    _, X, _, record_, steps = run.model.kernel().simulate_events(
         y0, P, tb, time, table, rtol=rtol, atol=atol, method=method, max_steps=max_steps,
         max_events=max_events,
     )
-    events = []
-    for t_e, e, d in record_:
-        el, beta = rows[int(e)]
-        step = 1e-12 + 1e-9 * abs(beta)
-        events.append(RegimeEvent(float(t_e), el.label, el.regime_of(beta - d * step),
-                                  el.regime_of(beta + d * step)))
+    events = [crossing_event(float(t_e), info[int(e)][1], info[int(e)][2], d)
+              for t_e, e, d in record_]
     loop = RestartLoop(None, method, rtol, atol)
     sol = _GridSolution(time, X)
     loop.pieces = [Piece(seg.t_start, seg.t_end, sol, (phase, 1.0), seg) for seg in segments]
