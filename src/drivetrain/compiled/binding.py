@@ -2,10 +2,11 @@
 
 A generated kernel module (:mod:`drivetrain.compiled.codegen`) defines the
 model-specific functions: ``derive`` (parameter-only subexpressions q of a segment),
-``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``, ``_monitors_block`` and
-``_monitor_coeffs``, and the constants ``NX``, ``NQ``, ``NMON``, ``MON_AFFINE`` and
-``HAS_TIME``.  It also holds ``SYSTEM = SystemHandle(__name__)``.  The integrators
-take that handle as their first argument and call, for example,
+``_rhs``, ``_jac``, ``_tgrad``, ``_outputs_block``, ``_monitors_block``,
+``_monitor_coeffs`` and ``_group_events``, and the constants ``NX``, ``NQ``, ``NMON``,
+``MON_AFFINE``, ``HAS_TIME`` and ``NEV``.  It also holds
+``SYSTEM = SystemHandle(__name__)``.  The integrators take that handle as their
+first argument and call, for example,
 ``rhs(system, t, x, p, q, dx)``; when numba compiles an integrator for the handle,
 each such call is resolved to a direct call of the module's own function and each
 constant to a literal (the handle's attributes are typed from the module), so the
@@ -50,6 +51,7 @@ __all__ = [
     "monitors_affine",
     "monitors_block",
     "n_derived",
+    "n_events",
     "n_monitors",
     "n_states",
     "outputs_block",
@@ -213,6 +215,12 @@ def n_states(system):
 def n_derived(system):
     """Length of the vector q of derived parameters and memoised values."""
     return system.NQ
+
+
+@njit(inline="always")
+def n_events(system):
+    """Number of quantities the regime events may watch (group ``events``)."""
+    return system.NEV
 
 
 @njit(inline="always")

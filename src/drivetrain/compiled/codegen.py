@@ -72,7 +72,7 @@ __all__ = [
 
 #: Part of every generated module, so that a change of the generator changes the
 #: hash of the source and therefore the cache entry.
-GENERATOR_VERSION = "12"
+GENERATOR_VERSION = "13"
 
 _LEAF = '@njit(cache=True, error_model="numpy", _nrt=False)'
 _KERNEL_IMPORTS = (
@@ -121,7 +121,9 @@ class SymbolicSystem:
         every call (a plain module only; none by default).
     groups : tuple of (str, tuple of sympy.Expr)
         Further quantities at one point, each group a function
-        ``_group_<name>(t, x, u, p, q, out)`` (a plain module only).
+        ``_group_<name>(t, x, u, p, q, out)``. A kernel module takes one group only,
+        ``events``: the quantities its regime events watch
+        (:mod:`drivetrain.compiled.events`), ``_group_events(t, x, p, q, out)``.
     """
 
     states: tuple[sympy.Symbol, ...]
@@ -391,8 +393,9 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True,
     str
         Module source; its hash names the cache entry.
     """
-    if compiled and (system.inputs or system.groups):
-        raise ValueError("inputs and groups are written in plain modules only")
+    if compiled and (system.inputs or any(name != "events" for name, _ in system.groups)):
+        raise ValueError("inputs and groups other than 'events' are written in plain "
+                         "modules only")
     if compiled and not jacobian:
         raise ValueError("a kernel module has the Jacobian: its Rosenbrock method needs it")
     nx = len(system.states)
@@ -496,7 +499,9 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True,
         f"NOUT = {nout}",
         f"NMON = {nmon}",
         f"MON_AFFINE = {bool(affine)}",
-        *([f"HAS_TIME = {any(e != 0 for e in tgrad)}", "SYSTEM = SystemHandle(__name__)"]
+        *([f"HAS_TIME = {any(e != 0 for e in tgrad)}",
+           f"NEV = {sum(len(exprs) for _, exprs in system.groups)}",
+           "SYSTEM = SystemHandle(__name__)"]
           if compiled else [f"NCONST = {len(system.constants)}"]),
         "",
         _function(leaf, "derive(p, q)",
@@ -530,6 +535,11 @@ def generate_source(system: SymbolicSystem, *, compiled: bool = True,
             _body(system.constants, [f"c[{k}]" for k in range(len(system.constants))],
                   names, p_loads)))
         return "\n".join(parts)
+    if not system.groups:
+        # every kernel module has the function: the event code calls it by name
+        parts.append(_function(leaf, "_group_events(t, x, p, q, out)",
+                               "The quantities of group 'events' at one point (none).",
+                               ["    pass"]))
     parts += [
         _function(leaf, "_monitors_block(tt, k0, XT, m, p, q, YM)",
                   "Monitored outputs YM[j, r] at the grid points k0 + r, r < m.",

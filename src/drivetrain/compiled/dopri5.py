@@ -267,9 +267,9 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             th = 2.0
             # None in a batch kernel: numba drops the branch, events and all
             if EV is not None:
-                if crossings(system, EV, x, xn):
+                if crossings(system, EV, ER, t, x, tn, xn, p, q):
                     dense_coefficients(system, h, x, W)
-                    th = earliest(system, EV, ER, t, h, x, W[9], W[10], W[11], W[12])
+                    th = earliest(system, EV, ER, t, h, x, W[9], W[10], W[11], W[12], p, q)
                     if th <= 1.0:
                         tlim = min(tlim, ER[0])
             if k < tout.shape[0] and tout[k] <= tlim:

@@ -34,6 +34,7 @@ from drivetrain.compiled.binding import (
     jac,
     monitors_affine,
     n_derived,
+    n_events,
     n_monitors,
     n_states,
     outputs_block,
@@ -73,7 +74,8 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
     segment : function
         The method's segment function (``method_segment`` of its module).
     x0 : array, shape (nx,)
-        Initial state at tb[0].
+        Initial state at tb[0]; the state where an event stopped the run, on return
+        with status STOPPED.
     P : array, shape (nseg, np)
         Parameters of each segment.
     tb : array, shape (nseg + 1,)
@@ -94,9 +96,9 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
         Start of the first-cycle search [s].
     stats : array, shape (NSTATS,)
         Counters of the run (written).
-    EV : array, shape (nev, 3), or None
-        Event table (state index, boundary, watched direction), updated as events
-        fire; None without events (a batch: numba then compiles no event code).
+    EV : array, shape (nev, 5), or None
+        Event table (:mod:`drivetrain.compiled.events`), updated as events fire; None
+        without events (a batch: numba then compiles no event code).
     R : array, shape (max_events, 3), or None
         Record of the events: time [s], row of EV and the direction it crossed in;
         stats[7] counts them.
@@ -104,8 +106,9 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
     Returns
     -------
     int
-        Status: 0, or the failure code; stats[5] and stats[6] hold the time and
-        segment of a failure (6: more than max_events events).
+        Status: 0, the failure code, or STOPPED (an event that changes the
+        structure); stats[5] and stats[6] hold the time and segment where the run
+        ended early (6: more than max_events events).
     """
     nx = n_states(system)
     nmon = max(n_monitors(system), 1)
@@ -123,7 +126,8 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
         x[i] = x0[i]
     for i in range(NSTATS):
         stats[i] = 0.0
-    ER = np.empty(2)  # written before it is read
+    # written before it is read (the event record and workspace: events module)
+    ER = np.empty(2 + nx + max(n_events(system), 1))
     k = np.int64(0)  # not a literal: emit_start is compiled once, for int64
     for s in range(nseg):
         a = tb[s]
@@ -139,7 +143,7 @@ def run(system, segment, x0, P, tb, tout, rtol, atol, max_steps, X, Y, S, flags,
                                 dtmin, stats, EV, ER)
             if status != EVENT:
                 break
-            status = record_event(EV, ER, R, x, stats)
+            status = record_event(EV, ER, R, x, x0, stats)
             if status != 0:
                 stats[5] = ER[0]
                 stats[6] = s

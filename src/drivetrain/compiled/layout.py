@@ -22,6 +22,7 @@ __all__ = [
     "NSTATS",
     "NSUMMARY",
     "STIFFNESS_LIMIT",
+    "STOPPED",
     "SUMMARY_FIELDS",
     "TOO_MANY_EVENTS",
 ]
@@ -34,6 +35,10 @@ NSTATS = 8
 
 #: Status of a run with more regime events than its record holds.
 TOO_MANY_EVENTS = 6
+
+#: Status of a run that an event stopped (the structure changes there: the caller
+#: goes on in the other one); stats[5] and stats[6] hold its time and segment.
+STOPPED = 7
 
 #: Names of the summary figures, in the order of the last axis of the summary array.
 SUMMARY_FIELDS = (

@@ -1,4 +1,5 @@
-"""Result object of :meth:`CompiledSystem.simulate_batch`."""
+"""Result objects of :meth:`CompiledSystem.simulate_batch` and
+:meth:`~CompiledSystem.simulate_events`."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BatchResult", "STATUS_MESSAGES"]
+__all__ = ["BatchResult", "EventRun", "STATUS_MESSAGES"]
 
 #: Meaning of the per-variant status codes.
 STATUS_MESSAGES = {
@@ -114,3 +115,40 @@ class BatchResult:
             ax.set_xlabel(key)
             ax.set_ylabel("variants")
         return fig
+
+
+@dataclass(frozen=True)
+class EventRun:
+    """A run of one variant with regime events
+    (:meth:`drivetrain.compiled.CompiledSystem.simulate_events`).
+
+    Attributes
+    ----------
+    t_out : numpy.ndarray, shape (nt,)
+        The output times reached [s]: all of them, or those up to a stop.
+    X, Y : numpy.ndarray, shape (nt, nx) and (nt, nout)
+        States and outputs there.
+    record : numpy.ndarray, shape (n, 3)
+        The events in order: time [s], row of the event table and the direction
+        crossed.
+    steps : int
+        Accepted steps.
+    stopped : bool
+        True if an event that stops the run ended it (the last row of `record`).
+    t_end : float
+        Where the run ended [s]: the stop, else the last breakpoint.
+    segment : int
+        The segment it ended in.
+    x_end : numpy.ndarray or None, shape (nx,)
+        The state at the stop (None for a run to the end).
+    """
+
+    t_out: np.ndarray
+    X: np.ndarray
+    Y: np.ndarray
+    record: np.ndarray
+    steps: int
+    stopped: bool
+    t_end: float
+    segment: int
+    x_end: np.ndarray | None

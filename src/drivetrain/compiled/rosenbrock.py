@@ -237,9 +237,9 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
             th = 2.0
             # None in a batch kernel: numba drops the branch, events and all
             if EV is not None:
-                if crossings(system, EV, x, xn):
+                if crossings(system, EV, ER, t, x, tn, xn, p, q):
                     hermite(system, h, x, xn, f0, f1, hf, e2, e3)
-                    th = earliest(system, EV, ER, t, h, x, hf, e2, e3, zero)
+                    th = earliest(system, EV, ER, t, h, x, hf, e2, e3, zero, p, q)
                     if th <= 1.0:
                         tlim = min(tlim, ER[0])
             if k < nt and tout[k] <= tlim:

@@ -32,9 +32,10 @@ from drivetrain.compiled.layout import (
     METHODS,
     NSTATS,
     NSUMMARY,
+    STOPPED,
     SUMMARY_FIELDS,
 )
-from drivetrain.compiled.results import STATUS_MESSAGES, BatchResult
+from drivetrain.compiled.results import STATUS_MESSAGES, BatchResult, EventRun
 from drivetrain.errors import ModelError, ParameterError, SimulationError
 
 if TYPE_CHECKING:
@@ -200,6 +201,7 @@ def compile_system(
     outputs: Mapping[str, sympy.Expr],
     time: sympy.Symbol | None = None,
     monitors: Sequence[str] | None = None,
+    events: Sequence[sympy.Expr] = (),
 ) -> CompiledSystem:
     """Generate, cache and load the numba kernels of an ODE system.
 
@@ -221,6 +223,9 @@ def compile_system(
     monitors : list of str, optional
         Names of the outputs with summary figures in
         :meth:`CompiledSystem.simulate_batch`; default all outputs.
+    events : list of sympy.Expr, optional
+        Quantities that regime events may watch besides the states (kind 1 rows of
+        the event table of :meth:`CompiledSystem.simulate_events`), as outputs.
 
     Returns
     -------
@@ -241,7 +246,8 @@ def compile_system(
     (:mod:`drivetrain.cache`), so a later process loads them instead of generating
     and compiling again.
     """
-    symbolic, names = symbolic_system(states, params, rhs, outputs, time, monitors)
+    symbolic, names = symbolic_system(states, params, rhs, outputs, time, monitors,
+                                      groups={"events": list(events)} if events else None)
     if importlib.util.find_spec("numba") is None:
         raise SimulationError(
             "compiled kernels need numba; install it with pip install 'drivetrain[fast]'"
@@ -456,6 +462,12 @@ class CompiledSystem:
         return len(self.output_names)
 
     @property
+    def n_events(self) -> int:
+        """Number of quantities that regime events may watch besides the states (the
+        `events` of :func:`compile_system`)."""
+        return int(self._module.NEV)
+
+    @property
     def summary_fields(self) -> tuple[str, ...]:
         """Keys of the summary of :meth:`simulate_batch`, ``"<output>.<figure>"``."""
         return tuple(f"{m}.{f}" for m in self.monitor_names for f in SUMMARY_FIELDS)
@@ -619,28 +631,26 @@ class CompiledSystem:
         method: str = "dopri5",
         max_steps: int = 200_000,
         max_events: int = 5000,
-    ):
+    ) -> EventRun:
         """Integrate one variant with regime events (:mod:`drivetrain.compiled.events`).
 
         Parameters
         ----------
         x0, p_segments, t_breaks, t_out, rtol, atol, method, max_steps
             As in :meth:`simulate`.
-        events : array_like, shape (nev, 3)
-            Per event: the index of the state, the boundary it crosses and the
-            direction watched first (+1: the state rising through the boundary, -1:
-            falling). After it fires an event is watched the other way.
+        events : array_like, shape (nev, 3) or (nev, 5)
+            Per event: its kind (0: a state, 1: a quantity of :attr:`n_events`), the
+            index of the state or quantity, the boundary it crosses, the direction
+            watched first (+1: rising through the boundary, -1: falling) and 1 for
+            an event that stops the run (0: the segment goes on from it, watching
+            the event the other way). Rows of three are (state index, boundary,
+            direction) of state events that do not stop it.
         max_events : int
             Most events the run may record.
 
         Returns
         -------
-        t_out, X, Y : numpy.ndarray
-            As in :meth:`simulate`.
-        record : numpy.ndarray, shape (n, 3)
-            The events in order: time [s], row of `events` and the direction crossed.
-        steps : int
-            Accepted steps.
+        EventRun
 
         Raises
         ------
@@ -649,19 +659,41 @@ class CompiledSystem:
         """
         rtol, atol, max_steps, tb, to, P, x0 = self._one_variant(
             x0, p_segments, t_breaks, t_out, rtol, atol, max_steps, method)
-        EV = np.array(events, dtype=np.float64).reshape(-1, 3)
-        if (np.any((EV[:, 0] < 0) | (EV[:, 0] >= self.n_states) | (EV[:, 0] % 1 != 0))
-                or not np.all(np.isin(EV[:, 2], (-1.0, 1.0))) or not np.all(np.isfinite(EV))):
-            raise ParameterError("events must be rows of (state index, finite boundary, +1 or -1)")
+        EV = self._event_table(events)
         R = np.zeros((int(max_events), 3))
         X = np.empty((to.size, self.n_states))
         Y = np.empty((to.size, self.n_outputs))
         stats = np.zeros(NSTATS)
-        status = self._call(f"events_{method}", x0, P, tb, to, rtol, atol, max_steps, X, Y,
+        x = x0.copy()  # the state at a stop, on return
+        status = self._call(f"events_{method}", x, P, tb, to, rtol, atol, max_steps, X, Y,
                             FLAG_STATES | FLAG_OUTPUTS, stats, EV, R)
-        if status != 0:
+        if status not in (0, STOPPED):
             raise self._error(int(status), stats, tb)
-        return to, X, Y, R[: int(stats[7])].copy(), int(stats[2])
+        stopped = status == STOPPED
+        t_end = float(stats[5]) if stopped else float(tb[-1])
+        # the grid points up to the stop are written (a point at it too)
+        n = int(np.searchsorted(to, t_end, side="right")) if stopped else to.size
+        return EventRun(to[:n], X[:n], Y[:n], R[: int(stats[7])].copy(), int(stats[2]),
+                        stopped, t_end, int(stats[6]) if stopped else tb.size - 2,
+                        x if stopped else None)
+
+    def _event_table(self, events) -> np.ndarray:
+        """The event table (nev, 5) of `events` (:meth:`simulate_events`), checked."""
+        EV = np.array(events, dtype=np.float64)
+        if EV.ndim == 2 and EV.shape[1] == 3:
+            EV = np.column_stack([np.zeros(len(EV)), EV, np.zeros(len(EV))])
+        EV = EV.reshape(-1, 5) if EV.size == 0 else EV
+        rows = "events must be rows of (state index, finite boundary, +1 or -1) or of " \
+               "(kind 0 or 1, index, finite boundary, +1 or -1, stop 0 or 1)"
+        if EV.ndim != 2 or EV.shape[1] != 5 or not np.all(np.isfinite(EV)):
+            raise ParameterError(rows)
+        kind, index = EV[:, 0], EV[:, 1]
+        size = np.where(kind == 0, self.n_states, self.n_events)
+        if (not np.all(np.isin(kind, (0.0, 1.0))) or np.any((index < 0) | (index >= size))
+                or np.any(index % 1 != 0) or not np.all(np.isin(EV[:, 3], (-1.0, 1.0)))
+                or not np.all(np.isin(EV[:, 4], (0.0, 1.0)))):
+            raise ParameterError(rows)
+        return np.ascontiguousarray(EV)
 
     def simulate_batch(
         self,

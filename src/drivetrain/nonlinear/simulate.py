@@ -179,10 +179,11 @@ def _compiled_run(run: Integrand, segments, y0, time, rtol, atol, method, max_st
     set_directions(evs, info, tb[0], np.asarray(y0), run.rhs(phase, 1.0, segments[0]), {})
     table = [(c.state_names.index(el.state), beta, g.direction)
              for g, (_, el, beta) in zip(evs, info, strict=True)]
-    _, X, _, record_, steps = run.model.kernel().simulate_events(
+    out = run.model.kernel().simulate_events(
         y0, P, tb, time, table, rtol=rtol, atol=atol, method=method, max_steps=max_steps,
         max_events=max_events,
     )
+    X, record_, steps = out.X, out.record, out.steps
     events = [crossing_event(float(t_e), info[int(e)][1], info[int(e)][2], d)
               for t_e, e, d in record_]
     loop = RestartLoop(None, method, rtol, atol)

@@ -41,9 +41,11 @@ def test_events_at_the_crossings_and_the_motion_between(system, method):
     decel = 10.0
     t_out = np.linspace(0.0, 1.0, 1001)
     events = [[0, BOUNDARY, 1.0]]  # watched rising first
-    _, X, Y, record, steps = system.simulate_events(
+    out = system.simulate_events(
         [0.0, 1.0], [[decel]], [0.0, 1.0], t_out, events, rtol=1e-10, atol=1e-12,
         method=method)
+    X, Y, record, steps = out.X, out.Y, out.record, out.steps
+    assert not out.stopped and out.x_end is None and out.t_end == 1.0
     exact, t_back = _closed_form(t_out, decel)
     assert record.shape == (2, 3)
     assert_allclose(record[:, 0], [0.5, t_back], rtol=0, atol=1e-8)
@@ -66,3 +68,55 @@ def test_the_event_table_is_checked(system):
     with pytest.raises(ParameterError, match="events must be rows"):
         system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
                                [[0, BOUNDARY, 0.5]])
+
+
+t_sym = sp.Symbol("t")
+
+
+@pytest.fixture(scope="module")
+def watched():
+    """The coasting mass with two quantities its events may watch: x + t (time
+    enters the located crossing) and the speed."""
+    return compile_system([x, v], [a], RHS, {"position": x}, time=t_sym,
+                          events=[x + t_sym, v])
+
+
+@pytest.mark.parametrize("method", ["dopri5", "rosenbrock"])
+def test_an_event_on_a_quantity_stops_the_run_at_its_crossing(watched, method):
+    # x + t = 2 t at 1 m/s: it crosses 0.7 at t = 0.35 s, before the spring
+    t_out = np.linspace(0.0, 1.0, 101)
+    out = watched.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], t_out,
+                                  [[1, 0, 0.7, 1.0, 1.0]], rtol=1e-10, atol=1e-12,
+                                  method=method)
+    assert out.stopped and out.segment == 0
+    assert out.t_end == pytest.approx(0.35, abs=1e-10)
+    assert_allclose(out.x_end, [0.35, 1.0], atol=1e-10)
+    assert out.record.shape == (1, 3) and out.record[0, 1] == 0
+    # the grid up to the stop only, as far as it got
+    assert out.t_out[-1] <= out.t_end < out.t_out[-1] + 0.01 + 1e-12
+    assert_allclose(out.X[:, 0], out.t_out, atol=1e-10)
+
+
+def test_a_quantity_event_that_restarts_is_watched_the_other_way(watched):
+    # the spring is entered at 0.5 s, the speed falls through 0 where it stops the
+    # mass (0.6 s at a = 10 m/s^2), the spring is left at 0.7 s; the speed, watched
+    # rising from then on, stays negative
+    decel = 10.0
+    t_out = np.linspace(0.0, 1.0, 1001)
+    out = watched.simulate_events([0.0, 1.0], [[decel]], [0.0, 1.0], t_out,
+                                  [[1, 1, 0.0, -1.0, 0.0], [0, 0, BOUNDARY, 1.0, 0.0]],
+                                  rtol=1e-10, atol=1e-12)
+    assert not out.stopped
+    assert_allclose(out.record[:, 0], [0.5, 0.5 + 1.0 / decel, 0.5 + 2.0 / decel], atol=1e-8)
+    assert list(out.record[:, 1]) == [1, 0, 1] and list(out.record[:, 2]) == [1, -1, -1]
+    assert_allclose(out.X[:, 0], _closed_form(t_out, decel)[0], atol=1e-8)
+
+
+def test_quantity_events_are_checked(watched, system):
+    with pytest.raises(ParameterError, match="events must be rows"):
+        watched.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
+                                [[1, 2, 0.0, 1.0, 0.0]])  # two quantities only
+    with pytest.raises(ParameterError, match="events must be rows"):
+        system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
+                               [[1, 0, 0.0, 1.0, 0.0]])  # it has none
+    assert watched.n_events == 2 and system.n_events == 0
