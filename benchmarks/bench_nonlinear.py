@@ -10,7 +10,9 @@ the model, its structures and their generated functions exist already):
   the row: the warm-up run does it);
 * the same with the anti-jerk controller (feedback and demand shaping);
 * a launch with clutch stick-slip (``clutch-driveshaft``, 2 s): slipping, lock-up,
-  a change of structure.
+  a change of structure; on LSODA, and in the kernels of the two clutch phases
+  (``solver="dopri5"``: the kernel stops at lock-up, the run goes on in the locked
+  phase's).
 
 The baseline, measured in the same run, is the linear model's tip-in over the same
 time (``simulate`` of ``clutch-driveshaft``, scipy's LSODA): the ratio says what the
@@ -65,6 +67,8 @@ def main() -> None:
         ("same, anti-jerk controller",
          lambda: simulate(lash, tip, t_end=3.0, controller=ctrl)),
         ("launch, clutch stick-slip", lambda: simulate(clutch, Launch(), t_end=2.0)),
+        ("same, compiled dopri5",
+         lambda: simulate(clutch, Launch(), t_end=2.0, solver="dopri5")),
     ]
     print(f"{'row':<32}{'time [ms]':>12}{'x baseline':>12}{'steps':>8}{'events':>8}")
     base = None

@@ -53,13 +53,13 @@ def test_a_model_with_lash_runs_on_a_compiled_solver(tmp_path, capsys):
         assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
 
 
-def test_a_slipping_clutch_refuses_a_compiled_solver(tmp_path, capsys):
-    out = tmp_path / "launch.csv"
-    code, _, err = run(["simulate", "--maneuver", "launch", "--v0", "0", "--solver",
-                        "dopri5", "--out", str(out)], capsys)
+def test_the_anti_jerk_controller_refuses_a_compiled_solver(tmp_path, capsys):
+    out = tmp_path / "tipin.csv"
+    code, _, err = run(["simulate", "--antijerk-gain", "20", "--antijerk-tau", "0.05",
+                        "--solver", "dopri5", "--out", str(out)], capsys)
     assert code == 2
     assert err.count("\n") == 1 and "Traceback" not in err
-    assert "the compiled solvers run lash" in err and "LSODA, Radau, BDF" in err
+    assert "an engine-torque controller runs with Scipy()" in err and "LSODA, Radau, BDF" in err
     assert not out.exists()
 
 

@@ -1,13 +1,16 @@
-"""Compiled solvers run models with lash: its regime events located in the step loop.
+"""Compiled solvers run models with regimes: their events located in the step loop.
 
 Against the regime loop on scipy's LSODA at tight tolerances: the same events (which
 element, from which regime to which, when), the same response, and an energy balance
 as exact, for lash in the driveshaft and on both sides of a split axle (whose two
-lash elements close together: both loops record both).
+lash elements close together: both loops record both), and for a clutch that breaks
+away and locks again, in a tip-in and in a launch (the structure changes there: the
+run goes on in the other phase's kernel).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -19,7 +22,7 @@ from numpy.testing import assert_allclose
 from drivetrain.errors import ParameterError
 from drivetrain.models import build_model
 from drivetrain.nonlinear import ClutchFrictionParameters
-from drivetrain.simulation import TipOut, simulate
+from drivetrain.simulation import Launch, TipIn, TipOut, simulate
 
 T_END = 3.0
 # a tip-out from 10 m/s: the lash opens, crosses and closes on the coast flank
@@ -53,13 +56,84 @@ def test_a_tip_out_through_the_lash_is_the_regime_loops(name, solver):
     assert list(run.regimes) == list(reference.regimes)
 
 
-def test_a_slipping_clutch_or_a_controller_needs_scipy():
+def _same_run(run, reference, signals):
+    assert [(e.element, e.before, e.after) for e in run.events] == [
+        (e.element, e.before, e.after) for e in reference.events]
+    assert_allclose([e.time for e in run.events], [e.time for e in reference.events],
+                    rtol=0, atol=1e-6)
+    for signal in signals:
+        ref = reference.outputs[signal]
+        assert np.max(np.abs(run.outputs[signal] - ref)) <= 1e-5 * np.max(np.abs(ref)), signal
+    assert run.energy.relative_error < 1e-6
+    for name, regime in reference.regimes.items():
+        assert np.mean(run.regimes[name] != regime) < 1e-3, name
+
+
+CLUTCH_SIGNALS = ("vehicle_acceleration", "engine_speed", "clutch_slip_speed",
+                  "clutch_friction_torque", "driveshaft_torque")
+
+
+def test_a_clutch_that_breaks_away_and_locks_again_is_the_regime_loops():
+    # faces of 1500 N: the tip-in's torque breaks them away, and they lock again;
+    # the two phases' kernels (compiled once for both tests)
+    model = build_model("clutch-driveshaft",
+                        clutch_friction=ClutchFrictionParameters(clamp_force=1500.0))
+    options = {"t_end": 2.0, "rtol": 1e-10, "atol": 1e-10}
+    reference = simulate(model, TipIn(), solver="LSODA", **options)
+    run = simulate(model, TipIn(), solver="dopri5", **options)
+    assert [(e.before, e.after) for e in run.events][:2] == [("locked", "slipping"),
+                                                            ("slipping", "locked")]
+    _same_run(run, reference, CLUTCH_SIGNALS)
+    assert run.info["switch_loss"] == pytest.approx(reference.info["switch_loss"], abs=1e-9)
+
+
+def test_a_launch_runs_its_pedal_release_in_the_kernels():
+    model = build_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
+    options = {"t_end": 3.0, "rtol": 1e-10, "atol": 1e-10}
+    reference = simulate(model, Launch(), solver="LSODA", **options)
+    run = simulate(model, Launch(), solver="dopri5", **options)
+    assert [(e.before, e.after) for e in run.events] == [("slipping", "locked")]
+    _same_run(run, reference, CLUTCH_SIGNALS)
+    assert run.clutch_slip_energy == pytest.approx(reference.clutch_slip_energy, rel=1e-6)
+
+
+def test_the_launch_command_with_a_compiled_solver(capsys, monkeypatch):
+    # the kernels of the test above; the notice as a new cache directory gives it
+    from drivetrain.cli.main import main
+    from drivetrain.compiled.system import CompiledSystem
+
+    monkeypatch.setattr(CompiledSystem, "needs_compiling", lambda self, name: True)
+    docs = {}
+    for solver in ("LSODA", "dopri5"):
+        code = main(["simulate", "--maneuver", "launch", "--solver", solver, "--json"])
+        text, err = capsys.readouterr()
+        assert code == 0
+        docs[solver] = json.loads(text)
+    assert ("drivetrain simulate: compiling the dopri5 kernels of its 2 clutch phases once "
+            "for this model structure") in err
+    for key in ("lock_up_time_s", "clutch_slip_energy_j"):
+        assert docs["dopri5"][key] == pytest.approx(docs["LSODA"][key], rel=1e-5), key
+
+
+def test_the_smooth_friction_law_in_the_stiff_kernel():
+    # tanh(slip / 0.05 rad/s): stiff while the faces grip, one phase, no clutch events
+    model = build_model("clutch-driveshaft",
+                        clutch_friction=ClutchFrictionParameters(smoothing_speed=0.05))
+    options = {"t_end": 3.0, "rtol": 1e-9, "atol": 1e-9}
+    reference = simulate(model, Launch(), solver="LSODA", **options)
+    run = simulate(model, Launch(), solver="rosenbrock", **options)
+    assert run.events == reference.events == []
+    for signal in CLUTCH_SIGNALS:
+        ref = reference.outputs[signal]
+        assert np.max(np.abs(run.outputs[signal] - ref)) <= 1e-4 * np.max(np.abs(ref)), signal
+    assert run.energy.relative_error < 1e-6
+
+
+def test_a_controller_needs_scipy():
     from drivetrain.control import AntiJerkController
 
     lash = build_model(lash={"driveshaft": 0.05})
-    with pytest.raises(ParameterError, match="the compiled solvers run lash"):
-        simulate(build_model(clutch_friction=ClutchFrictionParameters()), solver="dopri5")
-    with pytest.raises(ParameterError, match="the compiled solvers run lash"):
+    with pytest.raises(ParameterError, match="an engine-torque controller runs with Scipy"):
         simulate(lash, solver="dopri5",
                  controller=AntiJerkController(gain=1.0, time_constant=0.05))
 

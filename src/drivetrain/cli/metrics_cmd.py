@@ -120,8 +120,8 @@ def add_solver_options(p) -> None:
         default="auto",
         choices=SOLVER_NAMES,
         help="integrator: auto (scipy's LSODA, or Radau where the model is stiff), one of "
-        "scipy's methods, or a compiled kernel, dopri5 or rosenbrock (numba; a model "
-        "without lash or clutch slip); default auto",
+        "scipy's methods, or a compiled kernel, dopri5 or rosenbrock (numba; not with "
+        "the anti-jerk controller); default auto",
     )
 
 
@@ -194,8 +194,18 @@ def _simulate(args, maneuver):
         model = numeric_model_from_args(args)
     command = f"drivetrain {getattr(args, 'command', 'simulate')}"
     controller = controller_from_args(args)
-    if controller is None and not maneuver.needs_clutch_slip:
-        _announce_compiling(command, model, args.solver, regimes)
+    if controller is None:
+        from drivetrain.simulation.solvers import solver_of
+
+        if maneuver.needs_clutch_slip and solver_of(args.solver).compiled:
+            from drivetrain.nonlinear.model import regime_model
+
+            # the model simulate runs the launch on, to tell whether its kernels exist
+            model = regime_model(model, clutch_slip=True,
+                                 why=f"the {maneuver.name} manoeuvre needs a clutch that can slip")
+            regimes = True
+        if regimes or not maneuver.needs_clutch_slip:
+            _announce_compiling(command, model, args.solver, regimes)
     progress = SimulationProgress(command, args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
@@ -208,25 +218,27 @@ def _simulate(args, maneuver):
 def _announce_compiling(command: str, model, solver_name: str, regimes: bool) -> None:
     """One line on stderr where a compiled solver's kernel is about to be compiled (the
     first run of its structure in a cache directory): the batch kernel a run of a
-    linear model is one variant of, or the kernel with regime events of a model with
-    lash (a slipping clutch refuses a compiled solver)."""
+    linear model is one variant of, or the kernels with regime events of the phases of
+    a model with regimes."""
     import sys
 
     from drivetrain.simulation.solvers import solver_of
 
     solver = solver_of(solver_name)
-    if not solver.compiled or getattr(model, "clutch_friction", None) is not None:
+    if not solver.compiled:
         return
     if regimes:
-        system, kernel = model.kernel(), f"events_{solver.name}"
+        kernels = [(model.kernel(phase), f"events_{solver.name}") for phase in model.phases]
     else:
         from drivetrain.sweep.kernel import model_kernel
 
-        system, kernel = model_kernel(model).system, f"batch_{solver.name}"
-    if system.needs_compiling(kernel):
-        print(f"{command}: compiling the {solver.name} kernel once for this model structure "
-              "(10-20 s; later runs of it load the machine code from the cache)",
-              file=sys.stderr, flush=True)
+        kernels = [(model_kernel(model).system, f"batch_{solver.name}")]
+    n = sum(system.needs_compiling(kernel) for system, kernel in kernels)
+    if n:
+        what = "kernel" if n == 1 else f"kernels of its {n} clutch phases"
+        print(f"{command}: compiling the {solver.name} {what} once for this model "
+              f"structure ({10 * n}-{20 * n} s; later runs of it load the machine code "
+              "from the cache)", file=sys.stderr, flush=True)
 
 
 def json_number(v):

@@ -134,6 +134,25 @@ class Integrand:
 
         return f
 
+    def kernel_parameters(self, phase: ClutchPhase, sign: float, seg: Segment) -> list[float]:
+        """The parameter vector of a phase's compiled kernel in a segment
+        (:meth:`NonlinearModel.kernel`): the plan's, then
+        :data:`~drivetrain.nonlinear.numeric.KERNEL_CLUTCH_PARAMETERS` (the clamp
+        force is full but for a launch's pedal, the engagement)."""
+        p = list(self.parameters(phase, seg)[0])
+        engaged = (self.maneuver.engagement_polynomial(seg.t_start, seg.t_end)
+                   if self.launch else (1.0, 0.0, 0.0, 0.0))
+        if self.friction is None:
+            return [*p, 0.0, 0.0, seg.t_start, *engaged]
+        full = self.friction.clamp_force
+        amplitude = float(self.friction.kinetic_torque(full))
+        if phase is ClutchPhase.LOCKED:
+            amplitude = 0.0
+        elif self.friction.smoothing_speed is None:
+            amplitude *= sign
+        return [*p, amplitude, float(self.friction.static_capacity(full)), seg.t_start,
+                *engaged]
+
     def locked_torque(self, seg, t, y) -> float:
         """Torque the locked faces transmit at a locked-phase vector ``[x, c, ...]`` [N m]."""
         c = self.systems[ClutchPhase.LOCKED]

@@ -97,7 +97,7 @@ class NonlinearModel:
         self._plans: dict[tuple | None, tuple] = {}
         self._regime_models: dict[tuple, object] = {}
         self._compiled: dict[tuple, PhaseSystem] = {}
-        self._kernel = None
+        self._kernels: dict[ClutchPhase, object] = {}
         # a structure without a stored plan is derived here, so that errors show at
         # build time
         self._phase_plans(None)
@@ -471,32 +471,42 @@ class NonlinearModel:
             self._compiled[key] = c
         return c
 
-    def kernel(self):
-        """The compiled kernels of the locked structure, for a compiled solver (a model
-        without clutch friction): the system of its plan
+    def kernel(self, phase: ClutchPhase = ClutchPhase.LOCKED):
+        """The compiled kernels of one phase's structure, for a compiled solver: the
+        system of its plan with the clutch's engagement and events
         (:func:`drivetrain.nonlinear.numeric.phase_kernel`), read from the kernel plan
         an earlier process stored for the structure (no sympy), else derived and
-        stored; numba's machine code is kept in the cache directory."""
-        if self.clutch_friction is not None:
-            raise ModelError("a model with clutch friction has no compiled kernel: its "
-                             "clutch changes the structure")
-        if self._kernel is None:
+        stored; numba's machine code is kept in the cache directory.
+
+        Parameters
+        ----------
+        phase : ClutchPhase
+            One of :attr:`phases`.
+        """
+        if phase not in self.phases:
+            raise ModelError(f"phase {phase.value!r} is not one of this model's "
+                             f"({', '.join(p.value for p in self.phases)})")
+        kernel = self._kernels.get(phase)
+        if kernel is None:
             from drivetrain.models.plans import load_plan, store_plan
             from drivetrain.nonlinear.numeric import KernelPlan, phase_kernel
 
             # one kernel per structure, the values a runtime vector: the plan's key
-            key = self._plan_key("kernel plan", repr(ClutchPhase.LOCKED.value))
+            key = self._plan_key("kernel plan", repr(phase.value))
             stored = load_plan(KernelPlan, key)
             if stored is not None:
-                self._kernel = stored.load()
+                kernel = stored.load()
             else:
                 from drivetrain.engine import EngineTorqueMap
 
-                self._kernel = phase_kernel(self.phase_model(ClutchPhase.LOCKED),
-                                            self.nonlinear_energy(), self.energy_layout,
-                                            EngineTorqueMap.from_vehicle(self.vehicle))
-                store_plan(key, KernelPlan.of(self._kernel))
-        return self._kernel
+                friction = self.clutch_friction
+                kernel = phase_kernel(self.phase_model(phase), self.nonlinear_energy(),
+                                      self.energy_layout,
+                                      EngineTorqueMap.from_vehicle(self.vehicle),
+                                      None if friction is None else friction.smoothing_speed)
+                store_plan(key, KernelPlan.of(kernel))
+            self._kernels[phase] = kernel
+        return kernel
 
     @property
     def energy_layout(self) -> tuple[list[str], list[str]]:

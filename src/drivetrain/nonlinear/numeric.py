@@ -37,7 +37,7 @@ from drivetrain.simulation.maneuvers import Segment, TorqueMode
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
 __all__ = ["NonlinearPlan", "PhasePlan", "PhaseSystem", "KernelPlan", "phase_plan",
-           "phase_kernel", "FRICTION_AMPLITUDE",
+           "phase_kernel", "FRICTION_AMPLITUDE", "KERNEL_CLUTCH_PARAMETERS",
            "SMOOTHING_PARAMETER", "STORED_ENERGY"]
 
 #: The input of the generated functions: the friction amplitude [N m].
@@ -318,21 +318,50 @@ def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None
     return PhasePlan(output_names=tuple(names[2]), source=source, **e["plan"])
 
 
-def phase_kernel(model, nonlinear_energy, layout, engine_map):
-    """The compiled kernels (:class:`~drivetrain.compiled.CompiledSystem`) of a locked
-    structure without clutch friction and without a controller: the system of its
-    plan (the same states, parameters and outputs), for the compiled solvers."""
+#: The parameters a phase's compiled kernel takes after its plan's (in this order):
+#: the friction amplitude at full clamp force [N m] (signed by the slip direction for
+#: the exact law), the static capacity at full clamp force [N m], the start of the
+#: segment t0 [s] and the clutch engagement on it as a cubic in t - t0 (e0 [-],
+#: e1 [1/s], e2 [1/s^2], e3 [1/s^3]; see :meth:`Launch.engagement_polynomial`).
+KERNEL_CLUTCH_PARAMETERS = ("clutch_friction_amplitude", "clutch_static_capacity",
+                            "clutch_engagement_t0", "clutch_engagement_0",
+                            "clutch_engagement_1", "clutch_engagement_2",
+                            "clutch_engagement_3")
+
+
+def phase_kernel(model, nonlinear_energy, layout, engine_map, smoothing_speed=None):
+    """The compiled kernels (:class:`~drivetrain.compiled.CompiledSystem`) of one
+    structure without a controller, for the compiled solvers: the system of its plan
+    (the same states and outputs; the parameters those of the plan, then
+    :data:`KERNEL_CLUTCH_PARAMETERS`).
+
+    Where the structure has a clutch, its events watch three quantities (group
+    ``events``): the slip speed [rad/s] (a slipping clutch sticks where it reaches
+    zero) and the torque of the faces less and plus the static capacity at the
+    current clamp force [N m] (a locked one breaks away where either changes sign).
+    The friction amplitude is the full clamp force's times the engagement, so a
+    launch's pedal release runs inside the kernel.
+    """
     import sympy as sp
 
+    from drivetrain.bondgraph import symbol
     from drivetrain.compiled.system import compile_system
     from drivetrain.simulation.compiled import TIME
 
-    e = _phase_equations(model, nonlinear_energy, layout, engine_map)
-    no_friction = {e["amplitude"]: sp.Integer(0)}
+    e = _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed)
+    amplitude, capacity, t0, *c = (symbol(n) for n in KERNEL_CLUTCH_PARAMETERS)
+    tau = TIME - t0
+    engaged = c[0] + tau * (c[1] + tau * (c[2] + tau * c[3]))
+    scaled = {e["amplitude"]: amplitude * engaged}
+    events = []
+    if "events" in e["groups"]:
+        slip, torque = e["groups"]["events"]
+        events = [slip, torque - capacity * engaged, torque + capacity * engaged]
     return compile_system(
-        e["states"], e["params"], [sp.sympify(r).xreplace(no_friction) for r in e["rhs"]],
-        {n: sp.sympify(v).xreplace(no_friction) for n, v in e["outputs"].items()},
-        time=TIME,
+        e["states"], e["params"] + [amplitude, capacity, t0, *c],
+        [sp.sympify(r).xreplace(scaled) for r in e["rhs"]],
+        {n: sp.sympify(v).xreplace(scaled) for n, v in e["outputs"].items()},
+        time=TIME, events=events,
     )
 
 

@@ -63,6 +63,32 @@ def idle_torque(model: NonlinearModel, x0) -> float:
     return float(-a0 / (a1 - a0))
 
 
+def clutch_change(run: Integrand, kind: str, extra, seg, t: float, phase: ClutchPhase,
+                  sign: float, x, cs):
+    """The clutch's regime change at its event (`kind` ``"stick"``: the slip speed
+    reached zero; ``"slip"``: the locked torque reached the capacity): (phase, slip
+    sign, states of that phase, energy lost by the change of structure [J], the
+    event).
+
+    At a stick the faces lock if the capacity holds the torque the locked faces would
+    transmit; else slip goes on in the direction of that torque.
+    """
+    model = run.model
+    if kind == "stick":
+        xl = model.map_state(x, phase, ClutchPhase.LOCKED)
+        tl = run.locked_torque(seg, t, np.concatenate([xl, cs]))
+        if abs(tl) <= run.static_capacity(t):
+            loss = run.system(phase).stored(x) - run.system(ClutchPhase.LOCKED).stored(xl)
+            return (ClutchPhase.LOCKED, sign, xl, loss,
+                    RegimeEvent(t, CLUTCH, "slipping", "locked"))
+        return (phase, float(np.sign(tl)) or -sign, x, 0.0,
+                RegimeEvent(t, CLUTCH, "slipping", "slipping"))
+    tl = run.locked_torque(seg, t, np.concatenate([x, cs]))
+    xs = model.map_state(x, phase, ClutchPhase.SLIPPING)
+    return (ClutchPhase.SLIPPING, float(np.sign(tl)) or extra, xs, 0.0,
+            RegimeEvent(t, CLUTCH, "locked", "slipping"))
+
+
 class _Regimes:
     """A non-linear model as the restart loop integrates it: its phases, events and
     regime changes (the regime of a piece is ``(phase, slip sign)``)."""
@@ -97,31 +123,19 @@ class _Regimes:
         """Record an event and return the regime and vector to go on with."""
         phase, sign = regime
         kind, el, extra = info
-        model, run = self.model, self.run
+        run = self.run
         n = run.system(phase).n
         x, cs, w = y[:n], y[n : n + run.nc], y[n + run.nc :]
         if kind == "element":
             fired[k] = g.direction
             self.events_seen.append(crossing_event(t, el, extra, g.direction))
             self._simultaneous(k, fired, seg, t, regime, y)
-        elif kind == "stick":
-            xl = model.map_state(x, phase, ClutchPhase.LOCKED)
-            tl = run.locked_torque(seg, t, np.concatenate([xl, cs]))
-            if abs(tl) <= run.static_capacity(t):
-                locked = run.system(ClutchPhase.LOCKED)
-                self.switch_loss += run.system(phase).stored(x) - locked.stored(xl)
-                self.events_seen.append(RegimeEvent(t, CLUTCH, "slipping", "locked"))
-                phase, y = ClutchPhase.LOCKED, np.concatenate([xl, cs, w])
-            else:
-                # the faces cannot hold it: slip goes on in the direction of that torque
-                self.events_seen.append(RegimeEvent(t, CLUTCH, "slipping", "slipping"))
-                sign = float(np.sign(tl)) or -sign
         else:
-            tl = run.locked_torque(seg, t, np.concatenate([x, cs]))
-            xs = model.map_state(x, phase, ClutchPhase.SLIPPING)
-            self.events_seen.append(RegimeEvent(t, CLUTCH, "locked", "slipping"))
-            phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl)) or extra
-            y = np.concatenate([xs, cs, w])
+            phase, sign, x, loss, event = clutch_change(run, kind, extra, seg, t, phase, sign,
+                                                        x, cs)
+            self.switch_loss += loss
+            self.events_seen.append(event)
+            y = np.concatenate([x, cs, w])
         if len(self.events_seen) > self.max_events:
             raise SimulationError(
                 f"more than max_events = {self.max_events} regime changes by t = {t:.6g} s "
@@ -149,9 +163,27 @@ class _Regimes:
             self.events_seen.append(crossing_event(t, el, beta, fired[i]))
 
 
+class _CompiledPieces:
+    """The pieces of a compiled run, as the recording samples them
+    (:meth:`RestartLoop.sample`): each with the grid points its kernel call wrote."""
+
+    def __init__(self):
+        self.pieces: list[Piece] = []
+        self.steps = 0
+        self._indices: list[np.ndarray] = []
+
+    def add(self, piece: Piece, indices: np.ndarray) -> None:
+        self.pieces.append(piece)
+        self._indices.append(indices)
+
+    def sample(self, time: np.ndarray):
+        return [(p, idx) for p, idx in zip(self.pieces, self._indices, strict=True)
+                if idx.size]
+
+
 class _GridSolution:
-    """The states of a compiled run at its output grid, as a piece's dense output is
-    sampled there (:meth:`RestartLoop.sample` asks for grid times only)."""
+    """The states of a kernel call at its grid points, as a piece's dense output is
+    sampled there (the recording asks for those times only)."""
 
     def __init__(self, time: np.ndarray, X: np.ndarray):
         self.time = time
@@ -161,36 +193,79 @@ class _GridSolution:
         return self.X[np.searchsorted(self.time, t)].T
 
 
-def _compiled_run(run: Integrand, segments, y0, time, rtol, atol, method, max_steps,
-                  max_events):
-    """The run in the model's compiled kernel with its regime events located in the
-    step loop (:mod:`drivetrain.compiled.events`): (the loop's pieces, one per
-    segment, sampled at the grid; the events).
+def _event_table(run: Integrand, phase: ClutchPhase, sign: float, seg, t: float, y):
+    """(the event table of a kernel call from (t, y), the description of each row:
+    :func:`event_functions`')."""
+    evs, info = event_functions(run, phase, sign, seg)
+    set_directions(evs, info, t, y, run.rhs(phase, sign, seg), {})
+    names = run.system(phase).state_names
+    # the clutch's rows watch the quantities of nonlinear.numeric.phase_kernel
+    table = []
+    for g, (kind, el, extra) in zip(evs, info, strict=True):
+        if kind == "element":
+            table.append((0, names.index(el.state), extra, g.direction, 0))
+        elif kind == "stick":  # sign * slip falls through zero
+            table.append((1, 0, 0.0, -sign, 1))
+        else:  # torque - capacity rises through zero, or torque + capacity falls
+            table.append((1, 1 if extra > 0 else 2, 0.0, extra, 1))
+    return table, info
 
-    Each lash and spring-stage boundary is an event on its state, watched first in the
-    direction the scipy loop watches it (:func:`set_directions`).
+
+def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, method,
+                  max_steps, max_events):
+    """The run in the compiled kernels of the model's phases with its regime events
+    located in the step loop (:mod:`drivetrain.compiled.events`): (the pieces, the
+    events, the structure-change loss [J]).
+
+    Lash and spring-stage boundaries are events on a state that restart the segment
+    in the kernel. The clutch's stick and break-away are events that stop it: the
+    state is mapped to the other structure (:func:`clutch_change`) and the run goes on
+    in that phase's kernel.
     """
-    phase = ClutchPhase.LOCKED
-    c = run.system(phase)
-    P = np.array([run.parameters(phase, seg)[0] for seg in segments])
-    tb = np.array([s.t_start for s in segments] + [segments[-1].t_end])
-    # the element events and their first directions, as the scipy loop watches them
-    evs, info = event_functions(run, phase, 1.0, segments[0])
-    set_directions(evs, info, tb[0], np.asarray(y0), run.rhs(phase, 1.0, segments[0]), {})
-    table = [(c.state_names.index(el.state), beta, g.direction)
-             for g, (_, el, beta) in zip(evs, info, strict=True)]
-    out = run.model.kernel().simulate_events(
-        y0, P, tb, time, table, rtol=rtol, atol=atol, method=method, max_steps=max_steps,
-        max_events=max_events,
-    )
-    X, record_, steps = out.X, out.record, out.steps
-    events = [crossing_event(float(t_e), info[int(e)][1], info[int(e)][2], d)
-              for t_e, e, d in record_]
-    loop = RestartLoop(None, method, rtol, atol)
-    sol = _GridSolution(time, X)
-    loop.pieces = [Piece(seg.t_start, seg.t_end, sol, (phase, 1.0), seg) for seg in segments]
-    loop.steps = steps
-    return loop, events
+    model = run.model
+    loop = _CompiledPieces()
+    events: list[RegimeEvent] = []
+    loss, t, y, s0, k = 0.0, segments[0].t_start, np.asarray(y0, dtype=float), 0, 0
+    while True:
+        segs = segments[s0:]
+        table, info = _event_table(run, phase, sign, segs[0], t, y)
+        out = model.kernel(phase).simulate_events(
+            y, [run.kernel_parameters(phase, sign, seg) for seg in segs],
+            [t] + [seg.t_end for seg in segs], time[k:], table, rtol=rtol, atol=atol,
+            method=method, max_steps=max_steps - loop.steps,
+            max_events=max(max_events - len(events), 1),
+        )
+        loop.steps += out.steps
+        sol = _GridSolution(out.t_out, out.X)
+        idx = k + np.arange(out.t_out.size)
+        for i, seg in enumerate(segs[: out.segment + 1]):
+            t0, t1 = max(seg.t_start, t), min(seg.t_end, out.t_end)
+            last = i == out.segment
+            mine = (time[idx] >= seg.t_start) & ((time[idx] < seg.t_end) | last)
+            loop.add(Piece(t0, t1, sol, (phase, sign), seg, loss), idx[mine])
+        k += out.t_out.size
+        stops = [r for r in out.record if info[int(r[1])][0] != "element"]
+        events += [crossing_event(float(t_e), info[int(e)][1], info[int(e)][2], d)
+                   for t_e, e, d in out.record if info[int(e)][0] == "element"]
+        if not out.stopped:
+            return loop, events, loss
+        s0 += out.segment
+        t = out.t_end
+        kind, _, extra = info[int(stops[-1][1])]
+        n = run.system(phase).n
+        x, rest = out.x_end[:n], out.x_end[n:]
+        cs, w = rest[: run.nc], rest[run.nc:]
+        phase, sign, x, lost, event = clutch_change(run, kind, extra, segments[s0], t, phase,
+                                                    sign, x, cs)
+        loss += lost
+        events.append(event)
+        y = np.concatenate([x, cs, w])
+        if t >= segments[-1].t_end:
+            return loop, events, loss
+        if len(events) > max_events:
+            raise SimulationError(
+                f"more than max_events = {max_events} regime changes by t = {t:.6g} s "
+                "(clutch chatter?); raise max_events")
 
 
 def simulate_regimes(
@@ -214,7 +289,7 @@ def simulate_regimes(
     """Simulate a manoeuvre of a model with regimes (for
     :func:`drivetrain.simulation.simulate`, which documents and checks the arguments;
     `method` is one of scipy's LSODA, Radau or BDF, or with `compiled` a compiled
-    method, for a model without clutch friction and controller: :func:`_compiled_run`).
+    method, for a run without a controller: :func:`_compiled_run`).
 
     Returns
     -------
@@ -266,9 +341,9 @@ def simulate_regimes(
     y = np.concatenate([x0, c0, np.zeros(run.n_w)])
     time = output_times(t_end, dt)
     if compiled:
-        loop, events_seen = _compiled_run(run, segments, y, time, rtol, atol, method,
-                                          max_steps, max_events)
-        switch_loss = 0.0
+        loop, events_seen, switch_loss = _compiled_run(run, segments, y, time, phase, sign,
+                                                       rtol, atol, method, max_steps,
+                                                       max_events)
     else:
         regimes = _Regimes(run, method, max_events)
         loop = RestartLoop(regimes, method, rtol, atol, max_step=max_step)

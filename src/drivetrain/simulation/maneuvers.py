@@ -316,6 +316,24 @@ class Launch(Maneuver):
         """Start and end of the pedal release [s]."""
         return (self.clutch_start, self.clutch_start + self.clutch_duration)
 
+    def engagement_polynomial(self, t0: float, t1: float) -> tuple[float, float, float, float]:
+        """The engagement on [t0, t1] [s] as a cubic in tau = t - t0 [s]: (e0, e1, e2,
+        e3), e = e0 + e1 tau + e2 tau^2 + e3 tau^3 [-, 1/s, 1/s^2, 1/s^3].
+
+        [t0, t1] must not straddle a clutch breakpoint (the segments of a launch are
+        cut there): before the release e = 0, after it 1, within it the pedal's
+        3 s^2 - 2 s^3 with s = s0 + k tau, s0 = (t0 - clutch_start) k, k = 1 / duration.
+        """
+        end = self.clutch_start + self.clutch_duration
+        if t1 <= self.clutch_start or self.clutch_duration == 0 and t0 < self.clutch_start:
+            return (0.0, 0.0, 0.0, 0.0)
+        if t0 >= end:
+            return (1.0, 0.0, 0.0, 0.0)
+        k = 1.0 / self.clutch_duration
+        s0 = (t0 - self.clutch_start) * k
+        return (3.0 * s0**2 - 2.0 * s0**3, 6.0 * s0 * k * (1.0 - s0),
+                3.0 * k**2 * (1.0 - 2.0 * s0), -2.0 * k**3)
+
     def engagement(self, t):
         """Clamp force as a fraction of the full force at time t [s] (0 to 1)."""
         t = np.asarray(t, dtype=float)

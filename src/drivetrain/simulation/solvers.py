@@ -136,13 +136,13 @@ class Compiled(Solver):
             )
 
     def check_regimes(self, model, controller=None) -> None:
-        # lash and damper stages are events on a state (drivetrain.compiled.events); a
-        # clutch that locks and slips changes the structure, a controller adds states
-        if getattr(model, "clutch_friction", None) is not None or controller is not None:
+        # lash, damper stages and the clutch are events of the kernels
+        # (drivetrain.compiled.events); a controller's law is not in them
+        if controller is not None:
             raise ParameterError(
-                f"solver = {self!r}: the compiled solvers run lash and multi-stage "
-                "springs; a slipping clutch or an engine-torque controller runs with "
-                f"Scipy() and one of the methods {', '.join(REGIME_METHODS)}"
+                f"solver = {self!r}: the compiled solvers run lash, multi-stage springs "
+                "and a clutch that sticks and slips; an engine-torque controller runs "
+                f"with Scipy() and one of the methods {', '.join(REGIME_METHODS)}"
             )
 
     @property

@@ -2,11 +2,13 @@
 
 import dataclasses
 
+import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from drivetrain.errors import FileFormatError, ParameterError
 from drivetrain.simulation import (
+    Launch,
     Segment,
     ThrottlePulse,
     ThrottleRamp,
@@ -153,3 +155,17 @@ def test_manoeuvres_are_frozen():
         TipIn().throttle = 50.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         Segment(0.0, 1.0, STEADY).t_end = 2.0
+
+
+@pytest.mark.parametrize("launch", [Launch(), Launch(clutch_start=0.1, clutch_duration=0.0)])
+def test_the_engagement_polynomial_of_a_segment_is_the_pedal_release(launch):
+    # segments cut at the throttle's and the pedal's breakpoints, as a launch runs
+    cuts = sorted({0.0, 0.2, 0.5, 1.1, *launch.clutch_breakpoints, 3.0})
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        if b <= a:
+            continue
+        t = np.linspace(a, b, 41)[1:-1]  # inside: a step release is either side
+        e0, e1, e2, e3 = launch.engagement_polynomial(a, b)
+        tau = t - a
+        assert_allclose(e0 + tau * (e1 + tau * (e2 + tau * e3)), launch.engagement(t),
+                        rtol=0, atol=1e-13)
