@@ -8,7 +8,8 @@ the model, its structures and their generated functions exist already):
   on scipy's LSODA, and in the compiled kernel with the events located in its step
   loop (``solver="dopri5"``; its compilation, once per cache directory, is not in
   the row: the warm-up run does it);
-* the same with the anti-jerk controller (feedback and demand shaping);
+* the same with the anti-jerk controller (feedback and demand shaping), on LSODA and
+  compiled;
 * a launch with clutch stick-slip (``clutch-driveshaft``, 2 s): slipping, lock-up,
   a change of structure; on LSODA, and in the kernels of the two clutch phases
   (``solver="dopri5"``: the kernel stops at lock-up, the run goes on in the locked
@@ -66,6 +67,8 @@ def main() -> None:
          lambda: simulate(lash, tip, t_end=3.0, solver="dopri5")),
         ("same, anti-jerk controller",
          lambda: simulate(lash, tip, t_end=3.0, controller=ctrl)),
+        ("same, compiled dopri5",
+         lambda: simulate(lash, tip, t_end=3.0, controller=ctrl, solver="dopri5")),
         ("launch, clutch stick-slip", lambda: simulate(clutch, Launch(), t_end=2.0)),
         ("same, compiled dopri5",
          lambda: simulate(clutch, Launch(), t_end=2.0, solver="dopri5")),

@@ -53,13 +53,13 @@ def test_a_model_with_lash_runs_on_a_compiled_solver(tmp_path, capsys):
         assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
 
 
-def test_the_anti_jerk_controller_refuses_a_compiled_solver(tmp_path, capsys):
+def test_a_model_with_regimes_refuses_an_explicit_scipy_method(tmp_path, capsys):
     out = tmp_path / "tipin.csv"
-    code, _, err = run(["simulate", "--antijerk-gain", "20", "--antijerk-tau", "0.05",
-                        "--solver", "dopri5", "--out", str(out)], capsys)
+    code, _, err = run(["simulate", "--lash", "driveshaft=0.05", "--solver", "RK45",
+                        "--out", str(out)], capsys)
     assert code == 2
     assert err.count("\n") == 1 and "Traceback" not in err
-    assert "an engine-torque controller runs with Scipy()" in err and "LSODA, Radau, BDF" in err
+    assert "a model with regimes" in err and "LSODA, Radau, BDF" in err
     assert not out.exists()
 
 

@@ -3,9 +3,9 @@
 Against the regime loop on scipy's LSODA at tight tolerances: the same events (which
 element, from which regime to which, when), the same response, and an energy balance
 as exact, for lash in the driveshaft and on both sides of a split axle (whose two
-lash elements close together: both loops record both), and for a clutch that breaks
+lash elements close together: both loops record both), for a clutch that breaks
 away and locks again, in a tip-in and in a launch (the structure changes there: the
-run goes on in the other phase's kernel).
+run goes on in the other phase's kernel), and with the anti-jerk controller.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from drivetrain.errors import ParameterError
 from drivetrain.models import build_model
 from drivetrain.nonlinear import ClutchFrictionParameters
 from drivetrain.simulation import Launch, TipIn, TipOut, simulate
@@ -129,13 +128,31 @@ def test_the_smooth_friction_law_in_the_stiff_kernel():
     assert run.energy.relative_error < 1e-6
 
 
-def test_a_controller_needs_scipy():
+def test_the_anti_jerk_controller_runs_in_the_kernel(capsys):
+    # the controller's filter state and saturated law in the kernel, with lash; and
+    # the command with the same structure
+    from drivetrain.cli.main import main
     from drivetrain.control import AntiJerkController
 
-    lash = build_model(lash={"driveshaft": 0.05})
-    with pytest.raises(ParameterError, match="an engine-torque controller runs with Scipy"):
-        simulate(lash, solver="dopri5",
-                 controller=AntiJerkController(gain=1.0, time_constant=0.05))
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    ctrl = AntiJerkController(gain=20.0, time_constant=0.05)
+    options = {"v0": 10.0, "t_end": 3.0, "rtol": 1e-10, "atol": 1e-10, "controller": ctrl}
+    reference = simulate(model, TipOut(), solver="LSODA", **options)
+    run = simulate(model, TipOut(), solver="dopri5", **options)
+    _same_run(run, reference, ("vehicle_acceleration", "engine_speed", "engine_torque",
+                               "engine_torque_demand", "driveshaft_torque"))
+    docs = {}
+    for solver in ("LSODA", "dopri5"):
+        code = main(["simulate", "--lash", "driveshaft=0.05", "--antijerk-gain", "20",
+                     "--antijerk-tau", "0.05", "--solver", solver, "--json"])
+        assert code == 0
+        docs[solver] = json.loads(capsys.readouterr().out)
+    # the controller leaves no shuffle to measure: its delay, jerk and settling time
+    for key in ("response_delay", "max_jerk", "settling_time"):
+        assert docs["dopri5"]["metrics"][key] == pytest.approx(
+            docs["LSODA"]["metrics"][key], rel=1e-4), key
+    for key, value in docs["LSODA"]["final"].items():
+        assert docs["dopri5"]["final"][key] == pytest.approx(value, rel=1e-6), key
 
 
 def test_a_warm_compiled_lash_command_imports_no_sympy(tmp_path):

@@ -329,15 +329,17 @@ class Study:
     # -- computations ---------------------------------------------------------------
     def simulate(self, req: Request):
         """(model, TimeResult) of a request, as ``drivetrain simulate`` runs it: with
-        lash a model with non-linear elements; otherwise the linear model on its
-        compiled kernel, except where the manoeuvre needs a slipping clutch (a launch,
-        which :func:`~drivetrain.simulation.simulate` runs with regime switching)."""
+        lash a model with non-linear elements, on LSODA; otherwise the linear model on
+        its compiled kernel, except where the manoeuvre needs a slipping clutch (a
+        launch, which :func:`~drivetrain.simulation.simulate` runs with regime
+        switching, on LSODA too)."""
         from drivetrain.cli.simulate_cmd import maneuver_from_args
         from drivetrain.simulation import simulate
 
         maneuver = maneuver_from_args(req.args())
         model = self.model_of(req)
-        # regime switching runs on scipy's solvers
+        # a model with regimes on LSODA (some 0.1 s): a kernel of its own would take
+        # 10-20 s to compile for every new structure the user clicks to
         solver = "auto" if req.lash or maneuver.needs_clutch_slip else _solver()
         return model, simulate(model, maneuver, v0=req.v0, t_end=req.t_end, rtol=RTOL,
                                solver=solver)

@@ -120,8 +120,7 @@ def add_solver_options(p) -> None:
         default="auto",
         choices=SOLVER_NAMES,
         help="integrator: auto (scipy's LSODA, or Radau where the model is stiff), one of "
-        "scipy's methods, or a compiled kernel, dopri5 or rosenbrock (numba; not with "
-        "the anti-jerk controller); default auto",
+        "scipy's methods, or a compiled kernel, dopri5 or rosenbrock (numba); default auto",
     )
 
 
@@ -181,6 +180,7 @@ def simulate_from_args(args, maneuver):
 def _simulate(args, maneuver):
     from drivetrain.cli.progress import SimulationProgress
     from drivetrain.simulation import simulate
+    from drivetrain.simulation.solvers import solver_of
 
     regimes = has_nonlinear_elements(args)
     if regimes:
@@ -194,18 +194,17 @@ def _simulate(args, maneuver):
         model = numeric_model_from_args(args)
     command = f"drivetrain {getattr(args, 'command', 'simulate')}"
     controller = controller_from_args(args)
-    if controller is None:
-        from drivetrain.simulation.solvers import solver_of
-
-        if maneuver.needs_clutch_slip and solver_of(args.solver).compiled:
+    if solver_of(args.solver).compiled:
+        if maneuver.needs_clutch_slip or controller is not None:
             from drivetrain.nonlinear.model import regime_model
 
-            # the model simulate runs the launch on, to tell whether its kernels exist
-            model = regime_model(model, clutch_slip=True,
-                                 why=f"the {maneuver.name} manoeuvre needs a clutch that can slip")
+            # the model simulate runs this on, to tell whether its kernels exist
+            need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
+                    if maneuver.needs_clutch_slip else "an engine-torque controller needs "
+                    "regimes")
+            model = regime_model(model, clutch_slip=maneuver.needs_clutch_slip, why=need)
             regimes = True
-        if regimes or not maneuver.needs_clutch_slip:
-            _announce_compiling(command, model, args.solver, regimes)
+        _announce_compiling(command, model, args.solver, regimes, controller)
     progress = SimulationProgress(command, args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
@@ -215,20 +214,21 @@ def _simulate(args, maneuver):
     return model, result
 
 
-def _announce_compiling(command: str, model, solver_name: str, regimes: bool) -> None:
+def _announce_compiling(command: str, model, solver_name: str, regimes: bool,
+                        controller=None) -> None:
     """One line on stderr where a compiled solver's kernel is about to be compiled (the
     first run of its structure in a cache directory): the batch kernel a run of a
     linear model is one variant of, or the kernels with regime events of the phases of
-    a model with regimes."""
+    a model with regimes (with the controller's law, if there is one)."""
     import sys
 
     from drivetrain.simulation.solvers import solver_of
 
     solver = solver_of(solver_name)
-    if not solver.compiled:
-        return
     if regimes:
-        kernels = [(model.kernel(phase), f"events_{solver.name}") for phase in model.phases]
+        control = None if controller is None else controller.structure
+        kernels = [(model.kernel(phase, control), f"events_{solver.name}")
+                   for phase in model.phases]
     else:
         from drivetrain.sweep.kernel import model_kernel
 

@@ -62,6 +62,8 @@ class Integrand:
         self.n_w = len(self.inputs) + len(self.losses)
         self.nc = controller.n_states if controller is not None else 0
         control = None if controller is None else controller.structure
+        #: the controller's structure (None without one): a key of the phases' systems
+        self.control = control
         self.systems = {ph: model.compiled(ph, control) for ph in model.phases}
         self._control = [] if controller is None else controller.parameter_values(
             model.overall_ratio)

@@ -97,7 +97,7 @@ class NonlinearModel:
         self._plans: dict[tuple | None, tuple] = {}
         self._regime_models: dict[tuple, object] = {}
         self._compiled: dict[tuple, PhaseSystem] = {}
-        self._kernels: dict[ClutchPhase, object] = {}
+        self._kernels: dict[tuple, object] = {}
         # a structure without a stored plan is derived here, so that errors show at
         # build time
         self._phase_plans(None)
@@ -471,7 +471,7 @@ class NonlinearModel:
             self._compiled[key] = c
         return c
 
-    def kernel(self, phase: ClutchPhase = ClutchPhase.LOCKED):
+    def kernel(self, phase: ClutchPhase = ClutchPhase.LOCKED, control: tuple | None = None):
         """The compiled kernels of one phase's structure, for a compiled solver: the
         system of its plan with the clutch's engagement and events
         (:func:`drivetrain.nonlinear.numeric.phase_kernel`), read from the kernel plan
@@ -482,17 +482,19 @@ class NonlinearModel:
         ----------
         phase : ClutchPhase
             One of :attr:`phases`.
+        control : tuple, optional
+            :attr:`AntiJerkController.structure` of a controller in the loop.
         """
         if phase not in self.phases:
             raise ModelError(f"phase {phase.value!r} is not one of this model's "
                              f"({', '.join(p.value for p in self.phases)})")
-        kernel = self._kernels.get(phase)
+        kernel = self._kernels.get((phase, control))
         if kernel is None:
             from drivetrain.models.plans import load_plan, store_plan
             from drivetrain.nonlinear.numeric import KernelPlan, phase_kernel
 
             # one kernel per structure, the values a runtime vector: the plan's key
-            key = self._plan_key("kernel plan", repr(phase.value))
+            key = self._plan_key("kernel plan", repr(phase.value), repr(control))
             stored = load_plan(KernelPlan, key)
             if stored is not None:
                 kernel = stored.load()
@@ -503,9 +505,10 @@ class NonlinearModel:
                 kernel = phase_kernel(self.phase_model(phase), self.nonlinear_energy(),
                                       self.energy_layout,
                                       EngineTorqueMap.from_vehicle(self.vehicle),
-                                      None if friction is None else friction.smoothing_speed)
+                                      None if friction is None else friction.smoothing_speed,
+                                      control)
                 store_plan(key, KernelPlan.of(kernel))
-            self._kernels[phase] = kernel
+            self._kernels[(phase, control)] = kernel
         return kernel
 
     @property

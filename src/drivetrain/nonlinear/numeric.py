@@ -329,11 +329,12 @@ KERNEL_CLUTCH_PARAMETERS = ("clutch_friction_amplitude", "clutch_static_capacity
                             "clutch_engagement_3")
 
 
-def phase_kernel(model, nonlinear_energy, layout, engine_map, smoothing_speed=None):
+def phase_kernel(model, nonlinear_energy, layout, engine_map, smoothing_speed=None,
+                 control=None):
     """The compiled kernels (:class:`~drivetrain.compiled.CompiledSystem`) of one
-    structure without a controller, for the compiled solvers: the system of its plan
-    (the same states and outputs; the parameters those of the plan, then
-    :data:`KERNEL_CLUTCH_PARAMETERS`).
+    structure, for the compiled solvers: the system of its plan (the arguments are
+    :func:`phase_plan`'s; the same states and outputs; the parameters those of the
+    plan, then :data:`KERNEL_CLUTCH_PARAMETERS`).
 
     Where the structure has a clutch, its events watch three quantities (group
     ``events``): the slip speed [rad/s] (a slipping clutch sticks where it reaches
@@ -348,7 +349,8 @@ def phase_kernel(model, nonlinear_energy, layout, engine_map, smoothing_speed=No
     from drivetrain.compiled.system import compile_system
     from drivetrain.simulation.compiled import TIME
 
-    e = _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed)
+    e = _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed,
+                         control)
     amplitude, capacity, t0, *c = (symbol(n) for n in KERNEL_CLUTCH_PARAMETERS)
     tau = TIME - t0
     engaged = c[0] + tau * (c[1] + tau * (c[2] + tau * c[3]))

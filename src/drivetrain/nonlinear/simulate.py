@@ -229,7 +229,7 @@ def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, m
     while True:
         segs = segments[s0:]
         table, info = _event_table(run, phase, sign, segs[0], t, y)
-        out = model.kernel(phase).simulate_events(
+        out = model.kernel(phase, run.control).simulate_events(
             y, [run.kernel_parameters(phase, sign, seg) for seg in segs],
             [t] + [seg.t_end for seg in segs], time[k:], table, rtol=rtol, atol=atol,
             method=method, max_steps=max_steps - loop.steps,
@@ -289,7 +289,7 @@ def simulate_regimes(
     """Simulate a manoeuvre of a model with regimes (for
     :func:`drivetrain.simulation.simulate`, which documents and checks the arguments;
     `method` is one of scipy's LSODA, Radau or BDF, or with `compiled` a compiled
-    method, for a run without a controller: :func:`_compiled_run`).
+    method: :func:`_compiled_run`).
 
     Returns
     -------

@@ -136,14 +136,9 @@ class Compiled(Solver):
             )
 
     def check_regimes(self, model, controller=None) -> None:
-        # lash, damper stages and the clutch are events of the kernels
-        # (drivetrain.compiled.events); a controller's law is not in them
-        if controller is not None:
-            raise ParameterError(
-                f"solver = {self!r}: the compiled solvers run lash, multi-stage springs "
-                "and a clutch that sticks and slips; an engine-torque controller runs "
-                f"with Scipy() and one of the methods {', '.join(REGIME_METHODS)}"
-            )
+        # every model with regimes: lash, damper stages and the clutch are events of
+        # the kernels (drivetrain.compiled.events), a controller's law is in them
+        return None
 
     @property
     def name(self) -> str:

@@ -31,13 +31,6 @@ def test_solvers_a_model_with_regimes_cannot_use_are_refused(lash_model, solver)
         simulate(lash_model, TipIn(), t_end=1.5, solver=solver)
 
 
-@pytest.mark.parametrize("solver", [Dopri5(), "rosenbrock", Auto()])
-def test_a_launch_needs_a_slipping_clutch_which_the_compiled_solvers_refuse(solver):
-    # the launch gives the model clutch faces: a change of structure at lock-up
-    with pytest.raises(ParameterError, match="compiled solvers run lash.*LSODA, Radau, BDF"):
-        simulate(build_model("clutch"), Launch(), t_end=1.5, solver=solver)
-
-
 @pytest.mark.parametrize("bad", ["lsoda", "Euler", 3, None, Scipy])
 def test_a_bad_solver_is_refused_with_the_names_allowed(bad):
     with pytest.raises(ParameterError, match=r"solver = .*allowed: a Solver.*LSODA.*dopri5"):
