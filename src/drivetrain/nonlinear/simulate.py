@@ -232,7 +232,7 @@ def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, m
         out = model.kernel(phase, run.control).simulate_events(
             y, [run.kernel_parameters(phase, sign, seg) for seg in segs],
             [t] + [seg.t_end for seg in segs], time[k:], table, rtol=rtol, atol=atol,
-            method=method, max_steps=max_steps - loop.steps,
+            method=method, max_steps=max(max_steps - loop.steps, 1),
             max_events=max(max_events - len(events), 1),
         )
         loop.steps += out.steps
