@@ -89,6 +89,10 @@ def test_api_launch_is_the_cli_launch(app_server, tmp_path, capsys):
     ({"clutch.stiffness": 800, "gear": 2}, ["--set", "clutch.stiffness=800", "--gear", "2"]),
     # lash: the modes in the regime of steady motion, gearbox lash two states more
     ({"lash": "gearbox=0.03"}, ["--lash", "gearbox=0.03"]),
+    # downhill at 40 m/s the drag carries the lash onto its drive flank (at 5 m/s the
+    # coast flank)
+    ({"lash": "driveshaft=0.05", "vehicle.grade": -0.03, "v0": 40},
+     ["--lash", "driveshaft=0.05", "--set", "vehicle.grade=-0.03", "--v0", "40"]),
 ])
 def test_api_modes_is_the_json_of_drivetrain_modes(app_server, capsys, query, options):
     status, doc = get(app_server, "/api/modes", query)

@@ -117,6 +117,21 @@ def test_modes_with_lash_in_contact_are_the_linear_modes(capsys):
     assert rc == 0 and "regimes: driveshaft_lash positive_contact" in out
 
 
+def test_the_regimes_of_the_modes_are_those_of_the_steady_motion_at_v0(capsys):
+    # 3 % downhill: at 5 m/s the slope drives the car, the lash sits on its coast
+    # flank; at 40 m/s the drag needs engine torque, the drive flank carries it
+    downhill = ["--lash", "driveshaft=0.05", "--set", "vehicle.grade=-0.03"]
+    regimes = {}
+    for v0 in ("5", "40"):
+        rc, out, _ = run_command(capsys, "modes", "--json", *downhill, "--v0", v0)
+        assert rc == 0
+        regimes[v0] = json.loads(out)["regimes"]["driveshaft_lash"]
+    assert regimes == {"5": "negative_contact", "40": "positive_contact"}
+    # in contact both flanks are the shaft's spring: the same Bode either way
+    for v0 in ("5", "40"):
+        assert run_command(capsys, "bode", "--points", "5", *downhill, "--v0", v0)[0] == 0
+
+
 def test_gearbox_lash_splits_the_gearbox_into_two_inertias_and_a_contact(capsys):
     rc, out, _ = run_command(capsys, "modes", "--json", "--lash", "gearbox=0.03")
     assert rc == 0
@@ -147,6 +162,8 @@ def test_bode_with_lash_in_contact_is_the_linear_bode(tmp_path, capsys):
         (["simulate", "--lash", "gearbox"], "expected NAME=RAD"),
         (["simulate", "--lash", "gearbox=-1"], ">= 0 rad"),
         (["campbell", "--rpm-min", "3000", "--rpm-max", "2000"], "--rpm-min"),
+        (["modes", "--lash", "driveshaft=0.05", "--v0", "-1"],
+         "vehicle_speed = -1.0 m/s is not allowed"),
     ],
 )
 def test_user_errors(args, message, capsys):

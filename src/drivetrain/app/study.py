@@ -359,13 +359,15 @@ class Study:
         }
 
     def modes_document(self, req: Request) -> dict:
-        """The JSON of ``drivetrain modes --json`` for the request's design."""
+        """The JSON of ``drivetrain modes --json`` for the request's design, taken at
+        the steady motion at the request's initial speed."""
         from drivetrain.cli.modes_cmd import modes_document
 
-        return modes_document(self.model_of(req))
+        return modes_document(self.model_of(req), vehicle_speed=req.v0)
 
     def analysis(self, req: Request, model=None) -> dict:
-        """Modes (with each mode's energy shares per state) and the Bode data of a design.
+        """Modes (with each mode's energy shares per state) and the Bode data of a design,
+        at the steady motion at the request's initial speed.
 
         ``model`` is the request's linear model where the caller has it already.
         """
@@ -373,14 +375,15 @@ class Study:
         from drivetrain.linear import frequency_response, mode_shapes
 
         model = self.model_of(req) if model is None else model
-        doc = modes_document(model, shapes=True)
-        energy = mode_shapes(model.state_space(energy_coordinates=True))
+        doc = modes_document(model, shapes=True, vehicle_speed=req.v0)
+        energy = mode_shapes(model.state_space(vehicle_speed=req.v0, energy_coordinates=True))
         share = np.abs(energy.shapes) ** 2
         share = share / share.sum(axis=0, keepdims=True)
         for k, entry in enumerate(doc["modes"]):
             entry["energy_share"] = dict(zip(energy.state_names, share[:, k].tolist(),
                                              strict=True))
-        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
+        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"),
+                               vehicle_speed=req.v0)
         fr = frequency_response(ss, 2 * np.pi * BODE_HZ)
         bode = {"frequency_hz": BODE_HZ.tolist()}
         for out in ss.output_names:

@@ -13,7 +13,7 @@ from drivetrain.cli.common import (
     model_from_args,
     output_error,
 )
-from drivetrain.cli.metrics_cmd import add_lash_option
+from drivetrain.cli.metrics_cmd import add_lash_option, add_operating_point_option
 from drivetrain.errors import ParameterError
 from drivetrain.figures import save_figure
 from drivetrain.linear import frequency_response, transfer_function
@@ -32,6 +32,7 @@ def add_parser(sub):
     )
     add_model_options(p)
     add_lash_option(p, linearised=True)
+    add_operating_point_option(p)
     p.add_argument("--csv", default=None, metavar="FILE.csv", help="write magnitude and phase CSV")
     p.add_argument("--plot", default=None, metavar="FILE.png", help="write the Bode plot")
     p.add_argument(
@@ -58,11 +59,12 @@ def run(args) -> int:
 
         model = linearisable_model_from_args(args)
         # the driveline's own input: a slipping clutch's torque is no design input
-        ss = model.state_space(("vehicle_speed", "vehicle_acceleration")).select(
-            inputs="engine_torque")
+        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"),
+                               vehicle_speed=args.v0).select(inputs="engine_torque")
     else:
         model = model_from_args(args)
-        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"))
+        ss = model.state_space(("vehicle_speed", "vehicle_acceleration"),
+                               vehicle_speed=args.v0)
     omega = 2 * np.pi * np.logspace(-2, 2, args.points)
     fr = frequency_response(ss, omega)
     if args.csv:

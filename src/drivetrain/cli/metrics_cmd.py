@@ -20,6 +20,7 @@ __all__ = [
     "add_nonlinear_options",
     "add_lash_option",
     "linearisable_model_from_args",
+    "add_operating_point_option",
     "has_nonlinear_elements",
     "parse_lash",
     "nonlinear_model_from_args",
@@ -64,6 +65,16 @@ def add_lash_option(p, linearised: bool = False) -> None:
         help="lash (total free play, rad) in gearbox, final_drive or driveshaft (repeatable)"
         + ("; linearised in the regime of steady motion (lash in contact)"
            if linearised else ""),
+    )
+
+
+def add_operating_point_option(p) -> None:
+    """--v0: the steady motion a command that linearises takes its state space at."""
+    p.add_argument(
+        "--v0", type=number, default=5.0, metavar="M_S",
+        help="vehicle speed of the steady motion the state space is taken at [m/s] "
+        "(default 5); with --lash it sets the flank each lash is on (a linear model's "
+        "state space is the same at every speed)",
     )
 
 

@@ -5,7 +5,11 @@ from __future__ import annotations
 import json
 
 from drivetrain.cli.common import add_model_options
-from drivetrain.cli.metrics_cmd import add_lash_option, linearisable_model_from_args
+from drivetrain.cli.metrics_cmd import (
+    add_lash_option,
+    add_operating_point_option,
+    linearisable_model_from_args,
+)
 
 __all__ = ["add_parser", "run", "modes_document"]
 
@@ -21,6 +25,7 @@ def add_parser(sub):
     )
     add_model_options(p)
     add_lash_option(p, linearised=True)
+    add_operating_point_option(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument(
         "--shapes",
@@ -30,7 +35,7 @@ def add_parser(sub):
     return p
 
 
-def modes_document(model, *, shapes: bool = False) -> dict:
+def modes_document(model, *, shapes: bool = False, vehicle_speed: float = 5.0) -> dict:
     """The JSON document of ``drivetrain modes --json`` for a model.
 
     Parameters
@@ -40,14 +45,18 @@ def modes_document(model, *, shapes: bool = False) -> dict:
         ``state_space``).
     shapes : bool
         Also list each mode's dominant states and components.
+    vehicle_speed : float
+        Speed of the steady motion the state space is taken at [m/s] (it sets the
+        regimes of a model with regimes).
     """
     from drivetrain.linear import mode_names, mode_shapes, modes
 
-    result = modes(model.state_space())
+    result = modes(model.state_space(vehicle_speed=vehicle_speed))
     # compare mode shapes by stored energy, not by the states' mixed units
-    energy = mode_shapes(model.state_space(energy_coordinates=True))
+    energy = mode_shapes(model.state_space(vehicle_speed=vehicle_speed,
+                                           energy_coordinates=True))
     doc = {"model": model.name, **result.to_json_dict()}
-    regimes = _regimes(model)
+    regimes = _regimes(model, vehicle_speed)
     if regimes:
         doc["regimes"] = regimes
     for entry, name in zip(doc["modes"], mode_names(energy), strict=True):
@@ -61,12 +70,12 @@ def modes_document(model, *, shapes: bool = False) -> dict:
     return doc
 
 
-def _regimes(model) -> dict[str, str]:
-    """The regime of every element of a model with regimes at steady motion at 5 m/s
-    (where its state space is taken), else {}."""
+def _regimes(model, vehicle_speed: float) -> dict[str, str]:
+    """The regime of every element of a model with regimes at steady motion at
+    `vehicle_speed` [m/s] (where its state space is taken), else {}."""
     if not getattr(model, "elements", ()):
         return {}
-    return model.steady_regimes(5.0)
+    return model.steady_regimes(vehicle_speed)
 
 
 def run(args) -> int:
@@ -74,14 +83,15 @@ def run(args) -> int:
 
     model = linearisable_model_from_args(args)
     if args.json:
-        print(json.dumps(modes_document(model, shapes=args.shapes), indent=2))
+        print(json.dumps(modes_document(model, shapes=args.shapes, vehicle_speed=args.v0),
+                         indent=2))
         return 0
-    result = modes(model.state_space())
+    result = modes(model.state_space(vehicle_speed=args.v0))
     # compare mode shapes by stored energy, not by the states' mixed units
-    shapes = mode_shapes(model.state_space(energy_coordinates=True))
+    shapes = mode_shapes(model.state_space(vehicle_speed=args.v0, energy_coordinates=True))
     names = mode_names(shapes)
     print(f"{model.name}, gear {model.gear}")
-    regimes = _regimes(model)
+    regimes = _regimes(model, args.v0)
     if regimes:
         print("  regimes: " + ", ".join(f"{k} {v}" for k, v in regimes.items()))
     header, rule, *rows = result.table().split("\n")

@@ -682,6 +682,12 @@ class NonlinearModel:
 
     def steady_regimes(self, vehicle_speed: float) -> dict[str, str]:
         """Regime of every element at the steady state at ``vehicle_speed`` [m/s]."""
+        if (isinstance(vehicle_speed, bool) or not isinstance(vehicle_speed, int | float)
+                or not np.isfinite(vehicle_speed) or vehicle_speed < 0):
+            # backwards, each lash would sit on the other flank of a forward drive
+            raise ParameterError(
+                f"vehicle_speed = {vehicle_speed!r} m/s is not allowed; the regimes are "
+                "those of steady forward motion, a finite speed >= 0")
         ss = self.steady_state(vehicle_speed)
         return self.regimes_at(ss.state_vector, self.phases[0])
 
