@@ -28,6 +28,12 @@ T_END = 3.0
 OPTIONS = {"v0": 10.0, "t_end": T_END, "rtol": 1e-10, "atol": 1e-10}
 
 
+def _both(model, maneuver, solver, **options):
+    """(the LSODA loop's run, the compiled solver's) of one manoeuvre."""
+    return (simulate(model, maneuver, solver="LSODA", **options),
+            simulate(model, maneuver, solver=solver, **options))
+
+
 # each case compiles a kernel (15-20 s on 2 cores): both methods on one model, the
 # symmetric axle on one
 @pytest.mark.parametrize("name, solver", [
@@ -37,8 +43,7 @@ OPTIONS = {"v0": 10.0, "t_end": T_END, "rtol": 1e-10, "atol": 1e-10}
 ])
 def test_a_tip_out_through_the_lash_is_the_regime_loops(name, solver):
     model = build_model(name, lash={"driveshaft": 0.05})
-    reference = simulate(model, TipOut(), solver="LSODA", **OPTIONS)
-    run = simulate(model, TipOut(), solver=solver, **OPTIONS)
+    reference, run = _both(model, TipOut(), solver, **OPTIONS)
     assert run.info["method"] == solver
     # each element by itself: the two sides of a symmetric axle change regime at the
     # same instant, recorded by both loops in either order
@@ -55,14 +60,16 @@ def test_a_tip_out_through_the_lash_is_the_regime_loops(name, solver):
     assert list(run.regimes) == list(reference.regimes)
 
 
-def _same_run(run, reference, signals):
+def _same_run(run, reference, signals, atol=1e-6, rtol=1e-5):
+    """The same events, at times within `atol` [s]; each signal within `rtol` of its
+    largest magnitude; the energy balance as exact."""
     assert [(e.element, e.before, e.after) for e in run.events] == [
         (e.element, e.before, e.after) for e in reference.events]
     assert_allclose([e.time for e in run.events], [e.time for e in reference.events],
-                    rtol=0, atol=1e-6)
+                    rtol=0, atol=atol)
     for signal in signals:
         ref = reference.outputs[signal]
-        assert np.max(np.abs(run.outputs[signal] - ref)) <= 1e-5 * np.max(np.abs(ref)), signal
+        assert np.max(np.abs(run.outputs[signal] - ref)) <= rtol * np.max(np.abs(ref)), signal
     assert run.energy.relative_error < 1e-6
     for name, regime in reference.regimes.items():
         assert np.mean(run.regimes[name] != regime) < 1e-3, name
@@ -72,39 +79,43 @@ CLUTCH_SIGNALS = ("vehicle_acceleration", "engine_speed", "clutch_slip_speed",
                   "clutch_friction_torque", "driveshaft_torque")
 
 
+# one structure for the clutch's tests (its two phases' kernels are compiled once):
+# the clutch faces and lash in the gearbox, which rattles while the clutch slips
+RATTLE = {"clutch_friction": ClutchFrictionParameters(), "lash": {"gearbox": 0.01}}
+
+
 def test_a_clutch_that_breaks_away_and_locks_again_is_the_regime_loops():
-    # faces of 1500 N: the tip-in's torque breaks them away, and they lock again;
-    # the two phases' kernels (compiled once for both tests)
-    model = build_model("clutch-driveshaft",
-                        clutch_friction=ClutchFrictionParameters(clamp_force=1500.0))
-    options = {"t_end": 2.0, "rtol": 1e-10, "atol": 1e-10}
-    reference = simulate(model, TipIn(), solver="LSODA", **options)
-    run = simulate(model, TipIn(), solver="dopri5", **options)
-    assert [(e.before, e.after) for e in run.events][:2] == [("locked", "slipping"),
-                                                            ("slipping", "locked")]
+    # faces of 1500 N: the tip-in's torque breaks them away, and they lock again
+    weak = dict(RATTLE, clutch_friction=ClutchFrictionParameters(clamp_force=1500.0))
+    model = build_model("clutch-driveshaft", **weak)
+    reference, run = _both(model, TipIn(), "dopri5", t_end=2.0, rtol=1e-10, atol=1e-10)
+    clutch = [(e.before, e.after) for e in run.events if e.element == "clutch"]
+    assert clutch[:2] == [("locked", "slipping"), ("slipping", "locked")]
     _same_run(run, reference, CLUTCH_SIGNALS)
     assert run.info["switch_loss"] == pytest.approx(reference.info["switch_loss"], abs=1e-9)
 
 
-def test_a_launch_runs_its_pedal_release_in_the_kernels():
-    model = build_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
-    options = {"t_end": 3.0, "rtol": 1e-10, "atol": 1e-10}
-    reference = simulate(model, Launch(), solver="LSODA", **options)
-    run = simulate(model, Launch(), solver="dopri5", **options)
-    assert [(e.before, e.after) for e in run.events] == [("slipping", "locked")]
-    _same_run(run, reference, CLUTCH_SIGNALS)
-    assert run.clutch_slip_energy == pytest.approx(reference.clutch_slip_energy, rel=1e-6)
+def test_a_launch_with_gear_rattle_runs_its_pedal_release_in_the_kernels():
+    # the pedal's engagement inside the kernel, a dozen lash events and the lock-up
+    model = build_model("clutch-driveshaft", **RATTLE)
+    reference, run = _both(model, Launch(), "dopri5", t_end=2.5)
+    assert [(e.before, e.after) for e in run.events if e.element == "clutch"] == [
+        ("slipping", "locked")]
+    assert len(run.events) >= 10
+    _same_run(run, reference, CLUTCH_SIGNALS, atol=1e-5, rtol=1e-4)
+    assert run.clutch_slip_energy == pytest.approx(reference.clutch_slip_energy, rel=1e-5)
 
 
 def test_the_launch_command_with_a_compiled_solver(capsys, monkeypatch):
-    # the kernels of the test above; the notice as a new cache directory gives it
+    # the structure of the tests above; the notice as a new cache directory gives it
     from drivetrain.cli.main import main
     from drivetrain.compiled.system import CompiledSystem
 
     monkeypatch.setattr(CompiledSystem, "needs_compiling", lambda self, name: True)
     docs = {}
     for solver in ("LSODA", "dopri5"):
-        code = main(["simulate", "--maneuver", "launch", "--solver", solver, "--json"])
+        code = main(["simulate", "--maneuver", "launch", "--lash", "gearbox=0.01",
+                     "--solver", solver, "--json"])
         text, err = capsys.readouterr()
         assert code == 0
         docs[solver] = json.loads(text)
@@ -112,15 +123,14 @@ def test_the_launch_command_with_a_compiled_solver(capsys, monkeypatch):
             "for this model structure") in err
     for key in ("lock_up_time_s", "clutch_slip_energy_j"):
         assert docs["dopri5"][key] == pytest.approx(docs["LSODA"][key], rel=1e-5), key
+    assert len(docs["dopri5"]["events"]) == len(docs["LSODA"]["events"])
 
 
 def test_the_smooth_friction_law_in_the_stiff_kernel():
     # tanh(slip / 0.05 rad/s): stiff while the faces grip, one phase, no clutch events
     model = build_model("clutch-driveshaft",
                         clutch_friction=ClutchFrictionParameters(smoothing_speed=0.05))
-    options = {"t_end": 3.0, "rtol": 1e-9, "atol": 1e-9}
-    reference = simulate(model, Launch(), solver="LSODA", **options)
-    run = simulate(model, Launch(), solver="rosenbrock", **options)
+    reference, run = _both(model, Launch(), "rosenbrock", t_end=3.0, rtol=1e-9, atol=1e-9)
     assert run.events == reference.events == []
     for signal in CLUTCH_SIGNALS:
         ref = reference.outputs[signal]
@@ -136,9 +146,8 @@ def test_the_anti_jerk_controller_runs_in_the_kernel(capsys):
 
     model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     ctrl = AntiJerkController(gain=20.0, time_constant=0.05)
-    options = {"v0": 10.0, "t_end": 3.0, "rtol": 1e-10, "atol": 1e-10, "controller": ctrl}
-    reference = simulate(model, TipOut(), solver="LSODA", **options)
-    run = simulate(model, TipOut(), solver="dopri5", **options)
+    reference, run = _both(model, TipOut(), "dopri5", v0=10.0, t_end=3.0, rtol=1e-10,
+                           atol=1e-10, controller=ctrl)
     _same_run(run, reference, ("vehicle_acceleration", "engine_speed", "engine_torque",
                                "engine_torque_demand", "driveshaft_torque"))
     docs = {}

@@ -105,18 +105,3 @@ def test_input_work_equals_stored_plus_dissipated(case):
         assert np.all(np.diff(w) >= -1e-9 * bal.scale), group
     assert abs(bal.switch_losses[-1]) < 1e-9 * bal.scale
 
-
-def test_the_compiled_loop_balances_a_launch_with_gear_rattle_as_the_scipy_loop():
-    # clutch lock-up and a dozen lash events in the kernels of both clutch phases
-    name, build, maneuver, run = CASES["launch with gear rattle"]
-    model = build_model(name, **build)
-    reference = simulate(model, maneuver, solver="LSODA", **run)
-    result = simulate(model, maneuver, solver="dopri5", **run)
-    assert [(e.element, e.before, e.after) for e in result.events] == [
-        (e.element, e.before, e.after) for e in reference.events]
-    assert len(result.events) >= 10
-    np.testing.assert_allclose([e.time for e in result.events],
-                               [e.time for e in reference.events], rtol=0, atol=1e-5)
-    assert result.energy.relative_error < 1e-6, result.energy.to_dict()
-    ref = reference.outputs["vehicle_acceleration"]
-    assert np.max(np.abs(result.outputs["vehicle_acceleration"] - ref)) < 1e-4 * np.max(np.abs(ref))

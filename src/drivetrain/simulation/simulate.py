@@ -197,9 +197,8 @@ def simulate(
         :func:`stiffness_index` exceeds :data:`STIFF_INDEX`), or a compiled kernel,
         ``Dopri5()``, ``Rosenbrock()`` (RODAS4, stiff) or ``Auto()``; or a name of one
         (:func:`~drivetrain.simulation.solvers.solver_of`). A model with regimes runs
-        with Scipy's LSODA (``"auto"``), Radau or BDF, and one with lash and damper
-        springs (no clutch friction, no controller) with a compiled kernel too, its
-        regime events located in the kernel's step loop
+        with Scipy's LSODA (``"auto"``), Radau or BDF, or with a compiled kernel per
+        clutch phase, its regime events located in the kernel's step loop
         (:mod:`drivetrain.compiled.events`).
     v0 : float
         Initial vehicle speed [m/s]; the initial state is the steady state there (not

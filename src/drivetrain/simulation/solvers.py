@@ -11,9 +11,10 @@
 * :class:`Dopri5`, :class:`Rosenbrock`, :class:`Auto` -- the compiled kernels
   (numba, :mod:`drivetrain.compiled`): Dormand-Prince 5(4), the Rosenbrock method
   RODAS4 (stiff), or the choice between the two at every segment by a stiffness test.
-  They run a model with lash and damper-spring stages too, its regime events located
-  in their step loop (:mod:`drivetrain.compiled.events`); a clutch that locks and
-  slips changes the structure, and a controller adds states: those run on scipy.
+  They run every model with regimes too, its regime events located in their step
+  loop (:mod:`drivetrain.compiled.events`): lash and spring stages restart a segment
+  there, a clutch that locks or slips stops the kernel of its phase, and the run goes
+  on in the other phase's kernel.
   Each is a :class:`Compiled` solver of a method of
   :data:`drivetrain.compiled.layout.METHODS`; a method added there is
   ``Compiled(name)`` and its name, without a class of its own.
