@@ -106,6 +106,22 @@ def test_a_launch_with_gear_rattle_runs_its_pedal_release_in_the_kernels():
     assert run.clutch_slip_energy == pytest.approx(reference.clutch_slip_energy, rel=1e-5)
 
 
+@pytest.mark.parametrize("k", range(9))
+def test_designs_of_the_structure_are_the_regime_loops(k):
+    # other lash widths, clamp forces and throttles of the same structure (its kernels
+    # take them at run time): tip-ins, tip-outs and launches, each event as the scipy
+    # loop's
+    rng = np.random.default_rng(k)
+    width, force, throttle = rng.uniform(0.002, 0.05), rng.uniform(1200.0, 6000.0), \
+        rng.uniform(20.0, 100.0)
+    maneuver = (TipIn(throttle=throttle), TipOut(), Launch(throttle=throttle))[k % 3]
+    model = build_model("clutch-driveshaft", lash={"gearbox": width},
+                        clutch_friction=ClutchFrictionParameters(clamp_force=force))
+    reference, run = _both(model, maneuver, "dopri5", v0=8.0, t_end=2.5)
+    _same_run(run, reference, ("vehicle_acceleration", "engine_speed"), atol=1e-5,
+              rtol=1e-4)
+
+
 def test_the_launch_command_with_a_compiled_solver(capsys, monkeypatch):
     # the structure of the tests above; the notice as a new cache directory gives it
     from drivetrain.cli.main import main
