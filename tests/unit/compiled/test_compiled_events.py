@@ -20,9 +20,16 @@ BOUNDARY = 0.5
 RHS = [v, sp.Piecewise((-a, x > BOUNDARY), (0.0, True))]
 
 
+t_sym = sp.Symbol("t")
+
+
 @pytest.fixture(scope="module")
 def system():
-    return compile_system([x, v], [a], RHS, {"position": x})
+    """The coasting mass, with two quantities its events may watch besides the
+    states: x + t (time enters the located crossing) and the speed (one module for
+    every test: each method's event kernel is compiled once)."""
+    return compile_system([x, v], [a], RHS, {"position": x}, time=t_sym,
+                          events=[x + t_sym, v])
 
 
 def _closed_form(t, decel):
@@ -70,23 +77,12 @@ def test_the_event_table_is_checked(system):
                                [[0, BOUNDARY, 0.5]])
 
 
-t_sym = sp.Symbol("t")
-
-
-@pytest.fixture(scope="module")
-def watched():
-    """The coasting mass with two quantities its events may watch: x + t (time
-    enters the located crossing) and the speed."""
-    return compile_system([x, v], [a], RHS, {"position": x}, time=t_sym,
-                          events=[x + t_sym, v])
-
-
 @pytest.mark.parametrize("method", ["dopri5", "rosenbrock"])
-def test_an_event_on_a_quantity_stops_the_run_at_its_crossing(watched, method):
+def test_an_event_on_a_quantity_stops_the_run_at_its_crossing(system, method):
     # x + t = 2 t at 1 m/s: it crosses 0.7 at t = 0.35 s, before the spring
     t_out = np.linspace(0.0, 1.0, 101)
-    out = watched.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], t_out,
-                                  [[1, 0, 0.7, 1.0, 1.0]], rtol=1e-10, atol=1e-12,
+    out = system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], t_out,
+                                 [[1, 0, 0.7, 1.0, 1.0]], rtol=1e-10, atol=1e-12,
                                   method=method)
     assert out.stopped and out.segment == 0
     assert out.t_end == pytest.approx(0.35, abs=1e-10)
@@ -97,13 +93,13 @@ def test_an_event_on_a_quantity_stops_the_run_at_its_crossing(watched, method):
     assert_allclose(out.X[:, 0], out.t_out, atol=1e-10)
 
 
-def test_a_quantity_event_that_restarts_is_watched_the_other_way(watched):
+def test_a_quantity_event_that_restarts_is_watched_the_other_way(system):
     # the spring is entered at 0.5 s, the speed falls through 0 where it stops the
     # mass (0.6 s at a = 10 m/s^2), the spring is left at 0.7 s; the speed, watched
     # rising from then on, stays negative
     decel = 10.0
     t_out = np.linspace(0.0, 1.0, 1001)
-    out = watched.simulate_events([0.0, 1.0], [[decel]], [0.0, 1.0], t_out,
+    out = system.simulate_events([0.0, 1.0], [[decel]], [0.0, 1.0], t_out,
                                   [[1, 1, 0.0, -1.0, 0.0], [0, 0, BOUNDARY, 1.0, 0.0]],
                                   rtol=1e-10, atol=1e-12)
     assert not out.stopped
@@ -112,11 +108,13 @@ def test_a_quantity_event_that_restarts_is_watched_the_other_way(watched):
     assert_allclose(out.X[:, 0], _closed_form(t_out, decel)[0], atol=1e-8)
 
 
-def test_quantity_events_are_checked(watched, system):
-    with pytest.raises(ParameterError, match="events must be rows"):
-        watched.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
-                                [[1, 2, 0.0, 1.0, 0.0]])  # two quantities only
+def test_quantity_events_are_checked(system):
     with pytest.raises(ParameterError, match="events must be rows"):
         system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
-                               [[1, 0, 0.0, 1.0, 0.0]])  # it has none
-    assert watched.n_events == 2 and system.n_events == 0
+                               [[1, 2, 0.0, 1.0, 0.0]])  # two quantities only
+    with pytest.raises(ParameterError, match="events must be rows"):
+        system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
+                               [[0, 0, 0.0, 1.0, 0.5]])  # stop is 0 or 1
+    assert system.n_events == 2
+    plain = compile_system([x, v], [a], RHS, {"position": x})  # no kernel is compiled
+    assert plain.n_events == 0
