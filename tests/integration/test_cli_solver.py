@@ -1,8 +1,9 @@
 """``--solver`` of ``drivetrain simulate`` and ``metrics``: the integrator by name.
 
 The compiled kernels and scipy's methods integrate the same generated equations, so
-their CSVs agree to the tolerances; a model with regimes refuses a compiled kernel
-with the reason (status 2, one line, no traceback, no file).
+their CSVs agree to the tolerances (a model with regimes on a compiled kernel:
+tests/integration/test_compiled_regimes.py); a model with regimes refuses an
+explicit scipy method with the reason (status 2, one line, no traceback, no file).
 """
 
 import json
@@ -37,19 +38,6 @@ def test_each_solver_gives_the_same_response(solver, method, tmp_path, capsys):
     for col in a.columns[1:]:
         scale = np.max(np.abs(a[col]))
         # the CSV rounds to 6 significant digits; rtol 1e-8 against 1e-10
-        assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
-
-
-def test_a_model_with_lash_runs_on_a_compiled_solver(tmp_path, capsys):
-    ref, out = tmp_path / "lsoda.csv", tmp_path / "dopri5.csv"
-    for path, solver in ((ref, "LSODA"), (out, "dopri5")):
-        code, text, _ = run(["simulate", "--lash", "driveshaft=0.05", "--solver", solver,
-                             "--rtol", "1e-9", "--json", "--out", str(path)], capsys)
-        assert code == 0 and json.loads(text)["method"] == solver
-    a, b = pd.read_csv(ref), pd.read_csv(out)
-    assert list(a.columns) == list(b.columns)
-    for col in a.columns[1:]:
-        scale = np.max(np.abs(a[col])) or 1.0
         assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
 
 

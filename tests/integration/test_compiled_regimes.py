@@ -16,6 +16,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 from numpy.testing import assert_allclose
 
@@ -58,6 +59,24 @@ def test_a_tip_out_through_the_lash_is_the_regime_loops(name, solver):
         assert np.max(np.abs(run.outputs[signal] - ref)) <= 1e-5 * np.max(np.abs(ref)), signal
     assert run.energy.relative_error < 1e-6
     assert list(run.regimes) == list(reference.regimes)
+
+
+def test_the_lash_command_on_a_compiled_solver_writes_the_scipy_loops_table(tmp_path, capsys):
+    # the structure of the first case above: its kernel, compiled once
+    from drivetrain.cli.main import main
+
+    tables = {}
+    for solver in ("LSODA", "dopri5"):
+        path = tmp_path / f"{solver}.csv"
+        code = main(["simulate", "--lash", "driveshaft=0.05", "--solver", solver,
+                     "--rtol", "1e-9", "--json", "--out", str(path)])
+        assert code == 0 and json.loads(capsys.readouterr().out)["method"] == solver
+        tables[solver] = pd.read_csv(path)
+    a, b = tables["LSODA"], tables["dopri5"]
+    assert list(a.columns) == list(b.columns)
+    for col in a.columns[1:]:
+        scale = np.max(np.abs(a[col])) or 1.0
+        assert np.max(np.abs(a[col] - b[col])) <= 2e-5 * scale, col
 
 
 def _same_run(run, reference, signals, atol=1e-6, rtol=1e-5):
