@@ -361,6 +361,7 @@ def test_signal_to_a_running_command(tmp_path, phase, signum, rc, word, t_end):
 # ``drivetrain simulate --plot`` that notes its figure process's pid and when it computes.
 PLOT_DRIVER = textwrap.dedent("""
     import sys
+    import time
     import drivetrain.cli.main as cli
     import drivetrain.figures as figures
     import drivetrain.simulation as simulation
@@ -375,6 +376,9 @@ PLOT_DRIVER = textwrap.dedent("""
     real = simulation.simulate
     def simulate(*args, **kwargs):
         open(ready, "w").close()
+        # mid-run until the test's signal comes: however loaded the machine, the
+        # command cannot finish first
+        time.sleep(120)
         return real(*args, **kwargs)
     simulation.simulate = simulate
     sys.exit(cli.main(argv))
