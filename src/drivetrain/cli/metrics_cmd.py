@@ -205,37 +205,32 @@ def _simulate(args, maneuver):
         model = numeric_model_from_args(args)
     command = f"drivetrain {getattr(args, 'command', 'simulate')}"
     controller = controller_from_args(args)
-    if solver_of(args.solver).compiled:
-        if maneuver.needs_clutch_slip or controller is not None:
-            from drivetrain.nonlinear.model import regime_model
+    solver = solver_of(args.solver)
+    if solver.compiled:
+        from drivetrain.simulation.simulate import model_for_run
 
-            # the model simulate runs this on, to tell whether its kernels exist
-            need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
-                    if maneuver.needs_clutch_slip else "an engine-torque controller needs "
-                    "regimes")
-            model = regime_model(model, clutch_slip=maneuver.needs_clutch_slip, why=need)
-            regimes = True
-        _announce_compiling(command, model, args.solver, regimes, controller)
+        # the model simulate runs this on, to tell whether its kernels exist
+        model = model_for_run(model, maneuver, controller)
+        regimes = regimes or maneuver.needs_clutch_slip or controller is not None
+        _announce_compiling(command, model, solver, regimes, controller)
     progress = SimulationProgress(command, args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
-                          progress=progress, controller=controller, solver=args.solver)
+                          progress=progress, controller=controller, solver=solver)
     finally:
         progress.close()
     return model, result
 
 
-def _announce_compiling(command: str, model, solver_name: str, regimes: bool,
+def _announce_compiling(command: str, model, solver, regimes: bool,
                         controller=None) -> None:
     """One line on stderr where a compiled solver's kernel is about to be compiled (the
     first run of its structure in a cache directory): the batch kernel a run of a
     linear model is one variant of, or the kernels with regime events of the phases of
-    a model with regimes (with the controller's law, if there is one)."""
+    a model with regimes (with the controller's law, if there is one); `solver` is a
+    compiled :class:`~drivetrain.simulation.solvers.Solver`."""
     import sys
 
-    from drivetrain.simulation.solvers import solver_of
-
-    solver = solver_of(solver_name)
     if regimes:
         control = None if controller is None else controller.structure
         kernels = [(model.kernel(phase, control), f"events_{solver.name}")

@@ -638,13 +638,12 @@ class CompiledSystem:
         ----------
         x0, p_segments, t_breaks, t_out, rtol, atol, method, max_steps
             As in :meth:`simulate`.
-        events : array_like, shape (nev, 3) or (nev, 5)
+        events : array_like, shape (nev, 5)
             Per event: its kind (0: a state, 1: a quantity of :attr:`n_events`), the
             index of the state or quantity, the boundary it crosses, the direction
             watched first (+1: rising through the boundary, -1: falling) and 1 for
             an event that stops the run (0: the segment goes on from it, watching
-            the event the other way). Rows of three are (state index, boundary,
-            direction) of state events that do not stop it.
+            the event the other way).
         max_events : int
             Most events the run may record.
 
@@ -680,11 +679,10 @@ class CompiledSystem:
     def _event_table(self, events) -> np.ndarray:
         """The event table (nev, 5) of `events` (:meth:`simulate_events`), checked."""
         EV = np.array(events, dtype=np.float64)
-        if EV.ndim == 2 and EV.shape[1] == 3:
-            EV = np.column_stack([np.zeros(len(EV)), EV, np.zeros(len(EV))])
-        EV = EV.reshape(-1, 5) if EV.size == 0 else EV
-        rows = "events must be rows of (state index, finite boundary, +1 or -1) or of " \
-               "(kind 0 or 1, index, finite boundary, +1 or -1, stop 0 or 1)"
+        if EV.size == 0:
+            EV = EV.reshape(0, 5)
+        rows = "events must be rows of (kind 0 or 1, index, finite boundary, +1 or -1, " \
+               "stop 0 or 1)"
         if EV.ndim != 2 or EV.shape[1] != 5 or not np.all(np.isfinite(EV)):
             raise ParameterError(rows)
         kind, index = EV[:, 0], EV[:, 1]

@@ -323,7 +323,7 @@ def phase_plan(model, nonlinear_energy, layout, engine_map, smoothing_speed=None
 #: the exact law), the static capacity at full clamp force [N m], the start of the
 #: segment t0 [s] and the clutch engagement on it as a cubic in t - t0 (e0 [-],
 #: e1 [1/s], e2 [1/s^2], e3 [1/s^3]; see :meth:`Launch.engagement_polynomial`).
-KERNEL_CLUTCH_PARAMETERS = ("clutch_friction_amplitude", "clutch_static_capacity",
+KERNEL_CLUTCH_PARAMETERS = (FRICTION_AMPLITUDE, "clutch_static_capacity",
                             "clutch_engagement_t0", "clutch_engagement_0",
                             "clutch_engagement_1", "clutch_engagement_2",
                             "clutch_engagement_3")
@@ -351,10 +351,11 @@ def phase_kernel(model, nonlinear_energy, layout, engine_map, smoothing_speed=No
 
     e = _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_speed,
                          control)
+    # the plan's input, the amplitude, is the kernel's parameter at full clamp force
     amplitude, capacity, t0, *c = (symbol(n) for n in KERNEL_CLUTCH_PARAMETERS)
     tau = TIME - t0
     engaged = c[0] + tau * (c[1] + tau * (c[2] + tau * c[3]))
-    scaled = {e["amplitude"]: amplitude * engaged}
+    scaled = {amplitude: amplitude * engaged}
     events = []
     if "events" in e["groups"]:
         slip, torque = e["groups"]["events"]

@@ -63,6 +63,16 @@ def idle_torque(model: NonlinearModel, x0) -> float:
     return float(-a0 / (a1 - a0))
 
 
+def _check_events(n: int, max_events: int, t: float) -> None:
+    """SimulationError where a run has recorded more than `max_events` regime changes
+    (`n`) by time `t` [s]."""
+    if n > max_events:
+        raise SimulationError(
+            f"more than max_events = {max_events} regime changes by t = {t:.6g} s "
+            "(lash or clutch chatter?); raise max_events or add contact damping"
+        )
+
+
 def clutch_change(run: Integrand, kind: str, extra, seg, t: float, phase: ClutchPhase,
                   sign: float, x, cs):
     """The clutch's regime change at its event (`kind` ``"stick"``: the slip speed
@@ -136,11 +146,7 @@ class _Regimes:
             self.switch_loss += loss
             self.events_seen.append(event)
             y = np.concatenate([x, cs, w])
-        if len(self.events_seen) > self.max_events:
-            raise SimulationError(
-                f"more than max_events = {self.max_events} regime changes by t = {t:.6g} s "
-                "(lash chatter?); raise max_events or add contact damping"
-            )
+        _check_events(len(self.events_seen), self.max_events, t)
         return (phase, sign), y
 
     def _simultaneous(self, k, fired, seg, t, regime, y) -> None:
@@ -262,10 +268,7 @@ def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, m
         y = np.concatenate([x, cs, w])
         if t >= segments[-1].t_end:
             return loop, events, loss
-        if len(events) > max_events:
-            raise SimulationError(
-                f"more than max_events = {max_events} regime changes by t = {t:.6g} s "
-                "(clutch chatter?); raise max_events")
+        _check_events(len(events), max_events, t)
 
 
 def simulate_regimes(

@@ -34,6 +34,7 @@ from drivetrain.simulation.solvers import Solver, solver_of
 
 __all__ = [
     "simulate",
+    "model_for_run",
     "check_steady_start",
     "stiffness_index",
     "STIFF_INDEX",
@@ -91,10 +92,13 @@ def _is_nonlinear(model) -> bool:
     return module is not None and isinstance(model, module.NonlinearModel)
 
 
-def _with_regimes(model, maneuver: Maneuver):
-    """The model a run needs: a clutch that can slip for a manoeuvre that needs one
-    (a launch), and the regime-switching loop for an engine-torque controller
+def model_for_run(model, maneuver: Maneuver, controller=None):
+    """The model a run of `maneuver` with `controller` integrates: `model` itself, or
+    with the regimes the run needs, a clutch that can slip for a manoeuvre that needs
+    one (a launch) and the regime-switching loop for an engine-torque controller
     (:func:`drivetrain.nonlinear.model.regime_model`; a custom driveline is refused)."""
+    if not (maneuver.needs_clutch_slip or controller is not None):
+        return model
     from drivetrain.nonlinear.model import regime_model
 
     need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
@@ -250,8 +254,7 @@ def simulate(
     """
     maneuver = maneuver or TipIn()
     solver = solver_of(solver)
-    if maneuver.needs_clutch_slip or controller is not None:
-        model = _with_regimes(model, maneuver)
+    model = model_for_run(model, maneuver, controller)
     regimes = _is_nonlinear(model)
     # a model with regimes: its tolerances bound the energy-balance error
     default_rtol, default_atol = (1e-9, 1e-9) if regimes else (1e-8, 1e-10)

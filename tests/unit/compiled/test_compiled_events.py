@@ -47,7 +47,7 @@ def _closed_form(t, decel):
 def test_events_at_the_crossings_and_the_motion_between(system, method):
     decel = 10.0
     t_out = np.linspace(0.0, 1.0, 1001)
-    events = [[0, BOUNDARY, 1.0]]  # watched rising first
+    events = [[0, 0, BOUNDARY, 1.0, 0]]  # x, watched rising first, restarting
     out = system.simulate_events(
         [0.0, 1.0], [[decel]], [0.0, 1.0], t_out, events, rtol=1e-10, atol=1e-12,
         method=method)
@@ -65,16 +65,16 @@ def test_events_at_the_crossings_and_the_motion_between(system, method):
 def test_a_bound_on_the_events_ends_the_run(system):
     with pytest.raises(SimulationError, match="more regime events than max_events"):
         system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], np.linspace(0, 1, 11),
-                               [[0, BOUNDARY, 1.0]], max_events=1)
+                               [[0, 0, BOUNDARY, 1.0, 0]], max_events=1)
 
 
 def test_the_event_table_is_checked(system):
     with pytest.raises(ParameterError, match="events must be rows"):
         system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
-                               [[2, BOUNDARY, 1.0]])
+                               [[0, 2, BOUNDARY, 1.0, 0]])  # two states only
     with pytest.raises(ParameterError, match="events must be rows"):
         system.simulate_events([0.0, 1.0], [[10.0]], [0.0, 1.0], [0.0, 1.0],
-                               [[0, BOUNDARY, 0.5]])
+                               [[0, 0, BOUNDARY, 0.5, 0]])  # a direction is +1 or -1
 
 
 @pytest.mark.parametrize("method", ["dopri5", "rosenbrock"])
