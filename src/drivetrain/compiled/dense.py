@@ -13,7 +13,7 @@ from numba import njit
 
 from drivetrain.compiled.binding import n_states
 
-__all__ = ["CHUNK", "interp_points"]
+__all__ = ["CHUNK", "interp_points", "step_point"]
 
 #: Largest block of output points interpolated and evaluated together.
 CHUNK = 64
@@ -55,3 +55,11 @@ def interp_points(system, tout, k, m, r0, t, hinv, x, c1, c2, c3, c4, XT, TH):
         for r in range(m):
             th = TH[r]
             XT[i, r0 + r] = d0 + th * (d1 + th * (d2 + th * (d3 + th * d4)))
+
+
+@njit(error_model="numpy", inline="always")
+def step_point(th, x, c1, c2, c3, c4, out):
+    """The step's polynomial at th in [0, 1] into out (which may be x itself: each
+    entry is read before it is written)."""
+    for i in range(x.shape[0]):
+        out[i] = x[i] + th * (c1[i] + th * (c2[i] + th * (c3[i] + th * c4[i])))

@@ -25,6 +25,7 @@ import math
 from numba import njit
 
 from drivetrain.compiled.binding import n_states, rhs
+from drivetrain.compiled.dense import step_point
 from drivetrain.compiled.events import EVENT, crossings, earliest
 from drivetrain.compiled.output import emit_step
 from drivetrain.compiled.steps import UROUND, initial_step
@@ -278,9 +279,7 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                               W[12], p, q, AC, XT, TH, YM, X, Y, S, SW, flags, t_from, dtmin)
             if th <= 1.0:
                 # the state at the event, from the step's polynomial
-                for i in range(nx):
-                    x[i] = x[i] + th * (W[9, i] + th * (W[10, i] + th * (W[11, i]
-                                                                           + th * W[12, i])))
+                step_point(th, x, W[9], W[10], W[11], W[12], x)
                 return EVENT, k
             for i in range(nx):
                 k1[i] = k7[i]

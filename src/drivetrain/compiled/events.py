@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from numba import njit
 
+from drivetrain.compiled.dense import step_point
 from drivetrain.compiled.layout import STOPPED, TOO_MANY_EVENTS
 
 __all__ = ["EVENT", "crossings", "earliest", "record_event"]
@@ -75,14 +76,12 @@ def earliest(system, EV, ER, t, h, x, c1, c2, c3, c4, p, q):
     The step's polynomial is x + th (c1 + th (c2 + th (c3 + th c4))); ER[0] gets the
     event's time t + th h [s] and ER[1] its row of EV.
     """
-    nx = x.shape[0]
-    xi = ER[2:2 + nx]
-    for i in range(nx):
-        xi[i] = x[i] + c1[i] + c2[i] + c3[i] + c4[i]
+    xi = ER[2:2 + x.shape[0]]
     best = 2.0
     for e in range(EV.shape[0]):
         b = EV[e, 2]
         d = EV[e, 3]
+        step_point(1.0, x, c1, c2, c3, c4, xi)
         if not (d * (_value(system, EV, e, t, x, p, q, ER) - b) <= 0.0
                 and d * (_value(system, EV, e, t + h, xi, p, q, ER) - b) > 0.0):
             continue
@@ -90,8 +89,7 @@ def earliest(system, EV, ER, t, h, x, c1, c2, c3, c4, p, q):
         hi = 1.0
         for _ in range(_BISECTIONS):
             mid = 0.5 * (lo + hi)
-            for i in range(nx):
-                xi[i] = x[i] + mid * (c1[i] + mid * (c2[i] + mid * (c3[i] + mid * c4[i])))
+            step_point(mid, x, c1, c2, c3, c4, xi)
             if d * (_value(system, EV, e, t + mid * h, xi, p, q, ER) - b) > 0.0:
                 hi = mid
             else:
@@ -99,8 +97,6 @@ def earliest(system, EV, ER, t, h, x, c1, c2, c3, c4, p, q):
         if hi < best:
             best = hi
             ER[1] = e
-        for i in range(nx):  # the step's end again, for the next event
-            xi[i] = x[i] + c1[i] + c2[i] + c3[i] + c4[i]
     if best <= 1.0:
         ER[0] = t + best * h
     return best

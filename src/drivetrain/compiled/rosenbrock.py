@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from drivetrain.compiled.binding import has_time, jac, n_states, rhs, tgrad
+from drivetrain.compiled.dense import step_point
 from drivetrain.compiled.events import EVENT, crossings, earliest
 from drivetrain.compiled.linalg import lu_factor, lu_solve
 from drivetrain.compiled.output import emit_step
@@ -248,8 +249,7 @@ def segment(system, a, b, x, p, q, tout, k, last, rtol, atol, hmax, max_steps,
                               AC, XT, TH, YM, X, Y, S, SW, flags, t_from, dtmin)
             if th <= 1.0:
                 # the state at the event, from the step's polynomial
-                for i in range(nx):
-                    x[i] = x[i] + th * (hf[i] + th * (e2[i] + th * e3[i]))
+                step_point(th, x, hf, e2, e3, zero, x)
                 return EVENT, k
             for i in range(nx):
                 x[i] = xn[i]

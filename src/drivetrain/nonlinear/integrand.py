@@ -99,7 +99,12 @@ class Integrand:
         """The friction amplitude [N m] of the generated system (see its module)."""
         if self.friction is None or phase is ClutchPhase.LOCKED:
             return 0.0 * np.asarray(t, dtype=float)
-        tk = self.friction.kinetic_torque(self.clamp_force(t))
+        return self._amplitude_at(sign, self.clamp_force(t))
+
+    def _amplitude_at(self, sign: float, clamp_force):
+        """The slipping faces' friction amplitude [N m] at a clamp force [N]: the kinetic
+        torque, signed by the slip direction for the exact law."""
+        tk = self.friction.kinetic_torque(clamp_force)
         return tk if self.friction.smoothing_speed is not None else sign * tk
 
     # -- right-hand side --------------------------------------------------------------------
@@ -147,11 +152,7 @@ class Integrand:
         if self.friction is None:
             return [*p, 0.0, 0.0, seg.t_start, *engaged]
         full = self.friction.clamp_force
-        amplitude = float(self.friction.kinetic_torque(full))
-        if phase is ClutchPhase.LOCKED:
-            amplitude = 0.0
-        elif self.friction.smoothing_speed is None:
-            amplitude *= sign
+        amplitude = 0.0 if phase is ClutchPhase.LOCKED else float(self._amplitude_at(sign, full))
         return [*p, amplitude, float(self.friction.static_capacity(full)), seg.t_start,
                 *engaged]
 
