@@ -98,7 +98,7 @@ def test_a_variant_of_a_named_graph_is_not_taken_for_the_named_model():
     from drivetrain.control import AntiJerkController
     from drivetrain.errors import ParameterError
 
-    phase = build_model(MODEL, lash={"driveshaft": 0.05}).phase_model()
+    phase = build_model(MODEL, lash={"driveshaft": 0.05}).regimes.phase_model()
     assert not phase.named and build_model(MODEL).named
     with pytest.raises(ParameterError, match="named models"):
         simulate(phase, TipIn(), t_end=1.5, controller=AntiJerkController(1.0, 0.05))

@@ -68,8 +68,8 @@ def test_shuffle_after_lock_up_at_the_locked_drivelines_frequency(model, launch)
     assert crossings.size >= 4
     f_sim = 1.0 / (2 * np.mean(np.diff(crossings[:4])))
     i = int(np.searchsorted(r.time, t_lock + 0.05))
-    xl = model.map_state(r.states[:, i], ClutchPhase.SLIPPING, ClutchPhase.LOCKED)
-    ev = modes(model.linearise(xl, phase=ClutchPhase.LOCKED).state_space).eigenvalues
+    xl = model.regimes.map_state(r.states[:, i], ClutchPhase.SLIPPING, ClutchPhase.LOCKED)
+    ev = modes(model.regimes.linearise(xl, phase=ClutchPhase.LOCKED).state_space).eigenvalues
     f_lin = np.min(np.abs(ev.imag[ev.imag > 0])) / (2 * np.pi)
     assert_allclose(f_sim, f_lin, rtol=0.1)
     assert np.ptp(osc) > 0.5  # m/s^2: a felt shuffle

@@ -118,8 +118,8 @@ def _chains():
         yield [name], build_model(name, overrides=extras)
     nonlinear = build_model("clutch-driveshaft", lash={"driveshaft": 0.05},
                             clutch_friction=ClutchFrictionParameters())
-    for phase in nonlinear.phases:
-        yield ["lash", phase.value], nonlinear.phase_model(phase)
+    for phase in nonlinear.regimes.phases:
+        yield ["lash", phase.value], nonlinear.regimes.phase_model(phase)
 
 
 def test_every_component_type_gives_signals_and_state_units():

@@ -211,8 +211,7 @@ def _simulate(args, maneuver):
 
         # the model simulate runs this on, to tell whether its kernels exist
         model = model_for_run(model, maneuver, controller)
-        regimes = regimes or maneuver.needs_clutch_slip or controller is not None
-        _announce_compiling(command, model, solver, regimes, controller)
+        _announce_compiling(command, model, solver, controller)
     progress = SimulationProgress(command, args.t_end)
     try:
         result = simulate(model, maneuver, v0=args.v0, t_end=args.t_end, rtol=args.rtol,
@@ -222,8 +221,7 @@ def _simulate(args, maneuver):
     return model, result
 
 
-def _announce_compiling(command: str, model, solver, regimes: bool,
-                        controller=None) -> None:
+def _announce_compiling(command: str, model, solver, controller=None) -> None:
     """One line on stderr where a compiled solver's kernel is about to be compiled (the
     first run of its structure in a cache directory): the batch kernel a run of a
     linear model is one variant of, or the kernels with regime events of the phases of
@@ -231,10 +229,10 @@ def _announce_compiling(command: str, model, solver, regimes: bool,
     compiled :class:`~drivetrain.simulation.solvers.Solver`."""
     import sys
 
-    if regimes:
+    if model.regimes is not None:
         control = None if controller is None else controller.structure
-        kernels = [(model.kernel(phase, control), f"events_{solver.name}")
-                   for phase in model.phases]
+        kernels = [(model.regimes.kernel(phase, control), f"events_{solver.name}")
+                   for phase in model.regimes.phases]
     else:
         from drivetrain.sweep.kernel import model_kernel
 

@@ -75,7 +75,7 @@ def _regimes(model, vehicle_speed: float) -> dict[str, str]:
     `vehicle_speed` [m/s] (where its state space is taken), else {}."""
     if not getattr(model, "elements", ()):
         return {}
-    return model.steady_regimes(vehicle_speed)
+    return model.regimes.steady_regimes(vehicle_speed)
 
 
 def run(args) -> int:

@@ -38,7 +38,7 @@ def build_model(
     overrides : dict, optional
         Dotted parameter name -> value, applied to the vehicle.
     lash, clutch_friction, clutch_spring, dual_mass, dual_mass_spring, pulsation : optional
-        Non-linear elements (:func:`drivetrain.nonlinear.model.build_with_elements`
+        Non-linear elements (:func:`drivetrain.nonlinear.regimes.build_with_elements`
         documents each): lash by location [rad] or ``BacklashParameters``, the clutch
         faces' ``ClutchFrictionParameters``, multi-stage ``DamperSpringParameters``, a
         ``DualMassFlywheelParameters`` and ``EnginePulsation``.
@@ -46,15 +46,15 @@ def build_model(
     Returns
     -------
     DrivelineModel
-        Without non-linear elements; with any, a model with regimes
-        (:class:`drivetrain.nonlinear.NonlinearModel`), which
+        Without non-linear elements a linear model; with any, a model with regimes
+        (``model.regimes``: :class:`drivetrain.nonlinear.Regimes`), which
         :func:`drivetrain.simulation.simulate` runs with regime switching.
     """
     elements = dict(lash=lash or None, clutch_friction=clutch_friction,
                     clutch_spring=clutch_spring, dual_mass=dual_mass,
                     dual_mass_spring=dual_mass_spring, pulsation=pulsation)
     if any(v is not None for v in elements.values()):
-        from drivetrain.nonlinear.model import build_with_elements
+        from drivetrain.nonlinear.regimes import build_with_elements
 
         return build_with_elements(name, vehicle, gear, overrides, **elements)
     if name not in MODEL_SPECS:

@@ -1,12 +1,12 @@
 """What every driveline model offers, whatever it is built of.
 
-A named model (:class:`~drivetrain.models.DrivelineModel`), a custom chain
-(:class:`~drivetrain.models.CustomModel`), a named model's numeric system without
-sympy (:class:`~drivetrain.models.system.NumericModel`) and a model with regimes
-(lash, a slipping clutch: :class:`~drivetrain.nonlinear.NonlinearModel`, one structure
-per clutch phase) are all a :class:`Model`: :func:`drivetrain.simulation.simulate`
-runs each, and the analyses of a state space (modes, frequency responses) take
-each one's :meth:`Model.state_space`.
+A named model (:class:`~drivetrain.models.DrivelineModel`, linear or with regimes:
+lash, a slipping clutch, held as its :class:`~drivetrain.nonlinear.Regimes` with one
+structure per clutch phase), a custom chain (:class:`~drivetrain.models.CustomModel`)
+and a named linear model's numeric system without sympy
+(:class:`~drivetrain.models.system.NumericModel`) are all a :class:`Model`:
+:func:`drivetrain.simulation.simulate` runs each, and the analyses of a state space
+(modes, frequency responses) take each one's :meth:`Model.state_space`.
 """
 
 from __future__ import annotations
@@ -34,11 +34,15 @@ class Model(Protocol):
         SI unit of each state.
     signals : dict of str to Signal
         What each output is (unit, meaning).
+    regimes : Regimes or None
+        The non-linear elements and clutch phases whose regime changes the solver's
+        loop handles as events; None for a linear model.
     """
 
     name: str
     vehicle: object
     gear: object
+    regimes: object
 
     @property
     def state_names(self) -> list[str]: ...

@@ -4,16 +4,13 @@ from __future__ import annotations
 
 from dataclasses import replace
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy as sp
 
-from drivetrain.bondgraph import StateEquations, graph_dot, symbol
 from drivetrain.errors import ModelError
-from drivetrain.models.assembly import Assembly
-from drivetrain.models.library import assemble_model, model_spec
+from drivetrain.models.specs import model_spec
 from drivetrain.models.steady import SteadyState
-from drivetrain.parameters import VehicleParameters
 from drivetrain.signals import (
     ACCELERATION,
     ANGLE,
@@ -27,9 +24,30 @@ from drivetrain.signals import (
     Signal,
 )
 
-__all__ = ["DrivelineModel", "SteadyState", "ENGINE_TORQUE", "signal_outputs"]
+if TYPE_CHECKING:
+    import sympy as sp
 
-ENGINE_TORQUE = symbol("T_e")
+    from drivetrain.bondgraph import StateEquations
+    from drivetrain.models.assembly import Assembly
+    from drivetrain.parameters import VehicleParameters
+
+# ENGINE_TORQUE is made on first use (the module's __getattr__)
+__all__ = ["DrivelineModel", "SteadyState", "ENGINE_TORQUE", "signal_outputs"]  # noqa: F822
+
+
+def __getattr__(name: str):
+    # the engine-torque symbol is made on first use: a model with regimes served from
+    # stored plans runs without sympy (drivetrain.nonlinear.regimes)
+    if name == "ENGINE_TORQUE":
+        return _engine_torque()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _engine_torque():
+    """The engine-torque input symbol ``T_e``."""
+    from drivetrain.bondgraph import symbol
+
+    return symbol("T_e")
 
 
 def structure_key(asm: Assembly) -> tuple:
@@ -45,6 +63,8 @@ def structure_key(asm: Assembly) -> tuple:
 
 
 def _signature(asm: Assembly) -> tuple:
+    import sympy as sp
+
     g = asm.graph
     els = tuple((n, e.kind, sp.srepr(e.value), sp.srepr(e.law)) for n, e in g.elements.items())
     bonds = tuple((b.tail, b.head) for b in g.bonds)
@@ -59,6 +79,7 @@ def _derive_cached(asm: Assembly) -> StateEquations:
     (:mod:`drivetrain.cache`; sympy objects, so pickled).  A structure whose laws
     cannot be pickled is derived by every process.
     """
+    from drivetrain.bondgraph import StateEquations
     from drivetrain.cache import (
         cache_dir,
         discard_entry,
@@ -94,6 +115,8 @@ def _named_assembly(name: str, vehicle: VehicleParameters, gear: int) -> Assembl
     do not give back its own values exactly is not kept.
     """
     from drivetrain.cache import remember
+    from drivetrain.models.assembly import Assembly
+    from drivetrain.models.library import assemble_model
     from drivetrain.models.plans import parameter_structure, value_at
 
     def rebound(asm: Assembly, params: VehicleParameters) -> dict:
@@ -122,11 +145,19 @@ def _named_assembly(name: str, vehicle: VehicleParameters, gear: int) -> Assembl
 
 
 class DrivelineModel:
-    """One of the chapter's models for a vehicle and a gear.
+    """One of the chapter's models for a vehicle and a gear, linear or with regimes.
 
     Build with :func:`build_model`. The symbolic equations are derived once per
     model structure and shared between vehicles; parameter values are bound
     separately, so changing a stiffness does not re-derive anything.
+
+    A model with non-linear elements (lash, clutch faces that slip, damper-spring
+    stages, a pulsating engine) holds its :class:`~drivetrain.nonlinear.Regimes`:
+    one structure per clutch phase, whose laws change regime at events of the
+    solver's loop (:func:`drivetrain.simulation.simulate`). Its states, signals,
+    steady states and state spaces are those of the regimes, served from their stored
+    plans without sympy; its graph, equations and outputs are those of its first
+    clutch phase's structure, derived on first use.
 
     Attributes
     ----------
@@ -146,10 +177,14 @@ class DrivelineModel:
         What each output is (element, variable, unit, display convention).
     named : bool
         True for a model as ``build_model(name, vehicle, gear)`` builds it; False for a
-        custom chain and for a variant of a named model's graph (``assembly`` given).
+        custom chain, a variant of a named model's graph (``assembly`` given) and a
+        model with regimes.
+    regimes : Regimes or None
+        The non-linear elements and clutch phases; None for a linear model.
     """
 
     named = False
+    regimes = None
 
     def __init__(
         self,
@@ -158,18 +193,64 @@ class DrivelineModel:
         gear: int = 1,
         *,
         assembly: Assembly | None = None,
+        regimes=None,
     ):
         self.name = name
         self.spec = model_spec(name)
         self.vehicle = vehicle
         vehicle.gear_ratio(gear)  # validates the gear
         self.gear = gear
+        if regimes is not None:
+            if assembly is not None:
+                raise ModelError("a model with regimes assembles its own structures; "
+                                 "give regimes or an assembly, not both")
+            # its structures are the regimes' (one per clutch phase): derived on first
+            # use (assembly, equations, outputs below)
+            self.regimes = regimes
+            return
         # a caller may pass a variant of the named model's graph (lash, a friction
         # interface, a non-linear spring: see drivetrain.nonlinear)
         self.named = assembly is None
         self.assembly = _named_assembly(name, vehicle, gear) if assembly is None else assembly
         self.equations = _derive_cached(self.assembly)
         self.outputs, self.signals = self._outputs()
+
+    # -- a model with regimes: its first clutch phase's structure -----------------------
+    @cached_property
+    def _structure(self) -> DrivelineModel:
+        regimes = self.regimes
+        return regimes.phase_model(regimes.phases[0])
+
+    @cached_property
+    def assembly(self) -> Assembly:
+        """Bond graph, bindings and signals (a model with regimes: of its first clutch
+        phase, with the non-linear laws)."""
+        return self._structure.assembly
+
+    @cached_property
+    def equations(self) -> StateEquations:
+        """The derived state equations (symbolic)."""
+        return self._structure.equations
+
+    @cached_property
+    def outputs(self) -> dict:
+        """Named outputs as functions of states and the engine torque ``T_e``."""
+        return self._structure.outputs
+
+    @cached_property
+    def signals(self) -> dict[str, Signal]:
+        """What each output is (a model with regimes: from its stored plan)."""
+        return self.regimes.signals
+
+    def _linear_only(self, what: str) -> None:
+        """ModelError for `what` of a model with regimes (a linear model's only)."""
+        if self.regimes is not None:
+            raise ModelError(
+                f"model {self.name!r} has regimes ({self.regimes!r}): {what} is a linear "
+                "model's; a model with regimes has one numeric system per clutch phase and "
+                "regime (model.regimes), and its state space is taken in the regimes of "
+                "steady motion (model.state_space(vehicle_speed=...))"
+            )
 
     # -- symbols and values --------------------------------------------------------
     @property
@@ -180,7 +261,15 @@ class DrivelineModel:
     @property
     def state_names(self) -> list[str]:
         """State names in order."""
+        if self.regimes is not None:
+            return self.regimes.state_names
         return self.equations.state_names()
+
+    @property
+    def elements(self) -> tuple:
+        """The non-linear elements (lash, spring stages) with their regimes; empty for a
+        linear model."""
+        return () if self.regimes is None else self.regimes.elements
 
     @property
     def inputs(self) -> list[sp.Symbol]:
@@ -194,6 +283,7 @@ class DrivelineModel:
         Kept with the model: its parameter layout and matrix functions serve every
         later compiled run and sweep of it.
         """
+        self._linear_only("the batch numerics of a sweep")
         from drivetrain.models.batch import BatchModel
 
         return BatchModel(self)
@@ -206,6 +296,8 @@ class DrivelineModel:
         symbolic engine-torque law of the manoeuvre segments, with the parameters
         as a runtime vector; the steady states and time responses run on it.
         """
+        self._linear_only("the numeric system")
+        from drivetrain.bondgraph import symbol
         from drivetrain.cache import remember
         from drivetrain.compiled.plain import plain_system
         from drivetrain.engine import EngineTorqueMap
@@ -247,6 +339,8 @@ class DrivelineModel:
     @cached_property
     def parameter_values(self) -> dict[sp.Symbol, float]:
         """Parameter symbol -> value [SI]."""
+        from drivetrain.bondgraph import symbol
+
         values = {symbol(k): b.value for k, b in self.assembly.bindings.items()}
         missing = [p.name for p in self.equations.parameters if p not in values]
         if missing:  # pragma: no cover - components bind every symbol they use
@@ -277,6 +371,8 @@ class DrivelineModel:
         momentum is [N m s] where the inertia's flow is an angular-speed signal and
         [N s] where it is a speed; the integral of a flow has the flow's length unit.
         """
+        if self.regimes is not None:
+            return self.regimes.state_units
         return state_units(self.equations, self.outputs, self.signals)
 
     @property
@@ -292,6 +388,8 @@ class DrivelineModel:
     # -- numeric functions -------------------------------------------------------------
     def numeric_expressions(self, exprs: list[sp.Expr]) -> list[sp.Expr]:
         """Expressions with the parameter values substituted."""
+        import sympy as sp
+
         vals = {k: sp.Float(v) for k, v in self.parameter_values.items()}
         return [sp.sympify(e).xreplace(vals) for e in exprs]
 
@@ -329,24 +427,29 @@ class DrivelineModel:
 
         Solves f(x, T_e) = 0 together with v(x) = v0 by Newton's method
         (:meth:`drivetrain.models.system.NumericModel.steady_state`), not by
-        model-specific formulas.
+        model-specific formulas. A model with regimes: with the clutch locked, each
+        law in the regime of that motion (:meth:`Regimes.steady_state
+        <drivetrain.nonlinear.Regimes.steady_state>`).
         """
+        if self.regimes is not None:
+            return self.regimes.steady_state(vehicle_speed)
         return self.numeric.steady_state(vehicle_speed)
 
     def symbolic_state_space(self, outputs=("vehicle_speed", "vehicle_acceleration")):
         """Symbolic A, B, C, D with T_e as input (Example 6.5.4)."""
+        self._linear_only("the symbolic state space")
         eq = self.equations
         for o in outputs:
             if o not in self.outputs:
                 raise ModelError(
                     f"model {self.name!r} has no output {o!r}; known: {', '.join(self.outputs)}"
                 )
-        A, B, _, _ = eq.linearise(inputs=[ENGINE_TORQUE], outputs=[])
+        A, B, _, _ = eq.linearise(inputs=[_engine_torque()], outputs=[])
         from drivetrain.bondgraph.equations import _sparse_jacobian
 
         ys = [self.outputs[o] for o in outputs]
         C = _sparse_jacobian(ys, self.states)
-        D = _sparse_jacobian(ys, [ENGINE_TORQUE])
+        D = _sparse_jacobian(ys, [_engine_torque()])
         return A, B, C, D
 
     def energy_weight_expressions(self) -> list[sp.Expr]:
@@ -357,6 +460,8 @@ class DrivelineModel:
         their effective inertia or stiffness), 1 for other states. Scaling states by
         ``sqrt(w)`` makes mode shapes comparable across units.
         """
+        import sympy as sp
+
         eq = self.equations
         w = []
         for info in eq.state_info:
@@ -390,8 +495,13 @@ class DrivelineModel:
         which is the fair basis for comparing mode shapes.  The matrices come from
         the model's numeric system
         (:meth:`drivetrain.models.system.NumericModel.state_space`);
-        :meth:`symbolic_state_space` gives them symbolically.
+        :meth:`symbolic_state_space` gives them symbolically. A model with regimes
+        is linearised in the regimes of steady motion at `vehicle_speed`
+        (:meth:`Regimes.state_space <drivetrain.nonlinear.Regimes.state_space>`).
         """
+        if self.regimes is not None:
+            return self.regimes.state_space(outputs, vehicle_speed=vehicle_speed,
+                                            energy_coordinates=energy_coordinates)
         return self.numeric.state_space(
             outputs, vehicle_speed=vehicle_speed, energy_coordinates=energy_coordinates
         )
@@ -413,12 +523,15 @@ class DrivelineModel:
 
     def bond_graph_dot(self) -> str:
         """DOT text of the full bond graph with causal strokes."""
+        from drivetrain.bondgraph import graph_dot
+
         return graph_dot(self.assembly.graph, self.equations.causality)
 
     def __repr__(self) -> str:
+        with_regimes = "" if self.regimes is None else f", regimes={self.regimes!r}"
         return (
             f"DrivelineModel({self.name!r}, vehicle={self.vehicle.name!r}, gear={self.gear}, "
-            f"states={self.state_names})"
+            f"states={self.state_names}{with_regimes})"
         )
 
 
@@ -432,6 +545,8 @@ def signal_outputs(
     over its stiffness. A name two components declare keeps its dotted form
     (``<component>.<name>``) the second time.
     """
+    import sympy as sp
+
     own_state = {
         info.element: s for s, info in zip(eq.states, eq.state_info, strict=True)
         if info.kind == "q"
@@ -494,6 +609,8 @@ def _add_axle_outputs(out: dict, sigs: dict) -> None:
 
 def _add_acceleration(eq: StateEquations, out: dict, sigs: dict) -> None:
     """Add d(vehicle speed)/dt along the state equations, where there is a vehicle speed."""
+    import sympy as sp
+
     v = out.get("vehicle_speed")
     if v is None:
         return
@@ -541,6 +658,8 @@ def state_units(eq: StateEquations, outputs: dict, signals: dict[str, Signal]) -
     integrated flow), an effort on the 0-junctions it shares its effort with (a
     displacement); else, for a merged inertia, from the flow signal equal to its flow.
     """
+    import sympy as sp
+
     graph = eq.graph
     by_element: dict[tuple[str, str], Signal] = {}
     for s in signals.values():

@@ -134,7 +134,11 @@ class NumericModel:
     values : tuple of float
         The model's parameter values [SI].
     named : bool
+    regimes : None
+        A linear model's system has no regimes (:class:`drivetrain.models.Model`).
     """
+
+    regimes = None
 
     def __init__(self, plan: ModelPlan, vehicle, system=None, values=None, named=True):
         from drivetrain.compiled.plain import PlainSystem

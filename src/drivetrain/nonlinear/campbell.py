@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivetrain.linear import CampbellResult, campbell
-from drivetrain.nonlinear.model import NonlinearModel
 from drivetrain.nonlinear.pulsation import firing_orders
 
 __all__ = ["CampbellDiagram", "campbell_diagram"]
@@ -82,7 +81,7 @@ class CampbellDiagram:
 
 
 def campbell_diagram(
-    model: NonlinearModel,
+    model,
     speeds_rpm: Sequence[float],
     orders: Sequence[float] | None = None,
     *,
@@ -93,8 +92,9 @@ def campbell_diagram(
 
     Parameters
     ----------
-    model : NonlinearModel or DrivelineModel
-        Any named model (without non-linear elements it is the chapter's linear model).
+    model : Model
+        Any named model, with regimes or without (without non-linear elements it is
+        the chapter's linear model).
     speeds_rpm : sequence of float
         Engine speeds [rpm], positive and increasing.
     orders : sequence of float, optional
@@ -103,9 +103,9 @@ def campbell_diagram(
         Four-stroke firing orders ``j cylinders / 2``, j = 1..harmonics, when
         ``orders`` is not given.
     """
-    from drivetrain.nonlinear.model import regime_model
+    from drivetrain.nonlinear.regimes import regime_model
 
-    model = regime_model(model, why="a Campbell diagram follows the regimes")
+    model = regime_model(model, why="a Campbell diagram follows the regimes").regimes
     if orders is None:
         if model.pulsation is not None:
             cylinders = model.pulsation.cylinders

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from drivetrain.components.clutch_friction import ClutchPhase
-from drivetrain.nonlinear.model import NonlinearModel
+from drivetrain.nonlinear.regimes import Regimes
 from drivetrain.nonlinear.result import RegimeEvent
 from drivetrain.simulation.maneuvers import Launch, Segment
 
@@ -34,7 +34,7 @@ def split_segments(segments: list[Segment], cuts) -> list[Segment]:
 
 
 class Integrand:
-    """Inputs and right-hand sides of one run of a non-linear model.
+    """Inputs and right-hand sides of one run of a model with regimes.
 
     The engine torque (the manoeuvre's law, shaped by the controller) is part of each
     phase's generated system (:class:`~drivetrain.nonlinear.numeric.PhaseSystem`);
@@ -42,7 +42,8 @@ class Integrand:
 
     Parameters
     ----------
-    model : NonlinearModel
+    regimes : Regimes
+        The model's regimes.
     maneuver : Maneuver
         Sets the torque law of each segment and, for a launch, the pedal.
     controller : AntiJerkController or None
@@ -50,23 +51,23 @@ class Integrand:
         Torque of the manoeuvre's STEADY segments [N m].
     """
 
-    def __init__(self, model: NonlinearModel, maneuver, controller, steady_torque):
-        self.model = model
+    def __init__(self, regimes: Regimes, maneuver, controller, steady_torque):
+        self.regimes = regimes
         self.maneuver = maneuver
         self.controller = controller
         self.te0 = float(steady_torque)
-        self.c_b = model.vehicle.engine.braking_coefficient
-        self.friction = model.clutch_friction
+        self.c_b = regimes.vehicle.engine.braking_coefficient
+        self.friction = regimes.clutch_friction
         self.launch = isinstance(maneuver, Launch)
-        self.inputs, self.losses = model.energy_layout
+        self.inputs, self.losses = regimes.energy_layout
         self.n_w = len(self.inputs) + len(self.losses)
         self.nc = controller.n_states if controller is not None else 0
         control = None if controller is None else controller.structure
         #: the controller's structure (None without one): a key of the phases' systems
         self.control = control
-        self.systems = {ph: model.compiled(ph, control) for ph in model.phases}
+        self.systems = {ph: regimes.compiled(ph, control) for ph in regimes.phases}
         self._control = [] if controller is None else controller.parameter_values(
-            model.overall_ratio)
+            regimes.overall_ratio)
         self._pq: dict[tuple, tuple] = {}
 
     def system(self, phase: ClutchPhase):
@@ -143,7 +144,7 @@ class Integrand:
 
     def kernel_parameters(self, phase: ClutchPhase, sign: float, seg: Segment) -> list[float]:
         """The parameter vector of a phase's compiled kernel in a segment
-        (:meth:`NonlinearModel.kernel`): the plan's, then
+        (:meth:`Regimes.kernel`): the plan's, then
         :data:`~drivetrain.nonlinear.numeric.KERNEL_CLUTCH_PARAMETERS` (the clamp
         force is full but for a launch's pedal, the engagement)."""
         p = list(self.parameters(phase, seg)[0])
@@ -171,10 +172,10 @@ def event_functions(run: Integrand, phase: ClutchPhase, sign: float, seg: Segmen
     (slip speed reaching zero) and ``("slip", None, +-1)`` (the locked torque reaching
     the static capacity in either direction).
     """
-    model = run.model
+    regimes = run.regimes
     c = run.system(phase)
     events, info = [], []
-    for el in model.elements:
+    for el in regimes.elements:
         j = c.state_names.index(el.state)
         for beta in el.boundaries():
 
@@ -183,7 +184,7 @@ def event_functions(run: Integrand, phase: ClutchPhase, sign: float, seg: Segmen
 
             events.append(g)
             info.append(("element", el, beta))
-    if run.friction is not None and model.exact_stick_slip:
+    if run.friction is not None and regimes.exact_stick_slip:
         p, q = run.parameters(phase, seg)
         values = c.event_values
         if phase is ClutchPhase.SLIPPING:

@@ -23,9 +23,9 @@ from drivetrain.nonlinear.pulsation import CRANK_ANGLE_STATE
 
 if TYPE_CHECKING:
     from drivetrain.linear import StateSpace
-    from drivetrain.nonlinear.model import NonlinearModel
+    from drivetrain.nonlinear.regimes import Regimes
 
-__all__ = ["RegimeLinearisation", "linearise"]
+__all__ = ["RegimeLinearisation", "linearise", "linearise_regimes"]
 
 
 @dataclass(frozen=True)
@@ -78,8 +78,25 @@ class RegimeLinearisation:
         return "\n".join(f"{k:<{width}}  {v}" for k, v in self.regimes.items())
 
 
-def linearise(
-    model: NonlinearModel,
+def linearise(model, states=None, **kwargs) -> RegimeLinearisation:
+    """Linearise a model in the regimes of an operating point.
+
+    Parameters
+    ----------
+    model : Model
+        A model with regimes, or a named linear model, linearised as a model with
+        regimes without elements.
+    states, **kwargs
+        As for :func:`linearise_regimes`.
+    """
+    from drivetrain.nonlinear.regimes import regime_model
+
+    regimes = regime_model(model, why="linearise works on a model with regimes").regimes
+    return linearise_regimes(regimes, states, **kwargs)
+
+
+def linearise_regimes(
+    regimes: Regimes,
     states=None,
     *,
     phase: ClutchPhase | None = None,
@@ -88,12 +105,12 @@ def linearise(
     friction_torque: float = 0.0,
     outputs=("vehicle_speed", "vehicle_acceleration"),
 ) -> RegimeLinearisation:
-    """Linearise a non-linear model in the regimes of an operating point.
+    """Linearise a model's regimes at an operating point (:meth:`Regimes.linearise`).
 
     Parameters
     ----------
-    model : NonlinearModel or DrivelineModel
-        A named linear model is linearised as a model with regimes without elements.
+    regimes : Regimes
+        The model's regimes (``model.regimes``).
     states : array_like, optional
         States of ``phase`` at the operating point; by default the steady state at
         ``vehicle_speed`` (clutch locked).
@@ -122,28 +139,26 @@ def linearise(
     from drivetrain.bondgraph import symbol
     from drivetrain.linear import StateSpace
     from drivetrain.models.model import ENGINE_TORQUE
-    from drivetrain.nonlinear.model import regime_model
 
-    model = regime_model(model, why="linearise works on a model with regimes")
-    phase = model.phases[0] if phase is None else phase
+    phase = regimes.phases[0] if phase is None else phase
     if states is None:
-        ss0 = model.steady_state(vehicle_speed)
-        if phase != model.phases[0]:
+        ss0 = regimes.steady_state(vehicle_speed)
+        if phase != regimes.phases[0]:
             raise ModelError("give the states of the operating point for a non-default phase")
         x = ss0.state_vector
         te = ss0.engine_torque if engine_torque is None else engine_torque
     else:
         x = np.asarray(states, dtype=float)
         te = 0.0 if engine_torque is None else float(engine_torque)
-    full_names = model.phase_model(phase).state_names
+    full_names = regimes.phase_model(phase).state_names
     if x.shape != (len(full_names),):
         raise ModelError(
             f"states have shape {x.shape}; the {phase.value} phase has {len(full_names)} "
             f"states ({', '.join(full_names)})"
         )
-    regimes = model.regimes_at(x, phase)
-    element_regimes = {el.label: regimes[el.label] for el in model.elements}
-    rm = model.phase_model(phase, element_regimes, pulsation=False)
+    at = regimes.regimes_at(x, phase)
+    element_regimes = {el.label: at[el.label] for el in regimes.elements}
+    rm = regimes.phase_model(phase, element_regimes, pulsation=False)
     eq = rm.equations
     for o in outputs:
         if o not in rm.outputs:
@@ -180,4 +195,4 @@ def linearise(
         state_components=comp,
         operating_point={**point, **in_values},
     )
-    return RegimeLinearisation(ss, regimes, phase, point, in_values)
+    return RegimeLinearisation(ss, at, phase, point, in_values)

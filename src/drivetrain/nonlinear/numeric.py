@@ -18,7 +18,7 @@ the smooth law (T_cl = u tanh(slip / eps)); zero where the clutch is locked.
 
 :func:`phase_plan` derives a structure's system once, as plain data
 (:class:`PhasePlan`, stored with the model's plan in the cache directory by
-:class:`~drivetrain.nonlinear.model.NonlinearModel`); :class:`PhaseSystem` runs a plan
+:class:`~drivetrain.nonlinear.regimes.Regimes`); :class:`PhaseSystem` runs a plan
 with the structure's parameter values, without sympy.
 """
 
@@ -75,7 +75,7 @@ class PhasePlan(PlanData):
     parameter_sources : tuple of (str, float)
         Where each parameter's value comes from: the (path, scale) of its binding
         (:attr:`drivetrain.components.base.Binding.path`), read by
-        :class:`~drivetrain.nonlinear.model.NonlinearModel` from the vehicle set or
+        :class:`~drivetrain.nonlinear.regimes.Regimes` from the vehicle set or
         the model's non-linear elements.
     output_names : tuple of str
         Outputs of the generated functions (see :class:`PhaseSystem`).

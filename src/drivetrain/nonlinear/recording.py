@@ -15,8 +15,8 @@ from drivetrain.components.damper_spring import damper_spring_stage
 from drivetrain.nonlinear.elements import LashElement
 from drivetrain.nonlinear.energy import EnergyBalance
 from drivetrain.nonlinear.integrand import Integrand
-from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.numeric import STORED_ENERGY
+from drivetrain.nonlinear.regimes import CLUTCH, Regimes
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.signals import ANGULAR_SPEED, FORCE, TORQUE, Signal
 from drivetrain.simulation.driver import RestartLoop
@@ -38,14 +38,14 @@ _RECORDED = {
 }
 
 
-def mapping_matrix(model: NonlinearModel, source: ClutchPhase, target: ClutchPhase) -> np.ndarray:
-    """The linear map of :meth:`NonlinearModel.map_state` as a matrix (cached on the model)."""
-    cache = model.__dict__.setdefault("_mapping_cache", {})
+def mapping_matrix(regimes: Regimes, source: ClutchPhase, target: ClutchPhase) -> np.ndarray:
+    """The linear map of :meth:`Regimes.map_state` as a matrix (cached on the regimes)."""
+    cache = regimes.__dict__.setdefault("_mapping_cache", {})
     key = (source, target)
     M = cache.get(key)
     if M is None:
-        n = model.compiled(source).n
-        M = np.column_stack([model.map_state(np.eye(n)[:, j], source, target) for j in range(n)])
+        n = regimes.compiled(source).n
+        M = np.column_stack([regimes.map_state(np.eye(n)[:, j], source, target) for j in range(n)])
         cache[key] = M
     return M
 
@@ -61,8 +61,8 @@ def record(
 ) -> NonlinearResult:
     """Sample the pieces on ``time`` and build the result (``driveline``: the model
     the metrics take their rigid-body trend from, or None)."""
-    model = run.model
-    sup = model.superset_phase
+    structures = run.regimes
+    sup = structures.superset_phase
     sup_c = run.system(sup)
     N = time.size
     X = np.full((sup_c.n, N), np.nan)
@@ -94,7 +94,7 @@ def record(
         W[:, idx] = Wp
         loss[idx] = p.switch_loss
         locked[idx] = phase is ClutchPhase.LOCKED
-        X[:, idx] = Xp if phase is sup else mapping_matrix(model, phase, sup) @ Xp
+        X[:, idx] = Xp if phase is sup else mapping_matrix(structures, phase, sup) @ Xp
     outputs["engine_torque"] = te
     if run.controller is not None:
         outputs["engine_torque_demand"] = td
@@ -108,7 +108,7 @@ def record(
         outputs["clutch_clamp_force"] = force
         outputs["clutch_capacity"] = np.asarray(run.friction.static_capacity(force))
     names = sup_c.state_names
-    for el in model.elements:
+    for el in structures.elements:
         q = X[names.index(el.state)]
         if isinstance(el, LashElement):
             regimes[el.label] = el.contact(q)
@@ -128,7 +128,7 @@ def record(
         state_names=list(names),
         outputs=outputs,
         signals={n: signals[n] for n in outputs},
-        model=model.name,
+        model=structures.name,
         maneuver=maneuver,
         event_time=maneuver.event_time,
         info=info,

@@ -10,7 +10,7 @@ The integration restarts wherever a law changes its smooth piece:
   torque reaches the static capacity. The model then changes structure (slipping:
   friction torque as a source on both sides; locked: the two sides joined, the disc
   inertia merged into the engine's) and the state is mapped by momentum conservation
-  (:meth:`NonlinearModel.map_state`).
+  (:meth:`Regimes.map_state <drivetrain.nonlinear.Regimes.map_state>`).
 
 The loop itself is the one every time response runs in
 (:class:`drivetrain.simulation.driver.RestartLoop`); this module gives it the model's
@@ -41,8 +41,8 @@ from drivetrain.nonlinear.integrand import (
     set_directions,
     split_segments,
 )
-from drivetrain.nonlinear.model import CLUTCH, NonlinearModel
 from drivetrain.nonlinear.recording import record
+from drivetrain.nonlinear.regimes import CLUTCH, Regimes
 from drivetrain.nonlinear.result import NonlinearResult, RegimeEvent
 from drivetrain.simulation.driver import Piece, RestartLoop
 from drivetrain.simulation.excursions import map_excursions
@@ -53,9 +53,9 @@ from drivetrain.simulation.simulate import check_steady_start
 __all__ = ["simulate_regimes"]
 
 
-def idle_torque(model: NonlinearModel, x0) -> float:
+def idle_torque(regimes: Regimes, x0) -> float:
     """Engine torque that holds the engine's speed with the clutch open [N m]."""
-    c = model.compiled(ClutchPhase.SLIPPING)
+    c = regimes.compiled(ClutchPhase.SLIPPING)
     names, _, rows = c.flow_matrix
     row = rows[names.index("engine.inertia")]
     a0 = row @ np.asarray(c.rhs(x0, (0.0, 0.0)))
@@ -83,9 +83,9 @@ def clutch_change(run: Integrand, kind: str, extra, seg, t: float, phase: Clutch
     At a stick the faces lock if the capacity holds the torque the locked faces would
     transmit; else slip goes on in the direction of that torque.
     """
-    model = run.model
+    regimes = run.regimes
     if kind == "stick":
-        xl = model.map_state(x, phase, ClutchPhase.LOCKED)
+        xl = regimes.map_state(x, phase, ClutchPhase.LOCKED)
         tl = run.locked_torque(seg, t, np.concatenate([xl, cs]))
         if abs(tl) <= run.static_capacity(t):
             loss = run.system(phase).stored(x) - run.system(ClutchPhase.LOCKED).stored(xl)
@@ -94,18 +94,17 @@ def clutch_change(run: Integrand, kind: str, extra, seg, t: float, phase: Clutch
         return (phase, float(np.sign(tl)) or -sign, x, 0.0,
                 RegimeEvent(t, CLUTCH, "slipping", "slipping"))
     tl = run.locked_torque(seg, t, np.concatenate([x, cs]))
-    xs = model.map_state(x, phase, ClutchPhase.SLIPPING)
+    xs = regimes.map_state(x, phase, ClutchPhase.SLIPPING)
     return (ClutchPhase.SLIPPING, float(np.sign(tl)) or extra, xs, 0.0,
             RegimeEvent(t, CLUTCH, "locked", "slipping"))
 
 
 class _Regimes:
-    """A non-linear model as the restart loop integrates it: its phases, events and
+    """A model with regimes as the restart loop integrates it: its phases, events and
     regime changes (the regime of a piece is ``(phase, slip sign)``)."""
 
     def __init__(self, run: Integrand, method: str, max_events: int):
         self.run = run
-        self.model = run.model
         self.method = method
         self.max_events = max_events
         self.events_seen: list[RegimeEvent] = []
@@ -228,14 +227,14 @@ def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, m
     state is mapped to the other structure (:func:`clutch_change`) and the run goes on
     in that phase's kernel.
     """
-    model = run.model
+    regimes = run.regimes
     loop = _CompiledPieces()
     events: list[RegimeEvent] = []
     loss, t, y, s0, k = 0.0, segments[0].t_start, np.asarray(y0, dtype=float), 0, 0
     while True:
         segs = segments[s0:]
         table, info = _event_table(run, phase, sign, segs[0], t, y)
-        out = model.kernel(phase, run.control).simulate_events(
+        out = regimes.kernel(phase, run.control).simulate_events(
             y, [run.kernel_parameters(phase, sign, seg) for seg in segs],
             [t] + [seg.t_end for seg in segs], time[k:], table, rtol=rtol, atol=atol,
             method=method, max_steps=max(max_steps - loop.steps, 1),
@@ -272,7 +271,7 @@ def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, m
 
 
 def simulate_regimes(
-    model: NonlinearModel,
+    model,
     maneuver: Maneuver,
     *,
     v0: float,
@@ -292,7 +291,8 @@ def simulate_regimes(
     """Simulate a manoeuvre of a model with regimes (for
     :func:`drivetrain.simulation.simulate`, which documents and checks the arguments;
     `method` is one of scipy's LSODA, Radau or BDF, or with `compiled` a compiled
-    method: :func:`_compiled_run`).
+    method: :func:`_compiled_run`). `model` is a :class:`~drivetrain.models.DrivelineModel`
+    with regimes.
 
     Returns
     -------
@@ -306,7 +306,8 @@ def simulate_regimes(
         segments = steady_segments(segments, engine_torque)
     engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
     n_samples = grid_samples(t_end, dt)
-    sup = model.compiled(model.superset_phase)
+    regimes = model.regimes
+    sup = regimes.compiled(regimes.superset_phase)
     # time, states, outputs, and about a dozen torques, energies and regime flags
     n_signals = 1 + sup.n + len(sup.output_names) + 12
     check_memory(
@@ -316,30 +317,31 @@ def simulate_regimes(
     steady = None
     if launch:
         phase = ClutchPhase.SLIPPING
-        x0 = model.standstill_state(maneuver.idle_speed)
-        te0 = idle_torque(model, x0)
+        x0 = regimes.standstill_state(maneuver.idle_speed)
+        te0 = idle_torque(regimes, x0)
         segments = split_segments(segments, maneuver.clutch_breakpoints)
     else:
         steady = model.steady_state(v0)
         if initial_state is None:
             check_steady_start(model, steady, engine_map, v0)
-        phase = model.phases[0]
+        phase = regimes.phases[0]
         x0, te0 = steady.state_vector, steady.engine_torque
     if initial_state is not None:
-        names = model.compiled(phase).state_names
+        names = regimes.compiled(phase).state_names
         x0 = np.asarray(initial_state, dtype=float)
         if x0.shape != (len(names),):
             raise ParameterError(
                 f"initial_state has shape {x0.shape}; the {phase.value} phase has "
                 f"{len(names)} states ({', '.join(names)})"
             )
-    run = Integrand(model, maneuver, controller, te0 if engine_torque is None else engine_torque)
+    run = Integrand(regimes, maneuver, controller,
+                    te0 if engine_torque is None else engine_torque)
     c0 = controller.initial_state(te0) if controller is not None else np.zeros(0)
     sign = 1.0
-    if phase is ClutchPhase.LOCKED and model.exact_stick_slip:
+    if phase is ClutchPhase.LOCKED and regimes.exact_stick_slip:
         tl = run.locked_torque(segments[0], 0.0, np.concatenate([x0, c0]))
         if abs(tl) > run.static_capacity(0.0):  # above the capacity from the start
-            x0 = model.map_state(x0, phase, ClutchPhase.SLIPPING)
+            x0 = regimes.map_state(x0, phase, ClutchPhase.SLIPPING)
             phase, sign = ClutchPhase.SLIPPING, float(np.sign(tl))
     y = np.concatenate([x0, c0, np.zeros(run.n_w)])
     time = output_times(t_end, dt)
@@ -348,12 +350,12 @@ def simulate_regimes(
                                                        rtol, atol, method, max_steps,
                                                        max_events)
     else:
-        regimes = _Regimes(run, method, max_events)
-        loop = RestartLoop(regimes, method, rtol, atol, max_step=max_step)
+        switching = _Regimes(run, method, max_events)
+        loop = RestartLoop(switching, method, rtol, atol, max_step=max_step)
         regime = (phase, sign)
         for seg in segments:
             regime, y = loop.segment(seg, regime, y)
-        events_seen, switch_loss = regimes.events_seen, regimes.switch_loss
+        events_seen, switch_loss = switching.events_seen, switching.switch_loss
     info = {
         "method": method,
         "rtol": rtol,

@@ -59,9 +59,9 @@ def rigid_body_acceleration(result) -> np.ndarray | None:
         return None
     acceleration = result.outputs["vehicle_acceleration"]
     built = sys.modules.get("drivetrain.models.model")  # loaded if there is a built model
-    linear = isinstance(model, NumericModel) or (
+    linear = getattr(model, "regimes", None) is None and (isinstance(model, NumericModel) or (
         built is not None and isinstance(model, built.DrivelineModel)
-    )
+    ))
     if linear and model.name == "rigid":
         return acceleration
     t = result.time

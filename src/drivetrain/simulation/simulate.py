@@ -17,7 +17,6 @@ steps and its Adams method must follow every oscillation: LSODA then takes over
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -86,20 +85,14 @@ def stiffness_index(model, x, engine_torque: float, t_span: float) -> float:
     return float(np.max(np.abs(np.linalg.eigvals(a)))) * float(t_span)
 
 
-def _is_nonlinear(model) -> bool:
-    """True for a model with non-linear elements (its module is loaded if there is one)."""
-    module = sys.modules.get("drivetrain.nonlinear.model")
-    return module is not None and isinstance(model, module.NonlinearModel)
-
-
 def model_for_run(model, maneuver: Maneuver, controller=None):
     """The model a run of `maneuver` with `controller` integrates: `model` itself, or
     with the regimes the run needs, a clutch that can slip for a manoeuvre that needs
     one (a launch) and the regime-switching loop for an engine-torque controller
-    (:func:`drivetrain.nonlinear.model.regime_model`; a custom driveline is refused)."""
+    (:func:`drivetrain.nonlinear.regimes.regime_model`; a custom driveline is refused)."""
     if not (maneuver.needs_clutch_slip or controller is not None):
         return model
-    from drivetrain.nonlinear.model import regime_model
+    from drivetrain.nonlinear.regimes import regime_model
 
     need = (f"the {maneuver.name} manoeuvre needs a clutch that can slip"
             if maneuver.needs_clutch_slip else "an engine-torque controller needs regimes")
@@ -255,7 +248,7 @@ def simulate(
     maneuver = maneuver or TipIn()
     solver = solver_of(solver)
     model = model_for_run(model, maneuver, controller)
-    regimes = _is_nonlinear(model)
+    regimes = model.regimes is not None
     # a model with regimes: its tolerances bound the energy-balance error
     default_rtol, default_atol = (1e-9, 1e-9) if regimes else (1e-8, 1e-10)
     t_end = _positive("t_end", t_end)

@@ -53,6 +53,11 @@ def _target(model, vehicle, gear, overrides):
             raise ParameterError(
                 f"model = {model!r} must be a model name, a DrivelineModel or a SweepKernel"
             )
+        if model.regimes is not None:
+            raise ParameterError(
+                f"model = {model!r} has regimes (lash, clutch slip): a sweep runs a linear "
+                "model's batch kernel; sweep the model without its non-linear elements"
+            )
     if vehicle is not None or gear is not None or overrides:
         raise ParameterError(
             "give vehicle, gear and overrides when the model is a name; a built model "

@@ -72,7 +72,7 @@ def test_a_regime_models_state_space_is_its_symbolic_linearisation(lash):
     model = build_model(lash=lash)
     for speed in (5.0, 20.0):
         fast = model.state_space(vehicle_speed=speed)
-        symbolic = model.linearise(vehicle_speed=speed).state_space
+        symbolic = model.regimes.linearise(vehicle_speed=speed).state_space
         assert fast.state_names == symbolic.state_names
         for got, ref in ((fast.A, symbolic.A), (fast.B, symbolic.B), (fast.C, symbolic.C)):
             assert_allclose(got, ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))

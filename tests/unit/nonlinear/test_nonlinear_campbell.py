@@ -26,7 +26,7 @@ def test_crossings_are_where_order_lines_meet_the_mode_frequencies(model):
     result = diagram.result
     assert result.orders == (2.0, 4.0, 6.0)  # four cylinders, four-stroke
     # the linear modes do not depend on speed here: f_k from one linearisation
-    ev = modes(model.linearise(vehicle_speed=5.0).state_space).eigenvalues
+    ev = modes(model.regimes.linearise(vehicle_speed=5.0).state_space).eigenvalues
     f = np.sort(np.abs(ev[ev.imag > 0]) / (2 * np.pi))  # the oscillatory modes
     assert_allclose(np.nanmedian(result.natural_frequency_hz, axis=0), np.sort(f), rtol=1e-9)
     expected = sorted(

@@ -50,7 +50,7 @@ def test_kinetic_coefficient_may_not_exceed_static():
 
 
 def test_locked_structure_merges_the_disc_into_the_engine(model):
-    locked = model.phase_model(ClutchPhase.LOCKED)
+    locked = model.regimes.phase_model(ClutchPhase.LOCKED)
     eq = locked.equations
     assert eq.eliminated["clutch_friction.disc_inertia"] == "engine.inertia"
     eff = float(eq.effective_parameters["engine.inertia"].xreplace(
@@ -60,7 +60,7 @@ def test_locked_structure_merges_the_disc_into_the_engine(model):
 
 
 def test_slipping_structure_applies_the_friction_torque_to_both_sides(model):
-    slipping = model.phase_model(ClutchPhase.SLIPPING)
+    slipping = model.regimes.phase_model(ClutchPhase.SLIPPING)
     eq = slipping.equations
     rhs = eq.rhs_dict()
     t_cl = symbol("T_cl")
@@ -70,7 +70,7 @@ def test_slipping_structure_applies_the_friction_torque_to_both_sides(model):
 
 
 def test_friction_power_is_a_loss_of_torque_times_slip(model):
-    c = model.compiled(ClutchPhase.SLIPPING)
+    c = model.regimes.compiled(ClutchPhase.SLIPPING)
     assert "clutch_friction" in c.dissipation_groups
     assert "clutch_friction" not in c.input_groups
     x = np.array([30.0, 1.0, 0.01, 20.0, 0.002, 600.0])  # some slipping state

@@ -44,9 +44,9 @@ MODELS = {
 @pytest.mark.parametrize("case", list(MODELS))
 def test_stored_energy_rate_equals_the_net_power(case):
     model = build_model("clutch-driveshaft", **MODELS[case])
-    c = model.compiled(model.superset_phase)
-    x0 = model.map_state(
-        model.steady_state(5.0).state_vector, model.phases[0], model.superset_phase
+    c = model.regimes.compiled(model.regimes.superset_phase)
+    x0 = model.regimes.map_state(
+        model.steady_state(5.0).state_vector, model.regimes.phases[0], model.regimes.superset_phase
     )
     for _ in range(12):
         x = x0 * (1 + 0.3 * RNG.standard_normal(x0.size))
@@ -60,7 +60,7 @@ def test_stored_energy_rate_equals_the_net_power(case):
 
 def test_lash_damper_dissipation_is_counted():
     model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
-    c = model.compiled(ClutchPhase.LOCKED)
+    c = model.regimes.compiled(ClutchPhase.LOCKED)
     assert "driveshaft_lash" in c.dissipation_groups
 
 

@@ -18,7 +18,7 @@ def sorted_eigenvalues(ss):
 
 def test_lash_in_contact_is_the_chapters_shaft():
     model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
-    lin = model.linearise(vehicle_speed=5.0)
+    lin = model.regimes.linearise(vehicle_speed=5.0)
     assert lin.regimes == {"driveshaft_lash": "positive_contact"}
     assert lin.phase is ClutchPhase.LOCKED
     chapter = build_model("clutch-driveshaft").state_space()
@@ -40,7 +40,7 @@ def test_lash_in_the_gap_decouples_engine_side_and_wheel_side():
     p = load_vehicle("textbook")
     model = build_model("driveshaft", lash={"driveshaft": 0.05})
     x = model.steady_state(5.0).state_vector.copy()
-    x[model.phase_model().state_names.index("q_driveshaft_lash.spring")] = 0.0
+    x[model.regimes.phase_model().state_names.index("q_driveshaft_lash.spring")] = 0.0
     lin = linearise(model, x, engine_torque=20.0)
     assert lin.regimes == {"driveshaft_lash": "gap"}
     # by hand: two rigid bodies referred to the carrier, and a free twist (eigenvalue 0)
@@ -60,7 +60,7 @@ def test_lash_in_the_gap_decouples_engine_side_and_wheel_side():
 def test_slipping_clutch_leaves_the_engine_on_its_own():
     p = load_vehicle("textbook")
     model = build_model("clutch-driveshaft", clutch_friction=ClutchFrictionParameters())
-    x = model.standstill_state(90.0)
+    x = model.regimes.standstill_state(90.0)
     lin = linearise(model, x, phase=ClutchPhase.SLIPPING, engine_torque=30.0, friction_torque=20.0)
     assert lin.regimes == {"clutch": "slipping"}
     assert lin.state_space.input_names == ("engine_torque", "clutch_friction_torque")

@@ -15,7 +15,7 @@ from drivetrain.components.damper_spring import DamperSpringParameters
 from drivetrain.components.dual_mass import DualMassFlywheelParameters
 from drivetrain.control import AntiJerkController
 from drivetrain.models import build_model
-from drivetrain.nonlinear import EnginePulsation, NonlinearModel, regime_model
+from drivetrain.nonlinear import EnginePulsation, Regimes, regime_model
 from drivetrain.simulation import Launch, TipIn, simulate
 
 LASH = {"driveshaft": 0.05}
@@ -52,7 +52,7 @@ def test_a_stored_plan_gives_the_numbers_of_a_fresh_build(tmp_path, monkeypatch,
         # the controller's case has no element: a model with regimes all the same
         model = regime_model(build_model("clutch-driveshaft", **options))
         result = simulate(model, maneuver, t_end=2.0, dt=2e-3, controller=controller, **run)
-        derived = bool(model._phase_models)
+        derived = bool(model.regimes._phase_models)
         assert derived == (attempt == "built"), attempt
         results.append(result)
     built, loaded = results
@@ -92,19 +92,19 @@ def test_a_new_value_is_served_by_the_plan_of_its_structure(tmp_path, monkeypatc
     # stores the plans: the phases' and the steady state's
     base = simulate(build_model("clutch-driveshaft", **first), TipIn(), t_end=1.5,
                     dt=2e-3)
-    key = build_model("clutch-driveshaft", **first).plan_key()
+    key = build_model("clutch-driveshaft", **first).regimes.plan_key()
 
     def no_graph(*args, **kwargs):
         raise AssertionError("a graph was assembled")
 
     with monkeypatch.context() as m:
-        m.setattr(NonlinearModel, "assembly", no_graph)
+        m.setattr(Regimes, "assembly", no_graph)
         loaded = build_model("clutch-driveshaft", **second)
-        assert loaded.plan_key() == key
+        assert loaded.regimes.plan_key() == key
         got = simulate(loaded, TipIn(), t_end=1.5, dt=2e-3)
     _fresh_cache(tmp_path / "other", monkeypatch)
     built = build_model("clutch-driveshaft", **second)
-    assert built._phase_models
+    assert built.regimes._phase_models
     want = simulate(built, TipIn(), t_end=1.5, dt=2e-3)
     for name, values in want.outputs.items():
         assert_allclose(got.outputs[name], values, rtol=1e-10, atol=1e-10, err_msg=name)
@@ -126,12 +126,12 @@ def test_the_key_follows_the_structure_not_the_values():
         build_model("clutch-driveshaft", lash=LASH,
                     clutch_friction=ClutchFrictionParameters()),
     ]
-    keys = [base.plan_key()] + [m.plan_key() for m in others]
+    keys = [base.regimes.plan_key()] + [m.regimes.plan_key() for m in others]
     assert len(set(keys)) == len(keys)
-    assert base.plan_key(AntiJerkController(1.0, 0.05).structure) != base.plan_key()
+    assert base.regimes.plan_key(AntiJerkController(1.0, 0.05).structure) != base.regimes.plan_key()
     same = build_model("clutch-driveshaft", overrides={"driveshaft.stiffness": 9000.0},
                        lash={"driveshaft": 0.08})
-    assert same.plan_key() == base.plan_key()
+    assert same.regimes.plan_key() == base.regimes.plan_key()
 
 
 def test_the_key_splits_what_the_laws_hold_as_numbers():
@@ -139,7 +139,7 @@ def test_the_key_splits_what_the_laws_hold_as_numbers():
     stage or another pulsation amplitude (numbers written into the laws) is another
     structure; another contact stiffness value is not."""
     def model(**options):
-        return build_model("clutch-driveshaft", **options).plan_key()
+        return build_model("clutch-driveshaft", **options).regimes.plan_key()
 
     own = BacklashParameters(width=0.05, contact_stiffness=8000.0)
     stages = DamperSpringParameters(stiffnesses=(300.0, 900.0), breakpoints=(0.1,))

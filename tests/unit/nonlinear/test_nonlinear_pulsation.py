@@ -44,7 +44,7 @@ def test_pulsating_torque_is_the_sum_of_the_harmonics():
 def test_crank_angle_integrates_the_engine_speed_and_the_source_drives_the_flywheel():
     p = EnginePulsation(relative_amplitudes=(0.5,))
     model = build_model("clutch-driveshaft", pulsation=p)
-    m = model.phase_model()
+    m = model.regimes.phase_model()
     assert m.state_names[-1] == CRANK_ANGLE_STATE
     rhs = m.equations.rhs_dict()
     assert sp.simplify(rhs[symbol(CRANK_ANGLE_STATE)] - m.outputs["engine_speed"]) == 0
@@ -53,5 +53,5 @@ def test_crank_angle_integrates_the_engine_speed_and_the_source_drives_the_flywh
     at = float(gain.subs(symbol(CRANK_ANGLE_STATE), 0.4))
     assert_allclose(at, 1 + 0.5 * np.cos(0.8))
     # the pulsation's power is engine input work
-    c = model.compiled(model.phases[0])
+    c = model.regimes.compiled(model.regimes.phases[0])
     assert c.input_groups == ["engine_torque", "engine_pulsation"]

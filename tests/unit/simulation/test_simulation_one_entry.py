@@ -132,15 +132,19 @@ def test_build_model_with_elements_is_a_model_with_regimes(custom_chain):
     """One builder: elements make a model with regimes, none the linear model; a named
     linear model becomes one without elements, a custom chain cannot."""
     from drivetrain.models import DrivelineModel
-    from drivetrain.nonlinear import ClutchFrictionParameters, NonlinearModel
+    from drivetrain.nonlinear import ClutchFrictionParameters, Regimes
 
-    assert type(build_model("clutch", lash={})) is DrivelineModel
+    linear = build_model("clutch", lash={})
+    assert type(linear) is DrivelineModel and linear.regimes is None and linear.elements == ()
     lash = build_model("clutch", lash={"driveshaft": 0.02})
-    assert isinstance(lash, NonlinearModel) and lash.lash["driveshaft"].width == 0.02
+    assert type(lash) is DrivelineModel and isinstance(lash.regimes, Regimes)
+    assert lash.regimes.lash["driveshaft"].width == 0.02
+    assert [el.label for el in lash.elements] == ["driveshaft_lash"]
     bare = regime_model(build_model("clutch"))
-    assert isinstance(bare, NonlinearModel) and bare.elements == ()
+    assert isinstance(bare.regimes, Regimes) and bare.elements == ()
     assert regime_model(lash) is lash
     slipping = regime_model(lash, clutch_slip=True)
-    assert slipping.clutch_friction == ClutchFrictionParameters() and slipping.lash == lash.lash
+    assert slipping.regimes.clutch_friction == ClutchFrictionParameters()
+    assert slipping.regimes.lash == lash.regimes.lash
     with pytest.raises(ParameterError, match="'my-chain'.*named models"):
         regime_model(custom_chain)

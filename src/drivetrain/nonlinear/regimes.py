@@ -1,10 +1,11 @@
-"""A driveline model with non-linear elements: lash, clutch engagement, damper springs, pulsation.
+"""The regimes of a driveline model: lash, clutch engagement, damper springs, pulsation.
 
-The model keeps one bond-graph structure per clutch phase (:class:`ClutchPhase`):
-``LOCKED`` always, and ``SLIPPING`` when the clutch can slip. Each structure is one
-of the chapter's models with components added or laws replaced, derived by the same
-engine (:class:`~drivetrain.models.DrivelineModel`). Non-linear laws are piecewise
-smooth; :mod:`drivetrain.nonlinear.elements` describes their regimes.
+A model with regimes is a :class:`~drivetrain.models.DrivelineModel` that holds a
+:class:`Regimes` (``model.regimes``; None for a linear model). The regimes keep one
+bond-graph structure per clutch phase (:class:`ClutchPhase`): ``LOCKED`` always, and
+``SLIPPING`` when the clutch can slip. Each structure is one of the chapter's models
+with components added or laws replaced, derived by the same engine. Non-linear laws
+are piecewise smooth; :mod:`drivetrain.nonlinear.elements` describes their regimes.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ if TYPE_CHECKING:
 
     from drivetrain.models import DrivelineModel
 
-__all__ = ["NonlinearModel", "build_with_elements", "regime_model", "CLUTCH"]
+__all__ = ["Regimes", "build_with_elements", "regime_model", "CLUTCH"]
 
 #: Key of the clutch in regime reports.
 CLUTCH = "clutch"
@@ -58,12 +59,13 @@ class _Config:
     pulsation: EnginePulsation | None
 
 
-class NonlinearModel:
-    """One of the chapter's models with non-linear elements.
+class Regimes:
+    """The regimes of one of the chapter's models with non-linear elements: the
+    elements, the clutch phases and one structure per phase (``model.regimes``).
 
-    Build with :func:`drivetrain.models.build_model` and its non-linear elements
-    (``lash=...``, ``clutch_friction=...``); :func:`regime_model` makes one of a
-    linear named model.
+    A model with regimes is built by :func:`drivetrain.models.build_model` with its
+    non-linear elements (``lash=...``, ``clutch_friction=...``);
+    :func:`regime_model` gives a linear named model regimes.
 
     Attributes
     ----------
@@ -102,7 +104,7 @@ class NonlinearModel:
         # build time
         self._phase_plans(None)
 
-    # -- what every model has (drivetrain.models.Model) ---------------------------------
+    # -- what the model with these regimes has (drivetrain.models.Model) ----------------
     @property
     def state_names(self) -> list[str]:
         """States of the first clutch phase (the structure of steady motion and of
@@ -696,9 +698,9 @@ class NonlinearModel:
 
         See :func:`drivetrain.nonlinear.linearise` for the arguments.
         """
-        from drivetrain.nonlinear.linearise import linearise
+        from drivetrain.nonlinear.linearise import linearise_regimes
 
-        return linearise(self, states, **kwargs)
+        return linearise_regimes(self, states, **kwargs)
 
     def standstill_state(self, engine_speed: float) -> np.ndarray:
         """Slipping-phase states of a vehicle at rest with the engine at ``engine_speed``.
@@ -735,23 +737,28 @@ class NonlinearModel:
             parts.append("dual_mass")
         if self.pulsation is not None:
             parts.append(f"pulsation({self.pulsation.cylinders} cyl)")
-        return f"NonlinearModel({', '.join(parts)})"
+        return f"Regimes({', '.join(parts)})"
 
 
-def regime_model(model, *, clutch_slip: bool = False, why: str = "") -> NonlinearModel:
+def regime_model(model, *, clutch_slip: bool = False, why: str = ""):
     """`model` as a model with regimes: the regime-switching loop runs it.
 
     Parameters
     ----------
-    model : NonlinearModel or DrivelineModel
-        A model with non-linear elements is itself; a named linear model (as
-        :func:`drivetrain.models.build_model` builds it) is the same design without
-        elements.
+    model : Model
+        A model with regimes is itself; a named linear model (as
+        :func:`drivetrain.models.build_model` builds it, or its numeric system) is the
+        same design with regimes but no elements.
     clutch_slip : bool
         Give a clutch without friction faces those of :class:`ClutchFrictionParameters`
         (what a launch needs).
     why : str
         What needs the regimes, for the message of a refusal.
+
+    Returns
+    -------
+    DrivelineModel
+        With ``regimes`` set.
 
     Raises
     ------
@@ -760,18 +767,28 @@ def regime_model(model, *, clutch_slip: bool = False, why: str = "") -> Nonlinea
     """
     from drivetrain.models.specs import MODEL_NAMES
 
-    if not isinstance(model, NonlinearModel):
+    regimes = getattr(model, "regimes", None)
+    if regimes is None:
         if model.name not in MODEL_NAMES or not getattr(model, "named", False):
             raise ParameterError(
                 f"model {model.name!r}: {why or 'regimes are needed'}, which drivetrain adds "
                 f"to the named models ({', '.join(MODEL_NAMES)}) only"
             )
-        model = NonlinearModel(model.name, model.vehicle, model.gear,
-                               _Config((), None, None, None, None, None))
-    if clutch_slip and model.clutch_friction is None:
-        config = replace(model._config, clutch_friction=ClutchFrictionParameters())
-        model = NonlinearModel(model.name, model.vehicle, model.gear, config)
-    return model
+        regimes = Regimes(model.name, model.vehicle, model.gear,
+                          _Config((), None, None, None, None, None))
+    if clutch_slip and regimes.clutch_friction is None:
+        config = replace(regimes._config, clutch_friction=ClutchFrictionParameters())
+        regimes = Regimes(regimes.name, regimes.vehicle, regimes.gear, config)
+    if regimes is getattr(model, "regimes", None):
+        return model
+    return _with_regimes(regimes)
+
+
+def _with_regimes(regimes: Regimes):
+    """The model that holds `regimes` (its structures are derived when asked for)."""
+    from drivetrain.models.model import DrivelineModel
+
+    return DrivelineModel(regimes.name, regimes.vehicle, regimes.gear, regimes=regimes)
 
 
 def _first_guess(el: NonlinearElement) -> str:
@@ -792,7 +809,7 @@ def build_with_elements(
     dual_mass: DualMassFlywheelParameters | None = None,
     dual_mass_spring: DamperSpringParameters | None = None,
     pulsation: EnginePulsation | None = None,
-) -> NonlinearModel:
+) -> DrivelineModel:
     """One of the chapter's models with non-linear elements (what
     :func:`drivetrain.models.build_model` builds when it is given some).
 
@@ -847,4 +864,4 @@ def build_with_elements(
     config = _Config(
         tuple(lash_items), clutch_friction, clutch_spring, dual_mass, dual_mass_spring, pulsation
     )
-    return NonlinearModel(name, params, gear, config)
+    return _with_regimes(Regimes(name, params, gear, config))
