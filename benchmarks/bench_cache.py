@@ -10,11 +10,14 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   for the 5-state model and the 7-state ``full`` model.
   "Without" deletes that kind of entry before each run and keeps every other;
 * the derived equations also as the time of ``build_model`` in a fresh process;
-* the in-memory tables, within one process: the compiled system of a model
-  (repeated ``simulate(..., solver="dopri5")``), the sweep kernel of a model or
-  plan (repeated ``run_sweep``), and the rigid-ratio derivation of Problem 6.7;
-* layers that were removed, for the record: an in-memory table of derived
-  equations (only the disk read it would save is timed) and of parsed parameter
+* the in-memory tables, within one process: the model structures (equations,
+  outputs, signals: ``build_model`` of a new parameter value, the equations still
+  read from disk without the table) and the named models' assemblies (the graph
+  kept per structure of the parameter set, only its values re-read), the compiled
+  system of a model (repeated ``simulate(..., solver="dopri5")``), the sweep kernel
+  of a model or plan (repeated ``run_sweep``), and the rigid-ratio derivation of
+  Problem 6.7;
+* a layer that was removed, for the record: an in-memory table of parsed parameter
   sets.
 
 Processes are timed as the best of five runs (with and without alternating), wall
@@ -185,9 +188,8 @@ def run(args, root: Path) -> None:
     builds = {m: build_time(m, env, remove("equations"), repeat) for m in (MODEL, "full")}
 
     # -- in one process -------------------------------------------------------------------
-    from drivetrain.cache import entry_key, forget, load_entry
+    from drivetrain.cache import forget
     from drivetrain.models import build_model
-    from drivetrain.models.model import structure_key
     from drivetrain.parameters import load_vehicle
     from drivetrain.physics import rigid_ratio
     from drivetrain.simulation import TipIn
@@ -210,13 +212,23 @@ def run(args, root: Path) -> None:
     def ratio():
         rigid_ratio.optimal_overall_ratio(0.2, 50.0, engine_torque=100.0)
 
+    values = iter(range(10**6))
+
+    def new_value():
+        # a value no model of the process had: the structure is the same
+        build_model(MODEL, overrides={"clutch.stiffness": 500.0 + next(values) * 1e-3})
+
     def no_ratio_table():
         rigid_ratio._optimum_fn.cache_clear()
         rigid_ratio.derive_rigid_ratio.cache_clear()
 
-    front_end(), sweep_model(), sweep_name(), ratio()
+    front_end(), sweep_model(), sweep_name(), ratio(), new_value()
     n = 3 * repeat
     memory = [
+        ("model structures (memory)", "build_model, a new value", call_time(new_value,
+         repeat=n), call_time(new_value, lambda: forget("model structures"), repeat)),
+        ("named assemblies (memory)", "build_model, a new value", call_time(new_value,
+         repeat=n), call_time(new_value, lambda: forget("named assemblies"), repeat)),
         ("compiled systems (memory)", "simulate(solver='dopri5')", call_time(front_end,
          repeat=n), call_time(front_end, lambda: forget("compiled systems"), repeat)),
         ("sweep kernels (memory)", "run_sweep(design, model), 10 variants",
@@ -228,9 +240,6 @@ def run(args, root: Path) -> None:
         ("rigid-ratio derivation (memory)", "optimal_overall_ratio", call_time(ratio, repeat=n),
          call_time(ratio, no_ratio_table, repeat)),
     ]
-    key = entry_key("equations", repr(structure_key(model.assembly)))
-    t_build = call_time(lambda: build_model(MODEL), repeat=n)
-    t_read = call_time(lambda: load_entry("equations", key), repeat=n)
     t_vehicle = call_time(lambda: load_vehicle("textbook"), repeat=n)
 
     # -- report ---------------------------------------------------------------------------
@@ -262,8 +271,6 @@ def run(args, root: Path) -> None:
         print(f"{layer:32s} {what:40s} {t1 * 1e3:9.2f} {t0 * 1e3:9.1f} {t0 / t1:8.1f}x")
     print()
     print("removed layers:")
-    print(f"  equations in memory: build_model takes {t_build * 1e3:.0f} ms with the disk read "
-          f"of {t_read * 1e3:.1f} ms that a table would save ({t_read / t_build:.1%})")
     print(f"  parsed parameter sets in memory: load_vehicle('textbook') takes "
           f"{t_vehicle * 1e3:.1f} ms; a command loads its set once or twice, and the "
           f"simulate process above takes {rows[1][2][0]:.2f} s")

@@ -54,7 +54,7 @@ from drivetrain.components.registry import component_type, component_type_names
 from drivetrain.components.shaft import Shaft
 from drivetrain.errors import DrivetrainError, FileFormatError, ModelError, ParameterError
 from drivetrain.models.chain import Chain, ComponentSpec, build_chain
-from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel, _derive_cached
+from drivetrain.models.model import ENGINE_TORQUE, DrivelineModel
 from drivetrain.models.specs import ModelSpec
 from drivetrain.parameters import VehicleParameters, load_vehicle
 
@@ -132,7 +132,7 @@ class CustomModel(DrivelineModel):
         self.gear = gearboxes[0].gear if gearboxes else None
         self.spec = _spec_of(name, chain)
         self.assembly = chain.assembly
-        self.equations = _derive_cached(self.assembly)
+        self._bind_structure()
         extra = [u for u in self.equations.inputs if u != ENGINE_TORQUE]
         if extra:
             raise ModelError(
@@ -140,7 +140,6 @@ class CustomModel(DrivelineModel):
                 "T_e are not supported by a custom model; derive the bond graph's equations "
                 "directly (model.assembly.graph.equations())"
             )
-        self.outputs, self.signals = self._outputs()
 
     def equations_text(self) -> str:
         """The state equations as plain text, one per line."""

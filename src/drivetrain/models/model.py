@@ -71,38 +71,28 @@ def _signature(asm: Assembly) -> tuple:
     return (els, bonds, tuple(g.state_priority), tuple(sorted(g.integrators.items())))
 
 
-def _derive_cached(asm: Assembly) -> StateEquations:
-    """The state equations of an assembly's structure, read from the cache if derived before.
+def derive_equations(asm: Assembly) -> StateEquations:
+    """The state equations of an assembly's structure, read from the cache directory if
+    derived before.
 
     The symbolic derivation costs more than the rest of building a model, so the
     equations of each structure are kept in the cache directory
     (:mod:`drivetrain.cache`; sympy objects, so pickled).  A structure whose laws
-    cannot be pickled is derived by every process.
+    cannot be pickled is derived by every process. Within a process, a structure's
+    equations are kept with it (:func:`drivetrain.models.structure.model_structure`).
     """
     from drivetrain.bondgraph import StateEquations
-    from drivetrain.cache import (
-        cache_dir,
-        discard_entry,
-        entry_key,
-        load_entry,
-        remember,
-        store_entry,
-    )
+    from drivetrain.cache import discard_entry, entry_key, load_entry, store_entry
 
-    def load() -> StateEquations:
-        key = entry_key("equations", repr(structure_key(asm)))
-        eq = load_entry("equations", key)
-        if isinstance(eq, StateEquations):
-            return eq
-        if eq is not None:
-            discard_entry("equations", key, "not state equations")
-        eq = asm.graph.equations()
-        store_entry("equations", key, eq)
+    key = entry_key("equations", repr(structure_key(asm)))
+    eq = load_entry("equations", key)
+    if isinstance(eq, StateEquations):
         return eq
-
-    # a process that builds many models of one structure (the app, a study script)
-    # reads the file once (per cache directory: another one is read or written)
-    return remember("equations", (str(cache_dir()), structure_key(asm)), load, limit=32)
+    if eq is not None:
+        discard_entry("equations", key, "not state equations")
+    eq = asm.graph.equations()
+    store_entry("equations", key, eq)
+    return eq
 
 
 def _named_assembly(name: str, vehicle: VehicleParameters, gear: int) -> Assembly:
@@ -168,7 +158,13 @@ class DrivelineModel:
     gear : int
         Selected gear.
     assembly : Assembly
-        Bond graph, bindings and signals.
+        Bond graph, bindings (the parameter values and where each comes from) and
+        signals.
+    structure : ModelStructure
+        What every model of the same structure shares, whatever its values: the
+        equations, outputs, signals and state units
+        (:mod:`drivetrain.models.structure`); the model is its structure and the
+        values of its bindings.
     equations : StateEquations
         The derived state equations (symbolic).
     outputs : dict[str, sympy.Expr]
@@ -212,14 +208,27 @@ class DrivelineModel:
         # interface, a non-linear spring: see drivetrain.nonlinear)
         self.named = assembly is None
         self.assembly = _named_assembly(name, vehicle, gear) if assembly is None else assembly
-        self.equations = _derive_cached(self.assembly)
-        self.outputs, self.signals = self._outputs()
+        self._bind_structure()
+
+    def _bind_structure(self) -> None:
+        """Take the equations, outputs and signals of the assembly's structure, shared by
+        every model of that structure (:func:`drivetrain.models.structure.model_structure`)."""
+        from drivetrain.models.structure import model_structure
+
+        self.structure = model_structure(self.assembly, self.spec.split)
+        self.equations = self.structure.equations
+        self.outputs, self.signals = dict(self.structure.outputs), dict(self.structure.signals)
 
     # -- a model with regimes: its first clutch phase's structure -----------------------
     @cached_property
     def _structure(self) -> DrivelineModel:
         regimes = self.regimes
         return regimes.phase_model(regimes.phases[0])
+
+    @cached_property
+    def structure(self):
+        """The structure of the first clutch phase (a model with regimes)."""
+        return self._structure.structure
 
     @cached_property
     def assembly(self) -> Assembly:
@@ -347,22 +356,6 @@ class DrivelineModel:
             raise ModelError(f"model {self.name!r}: unbound parameters {', '.join(missing)}")
         return values
 
-    def _outputs(self) -> tuple[dict[str, sp.Expr], dict[str, Signal]]:
-        from drivetrain.cache import remember
-
-        def derive():
-            out, sigs = signal_outputs(self.equations, self.assembly.signals)
-            if self.spec.split:
-                _add_axle_outputs(out, sigs)
-            _add_acceleration(self.equations, out, sigs)
-            return out, sigs
-
-        # symbolic, so the same for every model of the structure
-        out, sigs = remember("model outputs", (self.name, structure_key(self.assembly),
-                                               tuple(sorted(self.assembly.signals))),
-                             derive, limit=32)
-        return dict(out), dict(sigs)
-
     @cached_property
     def state_units(self) -> dict[str, str]:
         """SI unit of each state, from the signal that shares its element or its flow.
@@ -373,7 +366,7 @@ class DrivelineModel:
         """
         if self.regimes is not None:
             return self.regimes.state_units
-        return state_units(self.equations, self.outputs, self.signals)
+        return dict(self.structure.state_units)
 
     @property
     def has_clutch_compliance(self) -> bool:
@@ -588,7 +581,7 @@ _WHEEL_PAIR = ("wheel_speed", ("wheel_speedL", "wheel_speedR"), ANGULAR_SPEED,
                "mean speed of the left and right wheels")
 
 
-def _add_axle_outputs(out: dict, sigs: dict) -> None:
+def axle_outputs(out: dict, sigs: dict) -> None:
     """Add each split shaft's twist (mean) and torque (sum) and the wheel speed (mean)
     from the two sides' signals."""
     pairs = []
@@ -607,7 +600,7 @@ def _add_axle_outputs(out: dict, sigs: dict) -> None:
             sigs[name] = Signal(name, quantity, meaning)
 
 
-def _add_acceleration(eq: StateEquations, out: dict, sigs: dict) -> None:
+def add_acceleration(eq: StateEquations, out: dict, sigs: dict) -> None:
     """Add d(vehicle speed)/dt along the state equations, where there is a vehicle speed."""
     import sympy as sp
 

@@ -15,7 +15,7 @@ CHANGES = {"clutch.stiffness": 713.0, "driveshaft.damping": 171.0, "vehicle.mass
 
 def _fresh(name, vehicle, gear):
     forget("named assemblies")
-    forget("equations")
+    forget("model structures")
     return build_model(name, vehicle, gear)
 
 
@@ -49,3 +49,23 @@ def test_another_structure_is_assembled_anew():
     sprung = build_model("straight-ahead", base.with_overrides(crank))
     plain = build_model("straight-ahead", base)
     assert len(sprung.state_names) == len(plain.state_names) + 2  # crank inertia and spring
+
+
+def test_models_of_one_structure_share_it_and_keep_their_own_values():
+    """A model is its structure (equations, outputs, signals, state units: one object
+    for every model of the structure) and its own values."""
+    from drivetrain.bondgraph import symbol
+
+    base = load_vehicle("textbook")
+    a = build_model("clutch-driveshaft", base)
+    b = build_model("clutch-driveshaft", base.with_overrides({"clutch.stiffness": 713.0}))
+    assert a.structure is b.structure and a.equations is b.equations
+    k_c = symbol("k_C")
+    assert a.parameter_values[k_c] == base.clutch.stiffness
+    assert b.parameter_values[k_c] == 713.0
+    assert a.state_units == dict(a.structure.state_units)
+    assert build_model("clutch", base).structure is not a.structure
+    forget("model structures")
+    c = build_model("clutch-driveshaft", base)
+    assert c.structure is not a.structure  # derived (read) again, the same equations
+    assert c.equations.rhs == a.equations.rhs
