@@ -217,3 +217,112 @@ def test_a_warm_compiled_lash_command_imports_no_sympy(tmp_path):
     command(0.05)  # stores the plans, if no test did
     warm = command(0.061)
     assert "sympy" not in warm and "numba" in warm
+
+
+# -- sweeps of a model with regimes: each variant a run of the kernels above ---------------
+# a tip-out from 10 m/s, as above: the lash crosses its gap, so its width matters
+SWEEP = {"t_end": 2.5, "rtol": 1e-8, "atol": 1e-10}
+
+
+def _first_cycle(t, a, t_from):
+    """First local maximum at t >= t_from and the first local minimum after it (the
+    first point has no neighbour before it, so it is neither)."""
+    i = max(np.nonzero(t >= t_from)[0][0], 1)
+    while not (a[i - 1] < a[i] >= a[i + 1]):
+        i += 1
+    j = i + 1
+    while not (a[j - 1] > a[j] <= a[j + 1]):
+        j += 1
+    return a[i] - a[j]
+
+
+def _figures_of(run):
+    """The response figures of a run, from the event's grid point on (before it the
+    run rests in its steady state)."""
+    k = int(np.searchsorted(run.time, 1.0 - 1e-9))
+    t, a = run.time[k:], run.outputs["vehicle_acceleration"][k:]
+    return {"peak_acceleration": a.max(), "min_acceleration": a.min(),
+            "final_acceleration": a[-1], "peak_time": t[np.argmax(a)],
+            "first_cycle_p2p": _first_cycle(t, a, 1.0),
+            "peak_driveshaft_twist": np.max(np.abs(run.outputs["driveshaft_twist"][k:]))}
+
+
+def test_a_sweep_of_lash_widths_gives_each_variants_run_and_modes():
+    """Each row of a sweep with regimes: the figures of that design's own run (computed
+    here from its outputs) and the shuffle mode of its state space; the figures'
+    columns are those of a linear sweep, and a kept history is the variant's run."""
+    from drivetrain.linear import modes
+    from drivetrain.sweep import grid_design, run_sweep
+
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    design = grid_design({"lash.driveshaft.width": [0.02, 0.05],
+                          "clutch.damping": [5.0, 15.0]})
+    result = run_sweep(design, model, maneuver=TipOut(), v0=10.0, keep_histories=[3],
+                       progress=False, **SWEEP)
+    assert list(result.status) == [0, 0, 0, 0]
+    p2p = []
+    for i, (width, damping) in enumerate(design.values):
+        variant = build_model("clutch-driveshaft", overrides={"clutch.damping": damping},
+                              lash={"driveshaft": width})
+        run = simulate(variant, TipOut(), solver="dopri5", v0=10.0, **SWEEP)
+        for name, value in _figures_of(run).items():
+            assert_allclose(result.outputs[name][i], value, rtol=1e-9, atol=1e-12,
+                            err_msg=name)
+        m = modes(variant.state_space(vehicle_speed=10.0))
+        oscillatory = m.eigenvalues.imag > 0
+        shuffle = m.natural_frequency[oscillatory][0] / (2 * np.pi)  # the lowest
+        assert_allclose(result.outputs["shuffle_frequency"][i], shuffle, rtol=1e-9)
+        assert_allclose(result.outputs["shuffle_damping_ratio"][i],
+                        m.damping_ratio[oscillatory][0], rtol=1e-9)
+        p2p.append(result.outputs["first_cycle_p2p"][i])
+    # more free play, a harder shunt: the first cycle swings wider
+    assert p2p[2] > 1.05 * p2p[0] and p2p[3] > 1.05 * p2p[1]
+    kept = result.histories[3]
+    assert kept.info["parameters"] == {"lash.driveshaft.width": 0.05, "clutch.damping": 15.0}
+    assert len(kept.events) == len(run.events)
+
+
+def test_a_vanishing_lash_sweeps_as_the_linear_model():
+    """Free play to zero, with the shaft's own stiffness as the contact's: the sweep's
+    figures approach those of the linear model's runs. The shaft's damping is all but
+    zero: the contact law limits the damper's torque to the spring's where the flanks
+    part (docs/nonlinear.md), which the linear spring-damper does not."""
+    from drivetrain.sweep import grid_design, run_sweep
+
+    fixed = {"driveshaft.damping": 1e-6}  # > 0: the structure of the cases above
+    model = build_model("clutch-driveshaft", overrides=fixed, lash={"driveshaft": 1e-7})
+    design = grid_design({"clutch.stiffness": [400.0, 700.0]})
+    result = run_sweep(design, model, progress=False, **SWEEP)
+    for i, (k_c,) in enumerate(design.values):
+        linear = build_model("clutch-driveshaft", overrides={**fixed, "clutch.stiffness": k_c})
+        want = _figures_of(simulate(linear, TipIn(), solver="LSODA", **SWEEP))
+        scale = abs(want["peak_acceleration"])
+        for name in ("peak_acceleration", "final_acceleration", "first_cycle_p2p"):
+            assert_allclose(result.outputs[name][i], want[name], rtol=0, atol=1e-5 * scale,
+                            err_msg=name)
+        assert_allclose(result.outputs["peak_time"][i], want["peak_time"], atol=1.5e-3)
+
+
+def test_the_sweep_command_with_lash(tmp_path, capsys):
+    from drivetrain.cli.main import main
+
+    out = tmp_path / "lash.csv"
+    code = main(["sweep", "--lash", "driveshaft=0.05", "--vary",
+                 "lash.driveshaft.width=0.01:0.05:3", "--maneuver", "tip-out", "--v0", "10",
+                 "--t-end", "2", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    table = pd.read_csv(out)
+    assert list(table["lash.driveshaft.width [rad]"]) == [0.01, 0.03, 0.05]
+    assert table["status"].eq(0).all()
+    assert table["min_acceleration [m/s^2]"].is_monotonic_decreasing  # a deeper shunt
+    capsys.readouterr()
+    for argv, said in (
+        (["--lash", "driveshaft=0.05", "--vary", "lash.gearbox.width=0.01:0.05:3"],
+         "its lash parameters are lash.driveshaft.width"),
+        (["--vary", "lash.driveshaft.width=0.01:0.05:3"], "without lash at that location"),
+        (["--lash", "driveshaft=0.05", "--vary", "lash.driveshaft.width=-0.01,0.02"],
+         "lash.driveshaft.width = -0.01"),
+    ):
+        assert main(["sweep", *argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert said in err and "Traceback" not in err, err

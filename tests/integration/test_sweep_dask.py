@@ -78,3 +78,28 @@ def test_an_unvariable_parameter_fails_before_reaching_the_cluster(cluster):
     with pytest.raises(ParameterError, match="cannot be varied in model 'rigid'"):
         run_sweep(list_design({"clutch.stiffness": [400.0]}), "rigid",
                   scheduler=cluster.scheduler_address, progress=False)
+
+
+def test_a_sweep_with_regimes_on_the_cluster_equals_the_in_process_run(cluster):
+    """The spec of a model with lash travels to the workers, which rebuild each variant
+    and run it in the kernels of its structure (loaded from the cache directory)."""
+    from drivetrain.models import build_model
+    from drivetrain.simulation import TipOut
+    from drivetrain.sweep import list_design
+
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    design = list_design({"lash.driveshaft.width": [0.02, 0.04, 0.06, 0.05],
+                          "clutch.damping": [5.0, 10.0, 15.0, 12.0]})
+    settings = dict(maneuver=TipOut(), v0=10.0, t_end=2.0, keep_histories=[2])
+    local = run_sweep(design, model, progress=False, **settings)
+    remote = run_sweep(design, model, scheduler=cluster.scheduler_address, chunk_size=2,
+                       progress=False, **settings)
+    assert remote.info["n_chunks"] == 2 and list(remote.status) == [0, 0, 0, 0]
+    assert list(remote.outputs) == list(local.outputs)
+    for name, values in local.outputs.items():
+        assert_allclose(remote.outputs[name], values, rtol=1e-12, atol=0, equal_nan=True,
+                        err_msg=name)
+    a, b = remote.history(2), local.history(2)
+    assert a.events == b.events and a.info["parameters"] == b.info["parameters"]
+    assert_allclose(a.outputs["vehicle_acceleration"], b.outputs["vehicle_acceleration"],
+                    rtol=1e-12, atol=0)

@@ -17,6 +17,7 @@ from drivetrain.errors import ParameterError
 __all__ = [
     "add_parser",
     "run",
+    "add_element_options",
     "add_nonlinear_options",
     "add_lash_option",
     "linearisable_model_from_args",
@@ -92,19 +93,7 @@ def linearisable_model_from_args(args):
 
 def add_nonlinear_options(p) -> None:
     """--lash, --clutch-slip, --clamp-force, --antijerk-gain, --antijerk-tau."""
-    add_lash_option(p)
-    p.add_argument(
-        "--clutch-slip",
-        action="store_true",
-        help="let the clutch slip when the torque exceeds its capacity (dry friction)",
-    )
-    p.add_argument(
-        "--clamp-force",
-        type=number,
-        default=None,
-        metavar="N",
-        help="clamp force of the engaged clutch [N] (default 3000; implies --clutch-slip)",
-    )
+    add_element_options(p)
     p.add_argument(
         "--antijerk-gain",
         type=number,
@@ -118,6 +107,23 @@ def add_nonlinear_options(p) -> None:
         default=0.0,
         metavar="S",
         help="time constant of the anti-jerk torque shaping [s] (default 0: none)",
+    )
+
+
+def add_element_options(p) -> None:
+    """--lash, --clutch-slip, --clamp-force: the non-linear elements of the model."""
+    add_lash_option(p)
+    p.add_argument(
+        "--clutch-slip",
+        action="store_true",
+        help="let the clutch slip when the torque exceeds its capacity (dry friction)",
+    )
+    p.add_argument(
+        "--clamp-force",
+        type=number,
+        default=None,
+        metavar="N",
+        help="clamp force of the engaged clutch [N] (default 3000; implies --clutch-slip)",
     )
 
 

@@ -14,6 +14,11 @@ from drivetrain.cli.common import (
     output_error,
     parse_sets,
 )
+from drivetrain.cli.metrics_cmd import (
+    add_element_options,
+    has_nonlinear_elements,
+    nonlinear_model_from_args,
+)
 from drivetrain.cli.simulate_cmd import add_maneuver_options, maneuver_from_args
 from drivetrain.errors import ParameterError
 from drivetrain.figures import save_figure
@@ -32,6 +37,8 @@ examples:
       --vary driveshaft.damping=100:300 --out lhs.parquet
   drivetrain sweep --vary clutch.stiffness=300:700:1000 --scheduler tcp://10.0.0.5:8786 \\
       --out big.parquet
+  drivetrain sweep --lash driveshaft=0.03 --vary lash.driveshaft.width=0.01:0.05:9 \\
+      --vary clutch.damping=5:20:4 --out lash.parquet
 """
 
 
@@ -79,13 +86,15 @@ def add_parser(sub):
     )
     add_model_options(p)
     add_maneuver_options(p)
+    add_element_options(p)
     p.add_argument(
         "--vary",
         action="append",
         default=[],
         required=True,
         metavar="NAME=START:STOP:COUNT|NAME=V1,V2,...",
-        help="a varied parameter (dotted name, see 'drivetrain params'); START:STOP:COUNT "
+        help="a varied parameter (dotted name, see 'drivetrain params', or with --lash "
+        "lash.<location>.width, .contact_stiffness, .contact_damping); START:STOP:COUNT "
         "gives COUNT evenly spaced values including both ends, V1,V2,... explicit values, "
         "START:STOP a range for --design lhs/mc (repeatable)",
     )
@@ -150,6 +159,9 @@ def _target(args):
     """
     from drivetrain.sweep.kernel import kernel_from_plan
 
+    if has_nonlinear_elements(args):
+        # each variant a run of the compiled kernels of its clutch phases
+        return nonlinear_model_from_args(args)
     if not str(args.model).endswith(".toml"):
         overrides = parse_sets(args.set) or None
         kernel = kernel_from_plan(args.model, args.vehicle, args.gear, overrides)

@@ -29,6 +29,7 @@ from drivetrain.compiled.dense import CHUNK, interp_points
 from drivetrain.compiled.layout import NSUMMARY
 
 __all__ = [
+    "grid_figures",
     "min_spacing",
     "summarize",
     "summarize_one",
@@ -113,6 +114,32 @@ def summarize(system, tout, k0, YM, n, S, SW, t_from):
             SW[j, 3] = 0.0
             i0 = np.int64(1)
         summarize_one(tt, YM, j, i0, n, S, SW, t_from)
+
+
+@njit(error_model="numpy", _nrt=False)
+def grid_figures(tout, YM, S, SW, t_from):
+    """The figures of outputs sampled on a whole grid: S[j] of row YM[j] at times `tout`
+    (SW: the search windows, (rows, 5), overwritten).
+
+    What a kernel's streamed summary gives (:func:`summarize` from its first point on),
+    for outputs a run recorded on the grid (a run of a model with regimes).
+    """
+    for j in range(YM.shape[0]):
+        # the first point starts the figures as in summarize (k0 == 0): kept apart from
+        # it so that the batch kernels compile no more functions
+        v = YM[j, 0]
+        S[j, 0] = v
+        S[j, 1] = tout[0]
+        S[j, 2] = v
+        S[j, 3] = tout[0]
+        S[j, 5] = abs(v)
+        for m in range(6, NSUMMARY):
+            S[j, m] = math.nan
+        SW[j, 0] = v
+        SW[j, 1] = math.nan
+        SW[j, 2] = tout[0]
+        SW[j, 3] = 0.0
+        summarize_one(tout, YM, j, np.int64(1), tout.shape[0], S, SW, t_from)
 
 
 @njit(error_model="numpy", _nrt=False)

@@ -32,15 +32,42 @@ __all__ = [
     "make_design",
     "monte_carlo",
     "parse_vary",
+    "variable_info",
 ]
 
 DESIGN_KINDS = ("grid", "list", "lhs", "mc")
 """Design names: cartesian grid, explicit list of variants, Latin hypercube, Monte Carlo."""
 
 
+def variable_info(name: str):
+    """Unit, meaning and allowed values of a name a sweep may vary: a number of the
+    vehicle set (:func:`drivetrain.parameters.parameter_info`) or a lash parameter,
+    ``lash.<location>.<field>`` (a field of
+    :class:`~drivetrain.components.backlash.BacklashParameters`; a model with lash
+    at that location varies it).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name, with what is allowed.
+    """
+    if not name.startswith("lash."):
+        return parameter_info(name)
+    from drivetrain.components.backlash import LASH_LOCATIONS, BacklashParameters
+
+    fields = BacklashParameters.field_info()
+    parts = name.split(".")
+    if len(parts) != 3 or parts[1] not in LASH_LOCATIONS or parts[2] not in fields:
+        raise ParameterError(
+            f"unknown lash parameter {name!r}: expected lash.<location>.<field> with a "
+            f"location of {', '.join(LASH_LOCATIONS)} and a field of {', '.join(fields)}"
+        )
+    return fields[parts[2]]
+
+
 def _check_values(name: str, values: np.ndarray, what: str = "value") -> None:
     """Finite values inside the physical bound of the parameter."""
-    info = parameter_info(name)
+    info = variable_info(name)
     bad = values[~np.isfinite(values)]
     if bad.size:
         raise ParameterError(f"{name}: every {what} must be a finite number; got {bad[0]!r}")
@@ -57,7 +84,7 @@ def _check_values(name: str, values: np.ndarray, what: str = "value") -> None:
 
 
 def _check_name(name: str) -> None:
-    info = parameter_info(name)  # unknown names: ParameterError with close matches
+    info = variable_info(name)  # unknown names: ParameterError with close matches
     if info.kind is not Kind.NUMBER:
         raise ParameterError(
             f"{name} cannot be varied: it is {info.kind.value}, and a sweep varies numbers"
@@ -280,7 +307,7 @@ class Design:
         import pandas as pd
 
         return pd.DataFrame(
-            {f"{n} [{parameter_info(n).unit}]": self.values[:, j] for j, n in enumerate(self.names)}
+            {f"{n} [{variable_info(n).unit}]": self.values[:, j] for j, n in enumerate(self.names)}
         )
 
 

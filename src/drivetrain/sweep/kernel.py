@@ -335,18 +335,22 @@ def oscillatory_modes(A: np.ndarray, count: int):
 def output_columns(model) -> list[tuple[str, Signal]]:
     """(column, Signal) of every per-variant output of a sweep of `model`, modes first.
 
-    `model` is a :class:`drivetrain.models.DrivelineModel` or a :class:`SweepKernel`
-    (then its :attr:`SweepKernel.columns`).
+    `model` is a :class:`drivetrain.models.DrivelineModel`, or a :class:`SweepKernel`
+    or :class:`~drivetrain.sweep.regimes.RegimeSweepSpec` (then its ``columns``).
     """
-    if isinstance(model, SweepKernel):
-        return model.columns
+    columns = getattr(model, "columns", None)
+    if columns is not None:
+        return columns
+    return sweep_columns(len(model.states), model.signals, model.outputs)
+
+
+def sweep_columns(n_states: int, signals, outputs) -> list[tuple[str, Signal]]:
+    """(column, Signal) of the per-variant outputs of a model with `n_states` states
+    and these outputs (names) and signals: its modes, the response figures of its
+    outputs and whether a variant left the engine map."""
     return (
-        mode_columns(len(model.states))
-        + [
-            (f.column, f.signal(model.signals))
-            for f in RESPONSE_FIGURES
-            if f.output in model.outputs
-        ]
+        mode_columns(n_states)
+        + [(f.column, f.signal(signals)) for f in RESPONSE_FIGURES if f.output in outputs]
         + [(LEFT_ENGINE_MAP, _LEFT_ENGINE_MAP_SIGNAL)]
     )
 
@@ -366,6 +370,12 @@ def mode_columns(n_states: int) -> list[tuple[str, Signal]]:
 
 
 def _probe(vehicle: VehicleParameters, names, batch) -> None:
+    lash = [n for n in names if n.startswith("lash.")]
+    if lash:
+        raise ParameterError(
+            f"{lash[0]} cannot be varied in a model without lash at that location: sweep "
+            "a model built with it (build_model(..., lash=...), drivetrain sweep --lash)"
+        )
     probe = {n: np.array([vehicle.get(n)], float) for n in names if n != _BRAKING}
     batch.parameter_matrix(probe)
 
@@ -462,11 +472,7 @@ class SweepKernel:
     @property
     def columns(self) -> list[tuple[str, Signal]]:
         """(name, Signal) of every per-variant output column, modes first."""
-        return (
-            self.modes
-            + [(f.column, f.signal(self.signals)) for f in self.figures]
-            + [(LEFT_ENGINE_MAP, _LEFT_ENGINE_MAP_SIGNAL)]
-        )
+        return sweep_columns(len(self.plan.state_names), self.signals, self.monitors)
 
     def check(self, names) -> None:
         """ParameterError now (before any computing) for names this model cannot vary."""
@@ -785,8 +791,11 @@ def evaluate_spec_chunk(
 
     The worker reads the kernel's stored plan (or rebuilds the model) from `spec`
     once and keeps the kernel, so later chunks of the same sweep cost only the
-    integration.
+    integration. The spec of a model with regimes
+    (:class:`~drivetrain.sweep.regimes.RegimeSweepSpec`) runs each variant itself.
     """
+    if not isinstance(spec, SweepSpec):
+        return spec.evaluate(names, values, settings, keep, num_threads)
 
     def build():
         return kernel_from_plan(spec.model, spec.vehicle, spec.gear) or sweep_kernel(spec.build())

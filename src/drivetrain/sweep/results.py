@@ -12,9 +12,8 @@ import numpy as np
 
 from drivetrain.errors import FileFormatError, ParameterError
 from drivetrain.io import atomic_output
-from drivetrain.parameters import parameter_info
 from drivetrain.signals import Signal
-from drivetrain.sweep.designs import Design
+from drivetrain.sweep.designs import Design, variable_info
 
 __all__ = ["SweepResult", "PARQUET_METADATA_KEY"]
 
@@ -114,7 +113,7 @@ class SweepResult:
         """
         if name in self.outputs:
             return self.signals[name].heading
-        return f"{name} [{parameter_info(name).unit}]"
+        return f"{name} [{variable_info(name).unit}]"
 
     def display(self, name: str) -> tuple[str, np.ndarray]:
         """(:meth:`label`, values in that unit) of a varied parameter or an output."""

@@ -35,7 +35,9 @@ def _target(model, vehicle, gear, overrides):
     """A SweepKernel (given, or from a stored plan) or the DrivelineModel to build one of.
 
     A model name whose plan an earlier process stored gives its kernel without
-    importing sympy or building the model; otherwise the model is built.
+    importing sympy or building the model; otherwise the model is built. A model with
+    regimes gives the spec its variants are built from
+    (:class:`~drivetrain.sweep.regimes.RegimeSweepSpec`).
     """
     if isinstance(model, str):
         vehicle = vehicle or "textbook"
@@ -46,6 +48,7 @@ def _target(model, vehicle, gear, overrides):
         from drivetrain.models import build_model
 
         return build_model(model, vehicle, gear, overrides)
+    target = model
     if not isinstance(model, SweepKernel):
         from drivetrain.models import DrivelineModel
 
@@ -54,16 +57,15 @@ def _target(model, vehicle, gear, overrides):
                 f"model = {model!r} must be a model name, a DrivelineModel or a SweepKernel"
             )
         if model.regimes is not None:
-            raise ParameterError(
-                f"model = {model!r} has regimes (lash, clutch slip): a sweep runs a linear "
-                "model's batch kernel; sweep the model without its non-linear elements"
-            )
+            from drivetrain.sweep.regimes import RegimeSweepSpec
+
+            target = RegimeSweepSpec.of(model)
     if vehicle is not None or gear is not None or overrides:
         raise ParameterError(
             "give vehicle, gear and overrides when the model is a name; a built model "
             "already has them"
         )
-    return model
+    return target
 
 
 def _keep(keep_histories, n: int) -> np.ndarray:
@@ -101,6 +103,8 @@ def _progress(show, total: int, desc: str):
 
 def _n_signals(target) -> int:
     """States and outputs of a time history of the kernel or model."""
+    if hasattr(target, "n_signals"):  # a model with regimes (RegimeSweepSpec)
+        return target.n_signals
     if isinstance(target, SweepKernel):
         return len(target.state_names) + len(target.system.output_names)
     return len(target.states) + len(target.outputs) + 1  # and the engine torque
@@ -208,8 +212,11 @@ def run_sweep(
 
     t_start = time.perf_counter()
     target = _target(model, vehicle, gear, overrides)
+    regimes = not isinstance(target, SweepKernel) and getattr(target, "config", None) is not None
+    maneuver = maneuver if maneuver is not None else TipIn()
     settings = SweepSettings(
-        maneuver=_linear_maneuver(maneuver if maneuver is not None else TipIn()),
+        # a launch needs a slipping clutch: a model with regimes runs it (simulate)
+        maneuver=maneuver if regimes else _linear_maneuver(maneuver),
         v0=v0,
         t_end=t_end,
         dt=dt,
@@ -242,6 +249,9 @@ def run_sweep(
             if kernel is not None:
                 kernel.check(names)
                 spec = kernel.spec
+            elif regimes:
+                target.check(names)
+                spec = target
             else:
                 check_varied(target, names)
                 spec = SweepSpec.of(target)
@@ -255,17 +265,23 @@ def run_sweep(
                 on_chunk=bar.update if bar is not None else None,
             )
         else:
-            if kernel is None:
-                kernel = sweep_kernel(target)
-            kernel.check(names)
-            if notify is not None and kernel.system.needs_compiling(f"batch_{settings.method}"):
+            if regimes:
+                evaluator = target
+                compiling = target.needs_compiling(settings.method)
+                what = "kernels of its clutch phases (10-20 s each"
+            else:
+                evaluator = kernel = kernel if kernel is not None else sweep_kernel(target)
+                compiling = kernel.system.needs_compiling(f"batch_{settings.method}")
+                what = "batch kernel (10-20 s"
+            evaluator.check(names)
+            if notify is not None and compiling:
                 notify(
-                    f"compiling the {settings.method} batch kernel once for this model structure "
-                    "(10-20 s; later sweeps of it load the machine code from the cache)"
+                    f"compiling the {settings.method} {what}) once for this model structure; "
+                    "later sweeps of it load the machine code from the cache"
                 )
             results = []
             for values, local_keep in parts:
-                results.append(kernel.evaluate(names, values, settings, local_keep, threads))
+                results.append(evaluator.evaluate(names, values, settings, local_keep, threads))
                 if bar is not None:
                     bar.update(len(values))
     finally:
@@ -276,7 +292,8 @@ def run_sweep(
 
 
 def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_start):
-    """The SweepResult of the chunk results; `mdl` is the kernel or the model."""
+    """The SweepResult of the chunk results; `mdl` is the kernel, the model or the spec of
+    a model with regimes (whose chunks hold their kept variants' results)."""
     from drivetrain.engine import EngineTorqueMap
     from drivetrain.simulation import TimeResult
     from drivetrain.simulation.excursions import map_excursions
@@ -292,6 +309,14 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
     segments = settings.maneuver.segments(settings.t_end)
     speed_range = EngineTorqueMap.from_vehicle(mdl.vehicle).speed_range
     for (a, _), r in zip(bounds, results, strict=True):
+        for i, run in r.get("results", ()):
+            variant = a + i
+            run.info["variant"] = variant
+            run.info["parameters"] = {n: float(design.values[variant, j])
+                                      for j, n in enumerate(design.names)}
+            histories[variant] = run
+        if not r["histories"]:
+            continue
         names = r["output_names"]
         for i, X, Y in r["histories"]:
             variant = a + i

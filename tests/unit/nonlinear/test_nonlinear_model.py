@@ -143,7 +143,6 @@ def test_a_model_with_regimes_is_a_driveline_model(lash_level, clutch):
     are its first clutch phase's structure, with the lash law; what only a linear
     model has refuses it by name."""
     from drivetrain.models import DrivelineModel
-    from drivetrain.sweep import grid_design, run_sweep
 
     for model in (lash_level, clutch):
         assert type(model) is DrivelineModel and model.regimes is not None
@@ -162,5 +161,3 @@ def test_a_model_with_regimes_is_a_driveline_model(lash_level, clutch):
             getattr(lash_level, what)
     with pytest.raises(ModelError, match="symbolic state space is a linear model's"):
         lash_level.symbolic_state_space()
-    with pytest.raises(ParameterError, match="has regimes"):
-        run_sweep(grid_design({"driveshaft.stiffness": [1e4, 2e4]}), lash_level)

@@ -206,3 +206,20 @@ def test_make_design_dispatches_and_checks_options():
         make_design([parse_vary("clutch.stiffness=1,2")], "grid", samples=3)
     with pytest.raises(ParameterError, match="allowed: grid, list, lhs, mc"):
         make_design(specs, "sobol")
+
+
+def test_a_lash_parameter_is_a_variable_with_its_unit_and_bound():
+    """lash.<location>.<field>: a field of BacklashParameters, checked as the vehicle
+    set's parameters are (a sweep of a model with that lash varies it)."""
+    from drivetrain.sweep.designs import variable_info
+
+    design = grid_design({"lash.driveshaft.width": [0.01, 0.03]})
+    assert design.names == ("lash.driveshaft.width",)
+    assert variable_info("lash.gearbox.contact_stiffness").unit == "N m/rad"
+    assert variable_info("lash.driveshaft.width").unit == "rad"
+    with pytest.raises(ParameterError, match="location of gearbox, final_drive, driveshaft"):
+        grid_design({"lash.axle.width": [0.01]})
+    with pytest.raises(ParameterError, match="field of width, contact_stiffness"):
+        grid_design({"lash.driveshaft.gap": [0.01]})
+    with pytest.raises(ParameterError, match=r"lash.driveshaft.width = -0.01"):
+        grid_design({"lash.driveshaft.width": [-0.01, 0.02]})
