@@ -13,7 +13,9 @@ the model, its structures and their generated functions exist already):
 * a launch with clutch stick-slip (``clutch-driveshaft``, 2 s): slipping, lock-up,
   a change of structure; on LSODA, and in the kernels of the two clutch phases
   (``solver="dopri5"``: the kernel stops at lock-up, the run goes on in the locked
-  phase's).
+  phase's);
+* a sweep of 16 lash widths of the lash tip-in (``run_sweep``: each variant built,
+  its modes and a compiled run with its figures), per variant.
 
 The baseline, measured in the same run, is the linear model's tip-in over the same
 time (``simulate`` of ``clutch-driveshaft``, scipy's LSODA): the ratio says what the
@@ -27,10 +29,13 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
+
 from drivetrain.components.clutch_friction import ClutchFrictionParameters
 from drivetrain.control import AntiJerkController
 from drivetrain.models import build_model
 from drivetrain.simulation import Launch, TipIn, simulate
+from drivetrain.sweep import grid_design, run_sweep
 
 
 def best(run, repeat: int) -> tuple[float, object]:
@@ -60,6 +65,7 @@ def main() -> None:
     )
     tip = TipIn(throttle=100.0, t_step=0.5)
     ctrl = AntiJerkController(gain=20.0, time_constant=0.05)
+    widths = grid_design({"lash.driveshaft.width": np.linspace(0.02, 0.06, 16)})
     rows = [
         ("linear tip-in (baseline)", lambda: simulate(linear, tip, t_end=3.0)),
         ("tip-in with driveshaft lash", lambda: simulate(lash, tip, t_end=3.0)),
@@ -72,11 +78,16 @@ def main() -> None:
         ("launch, clutch stick-slip", lambda: simulate(clutch, Launch(), t_end=2.0)),
         ("same, compiled dopri5",
          lambda: simulate(clutch, Launch(), t_end=2.0, solver="dopri5")),
+        ("sweep of lash, per variant",
+         lambda: run_sweep(widths, lash, maneuver=tip, t_end=3.0, progress=False)),
     ]
     print(f"{'row':<32}{'time [ms]':>12}{'x baseline':>12}{'steps':>8}{'events':>8}")
     base = None
     for label, run in rows:
         seconds, result = best(run, args.repeat)
+        if hasattr(result, "n_variants"):  # a sweep: per variant, the first's counts
+            seconds /= result.n_variants
+            result = result.history(0) if result.histories else result
         base = base or seconds
         events = len(getattr(result, "events", []))
         print(f"{label:<32}{seconds * 1e3:>12.1f}{seconds / base:>12.2f}"

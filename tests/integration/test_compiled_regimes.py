@@ -23,6 +23,7 @@ from numpy.testing import assert_allclose
 from drivetrain.models import build_model
 from drivetrain.nonlinear import ClutchFrictionParameters
 from drivetrain.simulation import Launch, TipIn, TipOut, simulate
+from figures_reference import first_cycle
 
 T_END = 3.0
 # a tip-out from 10 m/s: the lash opens, crosses and closes on the coast flank
@@ -224,18 +225,6 @@ def test_a_warm_compiled_lash_command_imports_no_sympy(tmp_path):
 SWEEP = {"t_end": 2.5, "rtol": 1e-8, "atol": 1e-10}
 
 
-def _first_cycle(t, a, t_from):
-    """First local maximum at t >= t_from and the first local minimum after it (the
-    first point has no neighbour before it, so it is neither)."""
-    i = max(np.nonzero(t >= t_from)[0][0], 1)
-    while not (a[i - 1] < a[i] >= a[i + 1]):
-        i += 1
-    j = i + 1
-    while not (a[j - 1] > a[j] <= a[j + 1]):
-        j += 1
-    return a[i] - a[j]
-
-
 def _figures_of(run):
     """The response figures of a run, from the event's grid point on (before it the
     run rests in its steady state)."""
@@ -243,7 +232,7 @@ def _figures_of(run):
     t, a = run.time[k:], run.outputs["vehicle_acceleration"][k:]
     return {"peak_acceleration": a.max(), "min_acceleration": a.min(),
             "final_acceleration": a[-1], "peak_time": t[np.argmax(a)],
-            "first_cycle_p2p": _first_cycle(t, a, 1.0),
+            "first_cycle_p2p": first_cycle(t, a, 1.0),
             "peak_driveshaft_twist": np.max(np.abs(run.outputs["driveshaft_twist"][k:]))}
 
 

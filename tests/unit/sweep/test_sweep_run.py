@@ -18,6 +18,7 @@ from drivetrain.models import build_model
 from drivetrain.simulation import Scipy, TipIn, TipOut, simulate
 from drivetrain.sweep import list_design, run_sweep
 from drivetrain.sweep.kernel import SweepSettings, oscillatory_modes
+from figures_reference import first_cycle
 
 MODEL = "clutch-driveshaft"
 VARIANTS = {
@@ -44,17 +45,6 @@ def references():
         model = build_model(MODEL, overrides=overrides(i))
         out.append((model, simulate(model, TipIn(), **TOL)))
     return out
-
-
-def first_cycle(t, a, t_from):
-    """First local maximum at t >= t_from and the first local minimum after it."""
-    i = np.nonzero(t >= t_from)[0][0]
-    while not (a[i - 1] < a[i] >= a[i + 1]):
-        i += 1
-    j = i + 1
-    while not (a[j - 1] > a[j] <= a[j + 1]):
-        j += 1
-    return a[i] - a[j]
 
 
 def test_response_figures_equal_single_scipy_simulations(sweep, references):
