@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 
     from drivetrain.models import DrivelineModel
 
-__all__ = ["Regimes", "build_with_elements", "regime_model", "CLUTCH"]
+__all__ = ["Regimes", "build_with_elements", "model_with_regimes", "regime_model", "CLUTCH"]
 
 #: Key of the clutch in regime reports.
 CLUTCH = "clutch"
@@ -103,6 +103,13 @@ class Regimes:
         # a structure without a stored plan is derived here, so that errors show at
         # build time
         self._phase_plans(None)
+
+    @property
+    def config(self):
+        """The non-linear configuration the regimes were built from (lash, clutch faces,
+        springs, dual-mass flywheel, pulsation): what makes another model of them with
+        other values (:class:`drivetrain.sweep.regimes.RegimeSweepSpec`)."""
+        return self._config
 
     # -- what the model with these regimes has (drivetrain.models.Model) ----------------
     @property
@@ -777,15 +784,16 @@ def regime_model(model, *, clutch_slip: bool = False, why: str = ""):
         regimes = Regimes(model.name, model.vehicle, model.gear,
                           _Config((), None, None, None, None, None))
     if clutch_slip and regimes.clutch_friction is None:
-        config = replace(regimes._config, clutch_friction=ClutchFrictionParameters())
+        config = replace(regimes.config, clutch_friction=ClutchFrictionParameters())
         regimes = Regimes(regimes.name, regimes.vehicle, regimes.gear, config)
     if regimes is getattr(model, "regimes", None):
         return model
-    return _with_regimes(regimes)
+    return model_with_regimes(regimes)
 
 
-def _with_regimes(regimes: Regimes):
-    """The model that holds `regimes` (its structures are derived when asked for)."""
+def model_with_regimes(regimes: Regimes):
+    """The :class:`~drivetrain.models.DrivelineModel` that holds `regimes` (its
+    structures are derived when asked for)."""
     from drivetrain.models.model import DrivelineModel
 
     return DrivelineModel(regimes.name, regimes.vehicle, regimes.gear, regimes=regimes)
@@ -864,4 +872,4 @@ def build_with_elements(
     config = _Config(
         tuple(lash_items), clutch_friction, clutch_spring, dual_mass, dual_mass_spring, pulsation
     )
-    return _with_regimes(Regimes(name, params, gear, config))
+    return model_with_regimes(Regimes(name, params, gear, config))

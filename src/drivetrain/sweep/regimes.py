@@ -55,7 +55,7 @@ class RegimeSweepSpec:
     def of(cls, model) -> RegimeSweepSpec:
         """The spec of a built model with regimes."""
         regimes = model.regimes
-        return cls(regimes.name, regimes.vehicle, regimes.gear, regimes._config)
+        return cls(regimes.name, regimes.vehicle, regimes.gear, regimes.config)
 
     @property
     def name(self) -> str:
@@ -104,7 +104,7 @@ class RegimeSweepSpec:
     def build(self, varied: dict[str, float] | None = None):
         """The model of a variant: the vehicle set and the lash with `varied` values
         (checked as :meth:`check` checks the names)."""
-        from drivetrain.nonlinear.regimes import Regimes, _with_regimes
+        from drivetrain.nonlinear.regimes import Regimes, model_with_regimes
 
         varied = dict(varied or {})
         lash = dict(self.config.lash)
@@ -113,7 +113,7 @@ class RegimeSweepSpec:
             lash[location] = replace(lash[location], **{field: float(varied.pop(name))})
         vehicle = self.vehicle.with_overrides(varied) if varied else self.vehicle
         config = replace(self.config, lash=tuple(lash.items()))
-        return _with_regimes(Regimes(self.model, vehicle, self.gear, config))
+        return model_with_regimes(Regimes(self.model, vehicle, self.gear, config))
 
     def check(self, names) -> None:
         """ParameterError for a name a variant cannot change: a number of the vehicle
