@@ -325,6 +325,38 @@ def test_equations_formats(fmt, capsys):
         assert doc["parameter_values"]["R_p"] == 0.02
 
 
+def test_equations_of_a_model_with_lash_and_of_each_clutch_phase(capsys):
+    """The lash law is in the equations: no torque across the gap, the contact spring's
+    k_S (q - b/2) beyond it (at rest, so no damper torque); the slipping clutch's
+    structure has the disc inertia and the friction torque T_cl as an input."""
+    import sympy as sp
+
+    rc, out, _ = run(["equations", "--lash", "driveshaft=0.05", "--format", "json"], capsys)
+    assert rc == 0
+    doc = json.loads(out)
+    assert "q_driveshaft_lash.spring" in doc["states"] and "driveshaft_lash" in doc["regimes"]
+    values = doc["parameter_values"]
+    plain = {n: n.replace(".", "__") for n in doc["states"]}  # dotted names: not Python
+    text = doc["equations"]["p_vehicle.mass"]
+    for name, new in plain.items():
+        text = text.replace(name, new)
+    symbols = {n: sp.Symbol(n) for n in [*values, *plain.values(), "T_e"]}
+    rhs = sp.sympify(text, locals=symbols)
+    at_rest = {symbols[n]: v for n, v in values.items()}
+    at_rest.update({symbols[n]: 0.0 for n in plain.values()})
+    q = symbols[plain["q_driveshaft_lash.spring"]]
+    assert float(rhs.subs({**at_rest, q: 0.01})) == 0.0  # inside the gap of +-0.025 rad
+    assert_allclose(float(rhs.subs({**at_rest, q: 0.035})),
+                    values["k_S"] * (0.035 - 0.025) / values["r_W"], rtol=1e-12)
+    rc, out, _ = run(["equations", "--clutch-slip", "--phase", "slipping"], capsys)
+    assert rc == 0 and "# slipping clutch" in out
+    assert "dp_clutch_friction.disc_inertia/dt =" in out and "T_cl" in out
+    rc, out, _ = run(["equations", "--clutch-slip"], capsys)
+    assert rc == 0 and "# locked clutch" in out and "T_cl" not in out
+    rc, _, err = run(["equations", "--phase", "slipping"], capsys)
+    assert rc == 2 and "needs --clutch-slip" in err and "Traceback" not in err
+
+
 def test_bode_csv_and_plot(tmp_path, capsys):
     """Example 6.5.5b for the clutch model: magnitude of C (j w I - A)^-1 B of Example
     6.5.4(a), input T_e, outputs v and a."""
