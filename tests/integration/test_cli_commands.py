@@ -323,6 +323,7 @@ def test_equations_formats(fmt, capsys):
         assert doc["states"] == ["p_engine.inertia", "q_clutch.spring", "p_vehicle.mass"]
         assert doc["parameter_values"]["k_C"] == k_C
         assert doc["parameter_values"]["R_p"] == 0.02
+        assert doc["parameter_units"]["k_C"] == "N m/rad" and doc["parameter_units"]["m"] == "kg"
 
 
 def test_equations_of_a_model_with_lash_and_of_each_clutch_phase(capsys):

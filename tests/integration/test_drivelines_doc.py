@@ -57,6 +57,8 @@ def test_every_toml_block_loads(tmp_path):
     for name in EXAMPLES:
         model = load(tmp_path, name)
         assert model.name == name
+        # every parameter of every component type has its unit (models.values)
+        assert all(model.parameters.unit(s) for s in model.parameters), name
     assert_allclose(speed_ratio(load(tmp_path, "rwd-sketch")), 3.0 * 4.0, rtol=1e-10)
 
 

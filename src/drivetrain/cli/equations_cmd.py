@@ -72,6 +72,7 @@ def run(args) -> int:
         doc = eq.to_json_dict()
         doc["model"] = model.name
         doc["parameter_values"] = {k.name: v for k, v in shown.parameter_values.items()}
+        doc["parameter_units"] = {s: shown.parameters.unit(s) for s in shown.parameters}
         if regimes is not None:
             doc["regimes"] = regimes.removeprefix("# ")
         print(json.dumps(doc, indent=2))

@@ -35,6 +35,9 @@ class Binding:
         Where ``parameter`` is read in a vehicle parameter set when `dotted` is a
         description rather than its name: the attribute path of a derived
         quantity (``"vehicle.rolling_force"``, a property of the section).
+    unit : str or None
+        SI unit of a derived value (no parameter declares it); None where it is the
+        unit of the parameter `dotted` names (:mod:`drivetrain.models.values`).
     """
 
     symbol: str
@@ -42,6 +45,7 @@ class Binding:
     dotted: str
     scale: float = 1.0
     source: str | None = None
+    unit: str | None = None
 
     @property
     def path(self) -> str:
@@ -67,10 +71,11 @@ class Built:
     priority: list[str] = field(default_factory=list)
 
     def bind(self, symbol: str, value: float | None, dotted: str, scale: float = 1.0,
-             source: str | None = None) -> str:
+             source: str | None = None, unit: str | None = None) -> str:
         """Record a parameter value and return its symbol name (see :class:`Binding`)."""
         if value is not None:
-            self.bindings.append(Binding(symbol, float(value) * scale, dotted, scale, source))
+            self.bindings.append(Binding(symbol, float(value) * scale, dotted, scale, source,
+                                         unit))
         return symbol
 
     def signal(

@@ -48,18 +48,18 @@ class VehicleBody:
         # structure: an inactive load is no element, not a zero one)
         if p.rolling_resistance > 0:
             sym = b.bind("F_r", p.rolling_force, "derived: vehicle.rolling_resistance, mass, grade",
-                         source="vehicle.rolling_force")
+                         source="vehicle.rolling_force", unit="N")
             frag.add("rolling", "R", law=f"{sym}*tanh(f/{_ROLLING_SPEED_SCALE})")
             frag.bond("body", "rolling")
         if p.drag_coefficient > 0 and p.frontal_area > 0:
             sym = b.bind("c_a", p.drag_factor,
                          "derived: vehicle.drag_coefficient, frontal_area, air_density",
-                         source="vehicle.drag_factor")
+                         source="vehicle.drag_factor", unit="N s^2/m^2")
             frag.add("drag", "R", law=f"{sym}*f*Abs(f)")
             frag.bond("body", "drag")
         if p.grade != 0:
             sym = b.bind("F_g", p.grade_force, "derived: vehicle.grade, mass",
-                         source="vehicle.grade_force")
+                         source="vehicle.grade_force", unit="N")
             frag.add("grade", "Se", f"-{sym}")
             frag.bond("grade", "body")
         frag.expose("in", "body")

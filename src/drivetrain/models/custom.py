@@ -141,6 +141,13 @@ class CustomModel(DrivelineModel):
                 "directly (model.assembly.graph.equations())"
             )
 
+    def _instances(self) -> dict[str, str]:
+        """Each part's instance name and its component type (the units of its own
+        parameters, ``propshaft.stiffness``)."""
+        return {part: spec.type
+                for part, spec in zip(self.assembly.components, self.components, strict=True)
+                if isinstance(spec, ComponentSpec)}
+
     def equations_text(self) -> str:
         """The state equations as plain text, one per line."""
         return self.equations.to_text()

@@ -346,6 +346,19 @@ class DrivelineModel:
                             values=[values[s] for s in params if s in values], named=self.named)
 
     @cached_property
+    def parameters(self):
+        """The parameter values by symbol, each with its unit and source
+        (:class:`drivetrain.models.values.ParameterVector`); a model with regimes: those
+        of its first clutch phase's structure."""
+        from drivetrain.models.values import parameter_vector
+
+        return parameter_vector(self.assembly, self._instances())
+
+    def _instances(self) -> dict[str, str]:
+        """A custom chain's instance names and their component types (none here)."""
+        return {}
+
+    @cached_property
     def parameter_values(self) -> dict[sp.Symbol, float]:
         """Parameter symbol -> value [SI]."""
         from drivetrain.bondgraph import symbol
