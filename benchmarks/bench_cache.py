@@ -12,8 +12,9 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
 * the derived equations also as the time of ``build_model`` in a fresh process;
 * the in-memory tables, within one process: the model structures (equations,
   outputs, signals: ``build_model`` of a new parameter value, the equations still
-  read from disk without the table) and the named models' assemblies (the graph
-  kept per structure of the parameter set, only its values re-read), the compiled
+  read from disk without the table), the named models' assemblies (the graph
+  kept per structure of the parameter set, only its values re-read), the generated
+  plain-Python systems (``model.numeric`` of a new value), the compiled
   system of a model (repeated ``simulate(..., solver="dopri5")``), the sweep kernel
   of a model or plan (repeated ``run_sweep``), and the rigid-ratio derivation of
   Problem 6.7;
@@ -216,19 +217,24 @@ def run(args, root: Path) -> None:
 
     def new_value():
         # a value no model of the process had: the structure is the same
-        build_model(MODEL, overrides={"clutch.stiffness": 500.0 + next(values) * 1e-3})
+        return build_model(MODEL, overrides={"clutch.stiffness": 500.0 + next(values) * 1e-3})
+
+    def new_numeric():
+        return new_value().numeric
 
     def no_ratio_table():
         rigid_ratio._optimum_fn.cache_clear()
         rigid_ratio.derive_rigid_ratio.cache_clear()
 
-    front_end(), sweep_model(), sweep_name(), ratio(), new_value()
+    front_end(), sweep_model(), sweep_name(), ratio(), new_numeric()
     n = 3 * repeat
     memory = [
         ("model structures (memory)", "build_model, a new value", call_time(new_value,
          repeat=n), call_time(new_value, lambda: forget("model structures"), repeat)),
         ("named assemblies (memory)", "build_model, a new value", call_time(new_value,
          repeat=n), call_time(new_value, lambda: forget("named assemblies"), repeat)),
+        ("plain systems (memory)", "its numeric system", call_time(new_numeric, repeat=n),
+         call_time(new_numeric, lambda: forget("plain systems"), repeat)),
         ("compiled systems (memory)", "simulate(solver='dopri5')", call_time(front_end,
          repeat=n), call_time(front_end, lambda: forget("compiled systems"), repeat)),
         ("sweep kernels (memory)", "run_sweep(design, model), 10 variants",
