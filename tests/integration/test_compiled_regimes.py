@@ -205,19 +205,27 @@ def test_a_warm_compiled_lash_command_imports_no_sympy(tmp_path):
     # lash width too, loads it without deriving anything
     env = dict(os.environ, MPLBACKEND="Agg")  # this worker's cache directory
 
-    def command(width):
+    def command(*args):
         proc = subprocess.run(
-            [sys.executable, "-X", "importtime", "-m", "drivetrain.cli.main", "simulate",
-             "--lash", f"driveshaft={width}", "--solver", "dopri5", "--out", "f.csv"],
+            [sys.executable, "-X", "importtime", "-m", "drivetrain.cli.main", *args],
             cwd=tmp_path, env=env, capture_output=True, text=True,
         )
         assert proc.returncode == 0, proc.stderr[-2000:]
         return {line.rsplit("|", 1)[-1].strip() for line in proc.stderr.splitlines()
                 if line.startswith("import time:")}
 
-    command(0.05)  # stores the plans, if no test did
-    warm = command(0.061)
+    def simulate_lash(width):
+        return command("simulate", "--lash", f"driveshaft={width}", "--solver", "dopri5",
+                       "--out", "f.csv")
+
+    simulate_lash(0.05)  # stores the plans, if no test did
+    warm = simulate_lash(0.061)
     assert "sympy" not in warm and "numba" in warm
+    # and a sweep of it, each variant a new value
+    sweep = ("sweep", "--lash", "driveshaft=0.05", "--maneuver", "tip-out", "--v0", "10",
+             "--t-end", "1.5", "--out", "s.csv", "--vary")
+    command(*sweep, "lash.driveshaft.width=0.02,0.04")
+    assert "sympy" not in command(*sweep, "lash.driveshaft.width=0.03,0.05")
 
 
 # -- sweeps of a model with regimes: each variant a run of the kernels above ---------------

@@ -338,6 +338,10 @@ def output_columns(model) -> list[tuple[str, Signal]]:
     `model` is a :class:`drivetrain.models.DrivelineModel`, or a :class:`SweepKernel`
     or :class:`~drivetrain.sweep.regimes.RegimeSweepSpec` (then its ``columns``).
     """
+    if getattr(model, "regimes", None) is not None:  # a model with regimes: its spec's
+        from drivetrain.sweep.regimes import RegimeSweepSpec
+
+        model = RegimeSweepSpec.of(model)
     columns = getattr(model, "columns", None)
     if columns is not None:
         return columns
