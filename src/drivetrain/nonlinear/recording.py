@@ -81,9 +81,13 @@ def record(
         comp = run.system(phase)
         n = comp.n
         Xp, Wp = Y[:n], Y[n + nc :]
-        pv, qv = run.parameters(phase, p.segment)
-        amplitude = np.asarray(run.amplitude(phase, sign, t), dtype=float)
-        values = comp.outputs(t, Y, amplitude * np.ones(idx.size), pv, qv)
+        on_grid = getattr(p.sol, "outputs", None)  # a compiled kernel's, on the grid
+        if on_grid is not None:
+            values = on_grid(t)
+        else:
+            pv, qv = run.parameters(phase, p.segment)
+            amplitude = np.asarray(run.amplitude(phase, sign, t), dtype=float)
+            values = comp.outputs(t, Y, amplitude * np.ones(idx.size), pv, qv)
         te[idx] = values["engine_torque"]
         td[idx] = values["engine_torque_demand"]
         tcl[idx] = values["clutch_friction_torque"]

@@ -188,14 +188,22 @@ class _CompiledPieces:
 
 class _GridSolution:
     """The states of a kernel call at its grid points, as a piece's dense output is
-    sampled there (the recording asks for those times only)."""
+    sampled there (the recording asks for those times only), and the outputs the
+    kernel evaluated there, by name (the recording takes them instead of evaluating
+    them again)."""
 
-    def __init__(self, time: np.ndarray, X: np.ndarray):
+    def __init__(self, time: np.ndarray, X: np.ndarray, Y: np.ndarray, names):
         self.time = time
         self.X = X
+        self.Y = Y
+        self.names = names
 
     def __call__(self, t):
         return self.X[np.searchsorted(self.time, t)].T
+
+    def outputs(self, t) -> dict[str, np.ndarray]:
+        rows = self.Y[np.searchsorted(self.time, t)]
+        return {n: rows[:, i] for i, n in enumerate(self.names)}
 
 
 def _event_table(run: Integrand, phase: ClutchPhase, sign: float, seg, t: float, y):
@@ -234,14 +242,15 @@ def _compiled_run(run: Integrand, segments, y0, time, phase, sign, rtol, atol, m
     while True:
         segs = segments[s0:]
         table, info = _event_table(run, phase, sign, segs[0], t, y)
-        out = regimes.kernel(phase, run.control).simulate_events(
+        kernel = regimes.kernel(phase, run.control)
+        out = kernel.simulate_events(
             y, [run.kernel_parameters(phase, sign, seg) for seg in segs],
             [t] + [seg.t_end for seg in segs], time[k:], table, rtol=rtol, atol=atol,
             method=method, max_steps=max(max_steps - loop.steps, 1),
             max_events=max(max_events - len(events), 1),
         )
         loop.steps += out.steps
-        sol = _GridSolution(out.t_out, out.X)
+        sol = _GridSolution(out.t_out, out.X, out.Y, kernel.output_names)
         idx = k + np.arange(out.t_out.size)
         for i, seg in enumerate(segs[: out.segment + 1]):
             t0, t1 = max(seg.t_start, t), min(seg.t_end, out.t_end)
