@@ -130,9 +130,10 @@ class RegimeSweepSpec:
 
     def evaluate(self, names, values, settings, keep=(), num_threads=None) -> dict:
         """Modes and response figures of a chunk of variants (the columns of
-        :meth:`drivetrain.sweep.kernel.SweepKernel.evaluate`); ``histories`` holds
-        ``(index, result)`` of the kept variants. `num_threads` plays no part: a
-        variant is one run."""
+        :meth:`drivetrain.sweep.kernel.SweepKernel.evaluate`); ``results`` holds
+        ``(index, result)`` of the kept variants, their own runs (``histories``, the
+        batch kernels' arrays, is empty). `num_threads` plays no part: a variant is
+        one run."""
         from drivetrain.compiled.layout import NSUMMARY, SUMMARY_FIELDS
         from drivetrain.compiled.summary import grid_figures
         from drivetrain.simulation import simulate
@@ -154,7 +155,7 @@ class RegimeSweepSpec:
         status = np.zeros(nv, dtype=np.int64)
         n_steps = np.zeros(nv, dtype=np.int64)
         keep = set(int(i) for i in keep)
-        histories = []
+        kept = []
         t_fig = settings.figure_times()
         rows = list(dict.fromkeys(f.output for f in figures))  # each output's figures once
         where = [(rows.index(f.output), SUMMARY_FIELDS.index(f.figure)) for f in figures]
@@ -185,9 +186,9 @@ class RegimeSweepSpec:
             out[LEFT_ENGINE_MAP][i] = float(bool(result.map_excursions))
             n_steps[i] = int(result.info.get("steps", 0))
             if i in keep:
-                histories.append((i, result))
+                kept.append((i, result))
         out["status"] = status
         out["n_steps"] = n_steps
         out["histories"] = []
-        out["results"] = histories
+        out["results"] = kept
         return out
