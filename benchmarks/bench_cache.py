@@ -15,7 +15,8 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   read from disk without the table), the named models' assemblies (the graph
   kept per structure of the parameter set, only its values re-read), the generated
   plain-Python systems (``model.numeric`` of a new value), the compiled
-  system of a model (repeated ``simulate(..., solver="dopri5")``), the sweep kernel
+  system of a structure (``simulate(..., solver="dopri5")`` of a custom chain built
+  anew; a named model's run takes its stored sweep plan instead), the sweep kernel
   of a model or plan (repeated ``run_sweep``), and the rigid-ratio derivation of
   Problem 6.7;
 * a layer that was removed, for the record: an in-memory table of parsed parameter
@@ -190,7 +191,7 @@ def run(args, root: Path) -> None:
 
     # -- in one process -------------------------------------------------------------------
     from drivetrain.cache import forget
-    from drivetrain.models import build_model
+    from drivetrain.models import build_custom_model, build_model
     from drivetrain.parameters import load_vehicle
     from drivetrain.physics import rigid_ratio
     from drivetrain.simulation import TipIn
@@ -202,7 +203,13 @@ def run(args, root: Path) -> None:
     design = grid_design(["clutch.stiffness=400:600:10"])
 
     def front_end():
-        simulate_model(model, tip_in, solver="dopri5")
+        # a custom chain's model built anew (a named model's run reads its stored sweep
+        # plan instead): the table serves its compiled system by structure
+        chain = build_custom_model(
+            [("engine", {}), ("clutch", {}), ("gearbox", {}), ("final_drive", {}),
+             ("shaft", {}), ("wheel", {}), ("vehicle", {})], vehicle="textbook",
+            name="bench-chain")
+        simulate_model(chain, tip_in, solver="dopri5")
 
     def sweep_model():
         run_sweep(design, model, progress=False)
@@ -235,7 +242,7 @@ def run(args, root: Path) -> None:
          repeat=n), call_time(new_value, lambda: forget("named assemblies"), repeat)),
         ("plain systems (memory)", "its numeric system", call_time(new_numeric, repeat=n),
          call_time(new_numeric, lambda: forget("plain systems"), repeat)),
-        ("compiled systems (memory)", "simulate(solver='dopri5')", call_time(front_end,
+        ("compiled systems (memory)", "custom chain, simulate(dopri5)", call_time(front_end,
          repeat=n), call_time(front_end, lambda: forget("compiled systems"), repeat)),
         ("sweep kernels (memory)", "run_sweep(design, model), 10 variants",
          call_time(sweep_model, repeat=n),
