@@ -323,3 +323,33 @@ def test_the_sweep_command_with_lash(tmp_path, capsys):
         assert main(["sweep", *argv, "--out", str(out)]) == 2
         err = capsys.readouterr().err
         assert said in err and "Traceback" not in err, err
+
+
+def test_a_sweep_says_so_when_its_variants_make_a_structure_to_compile(monkeypatch):
+    """An explicit contact damping where the model takes the shaft's is another
+    structure: the sweep asks about its variants' ends, not only about the model's
+    own values, whether a kernel is to be compiled."""
+    from drivetrain.sweep import grid_design, run_sweep
+    from drivetrain.sweep.regimes import RegimeSweepSpec
+
+    model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
+    spec = RegimeSweepSpec.of(model)
+    damped = spec.build({"lash.driveshaft.contact_damping": 150.0})
+    assert damped.regimes.plan_key() != spec.base.regimes.plan_key()
+    assert spec.build({"lash.driveshaft.width": 0.02}).regimes.plan_key() == \
+        spec.base.regimes.plan_key()
+    asked = []
+
+    def needs_compiling(self, method, names=(), rows=()):
+        asked.append((method, tuple(names), np.asarray(rows).tolist()))
+        return True
+
+    monkeypatch.setattr(RegimeSweepSpec, "needs_compiling", needs_compiling)
+    said = []
+    # widths: the structure of the kernels above (a damping would compile another)
+    design = grid_design({"lash.driveshaft.width": [0.02, 0.03, 0.04]})
+    result = run_sweep(design, model, maneuver=TipOut(), v0=10.0, t_end=1.2, notify=said.append,
+                       progress=False)
+    assert asked == [("dopri5", ("lash.driveshaft.width",), [[0.02], [0.04]])]
+    assert len(said) == 1 and "kernels of its clutch phases" in said[0]
+    assert list(result.status) == [0, 0, 0]

@@ -95,11 +95,18 @@ class RegimeSweepSpec:
         regimes = self.base.regimes
         return regimes.compiled(regimes.superset_phase).n + len(self.signals) + 12
 
-    def needs_compiling(self, method: str) -> bool:
-        """True where a kernel of a clutch phase is not yet in the cache directory."""
-        regimes = self.base.regimes
-        return any(regimes.kernel(phase).needs_compiling(f"events_{method}")
-                   for phase in regimes.phases)
+    def needs_compiling(self, method: str, names=(), rows=()) -> bool:
+        """True where a kernel of a clutch phase is not yet in the cache directory, for
+        the model's own values or for those of the variants `rows` (values of `names`:
+        a variant's value may make another structure, an explicit contact damping
+        where the model takes the shaft's)."""
+        variants = [dict(zip(names, map(float, row), strict=True)) for row in rows] or [{}]
+        for varied in variants:
+            regimes = self.build(varied).regimes if varied else self.base.regimes
+            if any(regimes.kernel(phase).needs_compiling(f"events_{method}")
+                   for phase in regimes.phases):
+                return True
+        return False
 
     def build(self, varied: dict[str, float] | None = None):
         """The model of a variant: the vehicle set and the lash with `varied` values

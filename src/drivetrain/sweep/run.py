@@ -267,7 +267,10 @@ def run_sweep(
         else:
             if regimes:
                 evaluator = target
-                compiling = target.needs_compiling(settings.method)
+                # the first and the last variant: a range that makes another structure
+                # (an explicit contact damping) makes it at one end
+                ends = design.values[[0, -1]] if n else design.values
+                compiling = target.needs_compiling(settings.method, names, ends)
                 what = "kernels of its clutch phases (10-20 s each"
             else:
                 evaluator = kernel = kernel if kernel is not None else sweep_kernel(target)
