@@ -267,6 +267,7 @@ def run_sweep(
         else:
             if regimes:
                 evaluator = target
+                evaluator.check(names)
                 # the first and the last variant: a range that makes another structure
                 # (an explicit contact damping) makes it at one end
                 ends = design.values[[0, -1]] if n else design.values
@@ -274,9 +275,9 @@ def run_sweep(
                 what = "kernels of its clutch phases (10-20 s each"
             else:
                 evaluator = kernel = kernel if kernel is not None else sweep_kernel(target)
+                evaluator.check(names)
                 compiling = kernel.system.needs_compiling(f"batch_{settings.method}")
                 what = "batch kernel (10-20 s"
-            evaluator.check(names)
             if notify is not None and compiling:
                 notify(
                     f"compiling the {settings.method} {what}) once for this model structure; "
