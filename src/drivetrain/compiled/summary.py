@@ -186,8 +186,11 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
     if n >= 2:
         interp_points(system, tout, kend - 2, 2, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
     else:
-        interp_points(system, tout, k, 1, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
-        interp_points(system, tout, k, 1, 2, t, hinv, x, c1, c2, c3, c4, XT, TH)
+        # one point: its states copied, not interpolated twice more (each inlined call
+        # of interp_points is compiled again: about 0.5 s of the first sweep)
+        for i in range(n_states(system)):
+            XT[i, 1] = XT[i, 0]
+            XT[i, 2] = XT[i, 0]
     # int64, not literals, for functions that are compiled on their own: numba
     # would compile them once more for every distinct constant argument.
     zero = np.int64(0)
