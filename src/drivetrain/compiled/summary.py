@@ -181,16 +181,12 @@ def summarize_step(system, tout, k, tlim, t, hinv, x, c1, c2, c3, c4, p, q, A, X
     for i in range(n_states(system)):
         mag = max(mag, abs(x[i]) + abs(c1[i]) + abs(c2[i]) + abs(c3[i]) + abs(c4[i]))
     monitor_coeffs(system, x, c1, c2, c3, c4, mag, p, q, A)
-    # Columns 0, 1, 2: the first, the second last and the last point of the step.
-    interp_points(system, tout, k, 1, 0, t, hinv, x, c1, c2, c3, c4, XT, TH)
-    if n >= 2:
-        interp_points(system, tout, kend - 2, 2, 1, t, hinv, x, c1, c2, c3, c4, XT, TH)
-    else:
-        # one point: its states copied, not interpolated twice more (each inlined call
-        # of interp_points is compiled again: about 0.5 s of the first sweep)
-        for i in range(n_states(system)):
-            XT[i, 1] = XT[i, 0]
-            XT[i, 2] = XT[i, 0]
+    # Columns 0, 1, 2: the first, the second last and the last point of the step (a
+    # one-point step's point three times), from one call of interp_points: each
+    # inlined call is compiled again (about 0.5 s of the first sweep a call)
+    for col in range(3):
+        kp = k if (n < 2 or col == 0) else kend - 3 + col
+        interp_points(system, tout, kp, 1, col, t, hinv, x, c1, c2, c3, c4, XT, TH)
     # int64, not literals, for functions that are compiled on their own: numba
     # would compile them once more for every distinct constant argument.
     zero = np.int64(0)
