@@ -50,7 +50,15 @@ from drivetrain.simulation.maneuvers import Launch, Maneuver
 from drivetrain.simulation.segments import steady_segments
 from drivetrain.simulation.simulate import check_steady_start
 
-__all__ = ["simulate_regimes"]
+__all__ = ["simulate_regimes", "history_signals"]
+
+
+def history_signals(regimes: Regimes) -> int:
+    """Signals of a recorded run of a model with `regimes`, time not counted (for the
+    memory a run or a sweep's kept histories take): the states and outputs of the phase
+    with the most states, and about a dozen torques, energies and regime flags."""
+    sup = regimes.compiled(regimes.superset_phase)
+    return sup.n + len(sup.output_names) + 12
 
 
 def idle_torque(regimes: Regimes, x0) -> float:
@@ -316,9 +324,7 @@ def simulate_regimes(
     engine_map = EngineTorqueMap.from_vehicle(model.vehicle)
     n_samples = grid_samples(t_end, dt)
     regimes = model.regimes
-    sup = regimes.compiled(regimes.superset_phase)
-    # time, states, outputs, and about a dozen torques, energies and regime flags
-    n_signals = 1 + sup.n + len(sup.output_names) + 12
+    n_signals = 1 + history_signals(regimes)  # and the time
     check_memory(
         8.0 * n_samples * n_signals,
         f"the time response ({n_samples:,} samples x {n_signals} signals x 8 bytes)",

@@ -90,10 +90,11 @@ class RegimeSweepSpec:
 
     @property
     def n_signals(self) -> int:
-        """States and outputs of a variant's time history (as a run of a model with
-        regimes counts them, :func:`drivetrain.nonlinear.simulate.simulate_regimes`)."""
-        regimes = self.base.regimes
-        return regimes.compiled(regimes.superset_phase).n + len(self.signals) + 12
+        """States and outputs of a variant's time history
+        (:func:`drivetrain.nonlinear.simulate.history_signals`)."""
+        from drivetrain.nonlinear.simulate import history_signals
+
+        return history_signals(self.base.regimes)
 
     def needs_compiling(self, method: str, names=(), rows=()) -> bool:
         """True where a kernel of a clutch phase is not yet in the cache directory, for

@@ -21,6 +21,7 @@ from drivetrain.sweep.kernel import (
     output_columns,
     sweep_kernel,
 )
+from drivetrain.sweep.regimes import RegimeSweepSpec
 from drivetrain.sweep.results import SweepResult
 
 __all__ = ["run_sweep", "CHUNK_PER_THREAD", "CLUSTER_CHUNK"]
@@ -57,8 +58,6 @@ def _target(model, vehicle, gear, overrides):
                 f"model = {model!r} must be a model name, a DrivelineModel or a SweepKernel"
             )
         if model.regimes is not None:
-            from drivetrain.sweep.regimes import RegimeSweepSpec
-
             target = RegimeSweepSpec.of(model)
     if vehicle is not None or gear is not None or overrides:
         raise ParameterError(
@@ -103,7 +102,7 @@ def _progress(show, total: int, desc: str):
 
 def _n_signals(target) -> int:
     """States and outputs of a time history of the kernel or model."""
-    if hasattr(target, "n_signals"):  # a model with regimes (RegimeSweepSpec)
+    if isinstance(target, RegimeSweepSpec):
         return target.n_signals
     if isinstance(target, SweepKernel):
         return len(target.state_names) + len(target.system.output_names)
@@ -212,7 +211,7 @@ def run_sweep(
 
     t_start = time.perf_counter()
     target = _target(model, vehicle, gear, overrides)
-    regimes = not isinstance(target, SweepKernel) and getattr(target, "config", None) is not None
+    regimes = isinstance(target, RegimeSweepSpec)
     maneuver = maneuver if maneuver is not None else TipIn()
     settings = SweepSettings(
         # a launch needs a slipping clutch: a model with regimes runs it (simulate)
@@ -316,15 +315,14 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
         for i, run in r.get("results", ()):
             variant = a + i
             run.info["variant"] = variant
-            run.info["parameters"] = {n: float(design.values[variant, j])
-                                      for j, n in enumerate(design.names)}
+            run.info["parameters"] = _varied(design, variant)
             histories[variant] = run
         if not r["histories"]:
             continue
         names = r["output_names"]
         for i, X, Y in r["histories"]:
             variant = a + i
-            varied = {n: float(design.values[variant, j]) for j, n in enumerate(design.names)}
+            varied = _varied(design, variant)
             histories[variant] = TimeResult(
                 time=t_out.copy(),
                 states=X.T.copy(),
@@ -383,6 +381,11 @@ def _assemble(mdl, design, settings, results, bounds, threads, scheduler, t_star
         histories=histories,
         info=info,
     )
+
+
+def _varied(design, variant: int) -> dict[str, float]:
+    """The varied parameters' values of one variant, by name."""
+    return {n: float(design.values[variant, j]) for j, n in enumerate(design.names)}
 
 
 def _linear_maneuver(maneuver):
