@@ -20,8 +20,6 @@ What (one folder per kind of entry)
         the common sub-expressions).
     ``equations/<key>.pkl``
         Derived state equations (sympy objects, so pickled).
-    ``matrices/<key>.json``
-        The non-zero entries of a model's A and B as the source of one numpy function.
     ``plans/<key>.json``
         Model plans (:mod:`drivetrain.models.system`) and sweep plans
         (:mod:`drivetrain.sweep.plan`), one per model structure
@@ -96,7 +94,6 @@ CACHE_ENV = "DRIVETRAIN_CACHE_DIR"
 KINDS = {
     "sources": "json",
     "equations": "pickle",
-    "matrices": "json",
     "plans": "json",
 }
 

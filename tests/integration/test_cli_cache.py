@@ -136,7 +136,6 @@ def _damage(path: Path, how: str) -> None:
     ("kernels", "truncate"),
     ("kernels", "random"),
     ("equations", "flip"),
-    ("matrices", "random"),
     ("sources", "flip"),
 ])
 def test_a_sweep_heals_a_damaged_cache_entry(healing_root, reference, capsys, tmp_path,

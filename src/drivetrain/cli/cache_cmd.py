@@ -10,7 +10,6 @@ _LABELS = {
     "kernels": "generated kernel modules",
     "sources": "recorded kernel sources",
     "equations": "derived equations",
-    "matrices": "model matrices",
     "plans": "model and sweep plans",
 }
 

@@ -86,7 +86,8 @@ class PlainSystem:
         return J
 
     def constants(self, p: Sequence[float]) -> list[float]:
-        """The system's parameter-only expressions at parameters `p` (see :func:`plain_system`)."""
+        """The system's parameter-only expressions at parameters `p` (see :func:`plain_system`;
+        in a module for arrays, a column or a number each for parameter columns `p`)."""
         c = [0.0] * self._m.NCONST
         self._m._constants(p, c)
         return c
@@ -102,17 +103,22 @@ class PlainSystem:
 
 def plain_system(
     states: Sequence, params: Sequence, rhs: Sequence, outputs: Mapping, time=None,
-    constants: Sequence = (),
+    constants: Sequence = (), *, inputs: Sequence = (), arrays: bool = False,
 ) -> PlainSystem:
     """Generate (or read from the cache) the plain-Python functions of an ODE system.
 
     The arguments are those of :func:`drivetrain.compiled.compile_system` (sympy
     symbols and expressions), without monitors; `constants` are expressions of the
-    parameters only, evaluated by :meth:`PlainSystem.constants`.
+    parameters only, evaluated by :meth:`PlainSystem.constants`; `inputs` are
+    symbols the caller sets at every call (``u``, after the states in every
+    signature).  With `arrays`, the functions take numpy arrays: a parameter may be
+    a column of many variants' values, and :meth:`PlainSystem.constants` then gives
+    a column (or a number) per constant (a sweep's matrices,
+    :class:`drivetrain.models.batch.BatchModel`).  Such a module has no Jacobian.
     """
     from drivetrain.compiled.system import _cached_source, symbolic_system
 
     symbolic, names = symbolic_system(states, params, rhs, outputs, time,
-                                      constants=constants)
-    source = _cached_source(symbolic, compiled=False)
+                                      constants=constants, inputs=inputs)
+    source = _cached_source(symbolic, compiled=False, jacobian=not arrays, arrays=arrays)
     return PlainSystem.from_source(source, *names[:3])

@@ -34,6 +34,17 @@ _UNARY_MATH = {
     sympy.sign: "_sign({0})",
 }
 
+# The same functions for numpy arrays (a module whose parameters are columns of
+# many variants): every name numpy spells otherwise, and the two helpers.
+_ARRAY_NAMES = {
+    "math.atan(": "np.arctan(",
+    "math.asin(": "np.arcsin(",
+    "math.acos(": "np.arccos(",
+    "math.": "np.",
+    "abs(": "np.abs(",
+    "_sign(": "np.sign(",
+}
+
 #: Names of the functions accepted in expressions given to ``compile_system``.
 SUPPORTED_FUNCTIONS = tuple(
     sorted(
@@ -105,11 +116,18 @@ class NumbaPrinter:
     zero_dirac : bool
         Print ``DiracDelta`` as ``0.0``.  Derivatives of ``Heaviside``, ``sign`` and
         ``Abs`` contain it; a Jacobian evaluated off the discontinuity is zero there.
+    arrays : bool
+        Print for numpy arrays instead of floats: numpy's functions, ``np.where``
+        for a ``Piecewise`` (every branch is evaluated), element-wise logic and
+        ``np.minimum``/``np.maximum``, so that one evaluation serves many
+        parameter vectors (a sweep's variants).
     """
 
-    def __init__(self, names: dict[sympy.Symbol, str], zero_dirac: bool = False):
+    def __init__(self, names: dict[sympy.Symbol, str], zero_dirac: bool = False,
+                 arrays: bool = False):
         self.names = dict(names)
         self.zero_dirac = zero_dirac
+        self.arrays = arrays
 
     def __call__(self, expr: sympy.Basic) -> str:
         return self._print(sympy.sympify(expr))
@@ -148,27 +166,34 @@ class NumbaPrinter:
         if isinstance(e, sympy.Rel):
             op = _RELATIONAL_OPERATORS[type(e)]
             return f"({self._print(e.lhs)} {op} {self._print(e.rhs)})"
-        if isinstance(e, sympy.And):
-            return "(" + " and ".join(self._print(a) for a in e.args) + ")"
-        if isinstance(e, sympy.Or):
-            return "(" + " or ".join(self._print(a) for a in e.args) + ")"
+        if isinstance(e, (sympy.And, sympy.Or)):
+            args = [self._print(a) for a in e.args]
+            if self.arrays:
+                name = "np.logical_and" if isinstance(e, sympy.And) else "np.logical_or"
+                return _nested(name, args)
+            return "(" + (" and " if isinstance(e, sympy.And) else " or ").join(args) + ")"
         if isinstance(e, sympy.Not):
-            return f"(not {self._print(e.args[0])})"
+            arg = self._print(e.args[0])
+            return f"np.logical_not({arg})" if self.arrays else f"(not {arg})"
         if isinstance(e, (sympy.Min, sympy.Max)):
-            name = "min" if isinstance(e, sympy.Min) else "max"
-            return f"{name}(" + ", ".join(self._print(a) for a in e.args) + ")"
+            args = [self._print(a) for a in e.args]
+            if self.arrays:
+                return _nested("np.minimum" if isinstance(e, sympy.Min) else "np.maximum", args)
+            return ("min(" if isinstance(e, sympy.Min) else "max(") + ", ".join(args) + ")"
         if isinstance(e, sympy.Heaviside):
             h0 = e.args[1] if len(e.args) > 1 else sympy.S.Half
             h0_text = "math.nan" if h0 is sympy.S.NaN else self._print(h0)
-            return f"_heaviside({self._print(e.args[0])}, {h0_text})"
+            name = "np.heaviside" if self.arrays else "_heaviside"
+            return f"{name}({self._print(e.args[0])}, {h0_text})"
         if isinstance(e, sympy.DiracDelta):
             if self.zero_dirac:
                 return "0.0"
             raise ModelError(f"DiracDelta cannot be evaluated in a kernel: {e}")
         if isinstance(e, sympy.atan2):
-            return f"math.atan2({self._print(e.args[0])}, {self._print(e.args[1])})"
+            name = "np.arctan2" if self.arrays else "math.atan2"
+            return f"{name}({self._print(e.args[0])}, {self._print(e.args[1])})"
         if isinstance(e, sympy.Function) and e.func in _UNARY_MATH:
-            return _UNARY_MATH[e.func].format(self._print(e.args[0]))
+            return self._function(_UNARY_MATH[e.func]).format(self._print(e.args[0]))
         raise ModelError(
             f"cannot compile the expression {e} (type {type(e).__name__}); allowed "
             f"functions are: {', '.join(SUPPORTED_FUNCTIONS)}"
@@ -211,19 +236,39 @@ class NumbaPrinter:
                 return prod if n > 0 else f"(1.0/{prod})"
             return f"({b}**{n})"
         if exp == sympy.S.Half:
-            return f"math.sqrt({b})"
+            return self._function("math.sqrt({0})").format(b)
         if exp == -sympy.S.Half:
-            return f"(1.0/math.sqrt({b}))"
+            return "(1.0/" + self._function("math.sqrt({0})").format(b) + ")"
         if exp.is_number:
             return f"({b}**{_float_literal(float(exp))})"
         return f"({b}**{self._print(exp)})"
 
+    def _function(self, template: str) -> str:
+        """`template` (``"math.exp({0})"``) for floats, or its numpy spelling."""
+        if not self.arrays:
+            return template
+        for name, array_name in _ARRAY_NAMES.items():
+            if template.startswith(name):
+                return array_name + template[len(name):]
+        return template
+
     def _print_piecewise(self, e: sympy.Piecewise) -> str:
-        # Nested conditional expressions: only the selected branch is evaluated.
+        # Nested conditional expressions: only the selected branch is evaluated
+        # (for arrays every branch is, and np.where picks element-wise).
         text = "math.nan"
         for value, cond in reversed(e.args):
             if cond is sympy.S.true:
                 text = self._print(value)
+            elif self.arrays:
+                text = f"np.where({self._print(cond)}, {self._print(value)}, {text})"
             else:
                 text = f"({self._print(value)} if {self._print(cond)} else {text})"
         return text
+
+
+def _nested(name: str, args: list[str]) -> str:
+    """``name(a, name(b, c))``: a binary numpy function over several arguments."""
+    text = args[-1]
+    for a in reversed(args[:-1]):
+        text = f"{name}({a}, {text})"
+    return text

@@ -100,11 +100,11 @@ def _label(sym: sympy.Symbol) -> str:
 
 
 def generate_source(symbolic: SymbolicSystem, *, compiled: bool = True,
-                    jacobian: bool = True) -> str:
+                    jacobian: bool = True, arrays: bool = False) -> str:
     """:func:`drivetrain.compiled.codegen.generate_source`, imported on first use."""
     from drivetrain.compiled.codegen import generate_source as generate
 
-    return generate(symbolic, compiled=compiled, jacobian=jacobian)
+    return generate(symbolic, compiled=compiled, jacobian=jacobian, arrays=arrays)
 
 
 def _check_symbols(seq, what: str) -> tuple[sympy.Symbol, ...]:
@@ -343,10 +343,11 @@ def symbolic_system(states, params, rhs, outputs, time=None, monitors=None, cons
     return symbolic, names
 
 
-def _cached_source(symbolic: SymbolicSystem, *, compiled: bool, jacobian: bool = True) -> str:
+def _cached_source(symbolic: SymbolicSystem, *, compiled: bool, jacobian: bool = True,
+                   arrays: bool = False) -> str:
     """The generated module of `symbolic`, from the cache when generated before.
 
-    `compiled` and `jacobian` are those of :func:`generate_source`.
+    `compiled`, `jacobian` and `arrays` are those of :func:`generate_source`.
     """
     import sympy
 
@@ -361,7 +362,7 @@ def _cached_source(symbolic: SymbolicSystem, *, compiled: bool, jacobian: bool =
         repr((len(symbolic.states), len(symbolic.params))),
         sympy.srepr(symbolic.groups),
         repr(len(symbolic.inputs)),
-        "kernels" if compiled else "plain",
+        "kernels" if compiled else ("arrays" if arrays else "plain"),
         "jacobian" if jacobian else "no jacobian",
     )
     entry = load_entry("sources", key)
@@ -369,7 +370,8 @@ def _cached_source(symbolic: SymbolicSystem, *, compiled: bool, jacobian: bool =
     if not isinstance(source, str):
         if entry is not None:
             discard_entry("sources", key, "not a generated module")
-        source = generate_source(symbolic, compiled=compiled, jacobian=jacobian)
+        source = generate_source(symbolic, compiled=compiled, jacobian=jacobian,
+                                 arrays=arrays)
         store_entry("sources", key, {"source": source})
     return source
 

@@ -4,102 +4,23 @@ A sweep needs, for many parameter rows at once, the state matrices A and B, the 
 d(vehicle speed)/dx and the steady states.  :class:`drivetrain.models.batch.BatchModel`
 derives them symbolically once and reduces them to plain data: the parameter
 columns and their values, which dotted parameter writes which column (with which
-scale), and the source of one generated numpy function of every non-zero matrix
-entry.  :class:`BatchNumerics` evaluates that data, so a later sweep process can run
-from the stored data alone (:mod:`drivetrain.sweep.plan`) without importing sympy.
+scale), and the generated module (for numpy arrays) whose constants are the
+matrices' entries.  :class:`BatchNumerics` evaluates that data, so a later sweep
+process can run from the stored data alone (:mod:`drivetrain.sweep.plan`) without
+importing sympy.
 """
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from drivetrain.compiled.plain import PlainSystem
 from drivetrain.errors import ParameterError
 from drivetrain.parameters import parameter_info
 
-__all__ = ["BatchNumerics", "MatrixEntries"]
-
-
-#: The modules the printed entries name their functions by (``numpy.sqrt``,
-#: ``functools.reduce`` of a Min or Max).
-_NAMESPACE = {"numpy": np, "functools": functools}
-
-
-def _compile(source: str):
-    """The function of a source printed by :func:`drivetrain.models.batch._derive_entries`."""
-    namespace = dict(_NAMESPACE)
-    exec(compile(source, "<drivetrain-batch>", "exec"), namespace)  # noqa: S102
-    return namespace["_lambdifygenerated"]
-
-
-class MatrixEntries:
-    """Non-zero entries of several matrices, evaluated by one generated function.
-
-    Parameters
-    ----------
-    entries : list of list of (int, int)
-        (row, column) of the non-zero entries of each matrix, in the order of the
-        function's results.
-    shapes : list of (int, int)
-        Shape of each matrix.
-    source : str or None
-        Source of a ``lambdify(params, [entries...], "numpy")`` function of the
-        parameter columns, its functions named by their modules (``numpy.sqrt``);
-        None when every matrix is zero.
-    """
-
-    def __init__(self, entries, shapes, source: str | None):
-        self.entries = entries
-        self.shapes = shapes
-        self.source = source
-        self._f = None
-        if source is not None:
-            self._f = _compile(source)
-
-    def data(self) -> dict:
-        """Plain data (lists, ints, a string) that :meth:`from_data` turns back into the object."""
-        return {
-            "entries": [[[int(i), int(j)] for i, j in ent] for ent in self.entries],
-            "shapes": [[int(r), int(c)] for r, c in self.shapes],
-            "source": self.source,
-        }
-
-    @classmethod
-    def from_data(cls, data) -> MatrixEntries:
-        """The object of :meth:`data`.
-
-        Raises
-        ------
-        ValueError
-            If `data` is not what :meth:`data` returns (a damaged cache entry).
-        """
-        try:
-            entries = [[(int(i), int(j)) for i, j in ent] for ent in data["entries"]]
-            shapes = [(int(r), int(c)) for r, c in data["shapes"]]
-            source = data["source"]
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"not matrix entries: {exc}") from exc
-        ok = len(entries) == len(shapes) and all(
-            0 <= i < r and 0 <= j < c
-            for ent, (r, c) in zip(entries, shapes, strict=False)
-            for i, j in ent
-        )
-        if not ok or not (source is None or isinstance(source, str)):
-            raise ValueError("not matrix entries: inconsistent entries, shapes or source")
-        return cls(entries, shapes, source)
-
-    def fill(self, columns, nv: int) -> list[np.ndarray]:
-        """The matrices (nv, rows, cols) for parameter columns."""
-        values = iter(self._f(*columns) if self._f is not None else ())
-        out = []
-        for entries, shape in zip(self.entries, self.shapes, strict=True):
-            M = np.zeros((nv, *shape))
-            for i, j in entries:
-                M[:, i, j] = next(values)
-            out.append(M)
-        return out
+__all__ = ["BatchNumerics"]
 
 
 class BatchNumerics:
@@ -115,10 +36,12 @@ class BatchNumerics:
         Value [SI] of each column for the model's own parameter set.
     sources : mapping of str to sequence of (int, float)
         Dotted parameter name -> the (column, scale) it writes: column = scale * value.
-    matrices : MatrixEntries or callable
-        A, B, d(vehicle speed)/dx and the constant forcing c as functions of the
-        columns, or a function without arguments that returns them (called on first
-        use, so that checking parameter names needs no matrices).
+    system : PlainSystem or callable
+        The generated module for arrays whose constants are the entries of A,
+        B, d(vehicle speed)/dx and the constant forcing c, row by row, as functions
+        of the columns (:attr:`drivetrain.models.batch.BatchModel.system`), or a
+        function without arguments that returns it (called on first use, so that
+        checking parameter names needs no matrices).
     """
 
     def __init__(
@@ -127,20 +50,20 @@ class BatchNumerics:
         columns: Sequence[str],
         base,
         sources: Mapping[str, Sequence[tuple[int, float]]],
-        matrices: MatrixEntries | Callable[[], MatrixEntries],
+        system,
     ):
         self.model_name = model_name
         self.columns = tuple(columns)
         self.base = np.asarray(base, dtype=float)
         self.sources = {k: tuple((int(c), float(s)) for c, s in v) for k, v in sources.items()}
-        self._matrices = matrices
+        self._system = system
 
     @property
-    def matrices(self) -> MatrixEntries:
-        """The matrix entries (built on first use)."""
-        if not isinstance(self._matrices, MatrixEntries):
-            self._matrices = self._matrices()
-        return self._matrices
+    def system(self):
+        """The matrices' generated module (built on first use)."""
+        if not isinstance(self._system, PlainSystem):  # the function that builds it
+            self._system = self._system()
+        return self._system
 
     def parameter_matrix(self, varied: dict[str, np.ndarray]) -> np.ndarray:
         """Rows of parameter values, one per variant.
@@ -188,8 +111,23 @@ class BatchNumerics:
         return P
 
     def _fill(self, P: np.ndarray) -> list[np.ndarray]:
-        """A, B, d(vehicle speed)/dx and c for parameter rows ``P``."""
-        return self.matrices.fill([P[:, k] for k in range(P.shape[1])], len(P))
+        """A (nv, n, n), B (nv, n, 1), d(vehicle speed)/dx (nv, 1, n) and c (nv, n, 1)
+        for parameter rows ``P``: one call of the module for all rows."""
+        system = self.system
+        nv, n = len(P), system.n_states
+        values = system.constants([P[:, k] for k in range(P.shape[1])])
+        if len(values) != n * n + 3 * n:
+            raise ValueError("not the matrices' module: a constant for each entry is missing")
+        M = np.empty((len(values), nv))
+        for k, v in enumerate(values):
+            M[k] = v  # a column, or a number the same for all rows
+        rows = M.T
+        shapes = ((n, n), (n, 1), (1, n), (n, 1))
+        out, at = [], 0
+        for r, c in shapes:
+            out.append(rows[:, at:at + r * c].reshape(nv, r, c))
+            at += r * c
+        return out
 
     def state_matrices(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """A (nv x n x n) and B (nv x n x 1) for parameter rows ``P``."""

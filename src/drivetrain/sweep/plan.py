@@ -4,7 +4,7 @@ Building a sweep kernel the first time imports sympy, builds the model's bond gr
 and prints its expressions (about half a second of every sweep process).  What the
 kernel then uses is plain data: parameter columns, where each column's value is in
 a vehicle parameter set, the bindings of the dotted names, the source of the
-lambdified matrix entries, and the source of the generated kernel module with its
+generated module of the matrices, and the source of the generated kernel module with its
 state, parameter and output names.  The first process stores that data as a
 :class:`SweepPlan` (plain JSON data, :class:`drivetrain.models.plans.PlanData`) in
 the cache directory (:mod:`drivetrain.cache`); a later process with the same model,
@@ -27,7 +27,7 @@ from functools import cached_property
 
 import numpy as np
 
-from drivetrain.models.numeric import BatchNumerics, MatrixEntries
+from drivetrain.models.numeric import BatchNumerics
 from drivetrain.models.plans import PlanData, plan_key, read_values
 from drivetrain.signals import Signal
 
@@ -60,8 +60,10 @@ class SweepPlan(PlanData):
         (:attr:`drivetrain.components.base.Binding.path`; :meth:`column_values`).
     sources : dict of str to tuple of (int, float)
         Dotted parameter name -> (column, scale) pairs it writes.
-    matrices : dict
-        ``MatrixEntries.data()`` of A, B, d(vehicle speed)/dx and the constant forcing c.
+    matrix_source : str
+        Source of the generated module (for numpy arrays) whose constants are A, B,
+        d(vehicle speed)/dx and the constant forcing c
+        (:attr:`drivetrain.models.batch.BatchModel.system`).
     segment_parameters : tuple of str
         Per-segment kernel parameters after the columns
         (:data:`drivetrain.simulation.compiled.SEGMENT_PARAMETERS`).
@@ -81,7 +83,7 @@ class SweepPlan(PlanData):
     columns: tuple[str, ...]
     column_sources: tuple[tuple[str, float], ...]
     sources: dict[str, tuple[tuple[int, float], ...]]
-    matrices: dict
+    matrix_source: str
     segment_parameters: tuple[str, ...]
     kernel_source: str
     system_names: tuple[tuple[str, ...], ...]
@@ -105,7 +107,7 @@ class SweepPlan(PlanData):
             columns=numerics.columns,
             column_sources=tuple((bindings[c].path, bindings[c].scale) for c in numerics.columns),
             sources=dict(numerics.sources),
-            matrices=numerics.matrices.data(),
+            matrix_source=numerics.system.source,
             segment_parameters=tuple(SEGMENT_PARAMETERS),
             kernel_source=system.source,
             system_names=(
@@ -136,15 +138,18 @@ class SweepPlan(PlanData):
         return read_values(vehicle, self.column_sources, self.model)
 
     @cached_property
-    def matrix_entries(self) -> MatrixEntries:
-        """The matrix entries' functions (compiled once per plan object)."""
-        return MatrixEntries.from_data(self.matrices)
+    def matrix_system(self):
+        """The matrices' generated module (imported once per plan object)."""
+        from drivetrain.compiled.plain import PlainSystem
+
+        return PlainSystem.from_source(self.matrix_source, self.state_names, self.columns,
+                                       ("vehicle_speed",))
 
     def numerics(self, values) -> BatchNumerics:
         """Parameter matrices, state matrices and steady states of variants of the
         parameter set whose column values [SI] are `values`."""
         return BatchNumerics(self.model, self.columns, np.array(values, dtype=float),
-                             self.sources, self.matrix_entries)
+                             self.sources, self.matrix_system)
 
     def load_system(self):
         """The compiled system (:class:`drivetrain.compiled.CompiledSystem`) of the plan.

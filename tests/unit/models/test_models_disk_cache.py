@@ -1,4 +1,5 @@
-"""Cached derived equations and batch matrices: a later process reads them, a damaged one heals."""
+"""Cached derived equations and batch matrices' modules: a later process reads them, a damaged
+one heals."""
 
 from __future__ import annotations
 
@@ -73,36 +74,43 @@ def _numeric_a(model):
     return np.array(A.subs(model.parameter_values).evalf(), dtype=float)
 
 
-def test_batch_matrices_written_as_plain_data_then_read_back(cache_dir):
+def _array_sources(cache_dir):
+    """The cached generated modules for arrays (a model's batch matrices)."""
+    return [p for p in (cache_dir / "sources").glob("*.json")
+            if b"numpy arrays" in cache._unseal("sources", p.read_bytes())]
+
+
+def test_batch_matrices_are_a_generated_module_written_once_then_read_back(cache_dir):
     model = build_model("clutch-driveshaft")
     BatchModel(model).state_matrices(BatchModel(model).parameter_matrix({}))
-    files = list((cache_dir / "matrices").glob("*.json"))
-    assert len(files) == 1
+    (path,) = _array_sources(cache_dir)
+    written = path.stat().st_mtime_ns
     other = build_model("clutch-driveshaft", overrides={"clutch.stiffness": 650.0})
     batch = BatchModel(other)
     A, _ = batch.state_matrices(batch.parameter_matrix({}))
     assert_allclose(A[0], _numeric_a(other), rtol=1e-12, atol=1e-12)
+    assert _array_sources(cache_dir) == [path] and path.stat().st_mtime_ns == written
 
 
-def test_damaged_batch_file_is_discarded_and_derived_again(cache_dir, capsys):
+def test_damaged_batch_module_is_discarded_and_generated_again(cache_dir, capsys):
     model = build_model("clutch-driveshaft")
     BatchModel(model).state_matrices(BatchModel(model).parameter_matrix({}))
-    (path,) = (cache_dir / "matrices").glob("*.json")
+    (path,) = _array_sources(cache_dir)
     path.write_bytes(b"\x80\x05garbage")
     batch = BatchModel(model)
     A, _ = batch.state_matrices(batch.parameter_matrix({}))
     assert_allclose(A[0], _numeric_a(model), rtol=1e-12, atol=1e-12)
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "discarded a corrupt cache entry (matrices/" in err
+    assert err.count("\n") == 1 and f"discarded a corrupt cache entry (sources/{path.name}" in err
+    assert _array_sources(cache_dir) == [path]  # written again, whole
 
 
-def test_batch_data_that_checks_out_but_is_not_matrices_is_discarded(cache_dir, capsys):
+def test_batch_data_that_checks_out_but_is_not_a_module_is_discarded(cache_dir, capsys):
     model = build_model("clutch-driveshaft")
     BatchModel(model).state_matrices(BatchModel(model).parameter_matrix({}))
-    (path,) = (cache_dir / "matrices").glob("*.json")
-    path.write_bytes(cache._seal("matrices", b'{"entries": [[[9, 9]]], "shapes": [[2, 2]], '
-                                             b'"source": null}'))
+    (path,) = _array_sources(cache_dir)
+    path.write_bytes(cache._seal("sources", b'{"source": 5}'))
     batch = BatchModel(model)
     A, _ = batch.state_matrices(batch.parameter_matrix({}))
     assert_allclose(A[0], _numeric_a(model), rtol=1e-12, atol=1e-12)
-    assert "inconsistent entries" in capsys.readouterr().err
+    assert "not a generated module" in capsys.readouterr().err

@@ -141,8 +141,7 @@ def test_a_plan_with_unusable_data_is_not_used(cache_dir, capsys):
     run_sweep(list_design(VARIANTS), MODEL, progress=False, **SHORT)
     key = sweep_plan_key(MODEL, load_vehicle("textbook"), 1)
     plan = load_plan(SweepPlan, key)
-    broken = dict(plan.matrices, source="def broken(:")
-    store_plan(key, dataclasses.replace(plan, matrices=broken))
+    store_plan(key, dataclasses.replace(plan, matrix_source="def broken(:"))
     drivetrain.cache.forget("sweep kernels")
     assert kernel_from_plan(MODEL) is None
     assert "plans/" in capsys.readouterr().err
