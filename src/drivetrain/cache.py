@@ -829,6 +829,9 @@ def forget(kind: str | None = None) -> None:
 # -- inspection ---------------------------------------------------------------------------------
 # Folders of entries inside ``kernels/`` where releases before this layout kept them.
 _LEGACY = ("index", "equations", "batch", "plans")
+# Folders of the cache directory that earlier releases of this layout wrote and this one
+# no longer does (a sweep's matrices are generated modules now, in ``sources/``).
+_LEGACY_KINDS = {"matrices": "json"}
 
 
 def _ours(root: Path) -> dict[str, list[Path]]:
@@ -857,6 +860,11 @@ def _ours(root: Path) -> dict[str, list[Path]]:
             old = folder / name
             if old.is_dir() and not old.is_symlink():
                 out["legacy"] += [p for p in old.iterdir() if p.is_file()]
+    for name, form in _LEGACY_KINDS.items():
+        old = root / name
+        if old.is_dir() and not old.is_symlink():
+            out["legacy"] += [p for p in old.iterdir() if p.is_file() and (
+                p.name.endswith(_EXT[form]) or p.name.endswith(".tmp"))]
     return out
 
 
@@ -930,7 +938,7 @@ def clear_cache() -> dict:
                 continue
             removed += 1
             freed += size
-    legacy = [root / _KERNELS / name for name in _LEGACY]
+    legacy = [root / _KERNELS / name for name in _LEGACY] + [root / n for n in _LEGACY_KINDS]
     for folder in [*legacy, root / _KERNELS / _PYCACHE, root / _KERNELS,
                    *(root / k for k in KINDS)]:
         try:

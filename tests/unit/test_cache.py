@@ -251,19 +251,19 @@ def test_info_counts_and_clear_removes_only_drivetrains_files(root):
         store_entry("plans", entry_key("plans", str(i)), {"i": i})
     store_entry("equations", entry_key("equations", "e"), [1])
     (root / "notes.txt").write_text("the user's own file")
-    for old in ("kernels/index/0123", "kernels/batch/4567.pkl"):  # an earlier release's
+    # an earlier release's
+    for old in ("kernels/index/0123", "kernels/batch/4567.pkl", "matrices/89ab.json"):
         (root / old).parent.mkdir(parents=True, exist_ok=True)
         (root / old).write_bytes(b"old entry")
     info = cache_info()
     assert info["path"] == str(root) and info["state"] == "usable"
-    assert info["entries"] == {"sources": 0, "equations": 1, "matrices": 0, "plans": 3,
-                               "kernels": 0}
-    assert info["legacy_files"] == 2
+    assert info["entries"] == {"sources": 0, "equations": 1, "plans": 3, "kernels": 0}
+    assert info["legacy_files"] == 3
     on_disk = sum(p.stat().st_size for p in root.rglob("*") if p.is_file()) - len(
         "the user's own file")
     assert info["bytes"] == on_disk and info["other_files"] == 1
     freed = clear_cache()
-    assert freed["files"] == 6 and freed["bytes"] == on_disk and freed["other_files"] == 1
+    assert freed["files"] == 7 and freed["bytes"] == on_disk and freed["other_files"] == 1
     assert sorted(p.name for p in root.iterdir()) == ["notes.txt"]
     assert cache_info()["bytes"] == 0
 
