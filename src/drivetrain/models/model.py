@@ -306,7 +306,6 @@ class DrivelineModel:
         as a runtime vector; the steady states and time responses run on it.
         """
         self._linear_only("the numeric system")
-        from drivetrain.bondgraph import symbol
         from drivetrain.cache import remember
         from drivetrain.compiled.plain import plain_system
         from drivetrain.engine import EngineTorqueMap
@@ -324,9 +323,24 @@ class DrivelineModel:
         # the generated functions take the parameters as a runtime vector: one system
         # serves every parameter value of a structure (and engine map)
         params, system = remember("plain systems", system_key(self), build)
-        bindings = {symbol(k): b for k, b in self.assembly.bindings.items()}
+        plan = ModelPlan(structure=self.structure_plan, source=system.source)
         values = self.parameter_values
-        plan = ModelPlan(
+        return NumericModel(plan, self.vehicle, system,
+                            values=[values[s] for s in params if s in values], named=self.named)
+
+    @cached_property
+    def structure_plan(self):
+        """The model's structure as plain data
+        (:class:`drivetrain.models.plans.StructurePlan`): its states, outputs and
+        signals, its parameters by name and where each value comes from (the path and
+        scale of its binding).  Every plan of a model holds it: the model plan of a
+        command, the sweep plan of a sweep kernel, a clutch phase's plan."""
+        self._linear_only("a structure's plain data (a clutch phase's: model.regimes)")
+        from drivetrain.models.plans import StructurePlan
+
+        bindings = self.assembly.bindings
+        params = sorted(self.parameter_values, key=lambda s: s.name)
+        return StructurePlan(
             model=self.name,
             gear=self.gear,
             state_names=tuple(self.state_names),
@@ -335,15 +349,12 @@ class DrivelineModel:
                 s.name: info.element.split(".")[0]
                 for s, info in zip(self.states, self.equations.state_info, strict=True)
             },
-            outputs=system.output_names,
-            signals={n: self.signals[n] for n in system.output_names},
-            params=system.param_names,
-            parameter_sources=tuple((bindings[s].path, bindings[s].scale)
-                                    for s in params if s in values),
-            source=system.source,
+            outputs=tuple(self.outputs),
+            signals={n: self.signals[n] for n in self.outputs},
+            params=tuple(s.name for s in params),
+            parameter_sources=tuple((bindings[s.name].path, bindings[s.name].scale)
+                                    for s in params),
         )
-        return NumericModel(plan, self.vehicle, system,
-                            values=[values[s] for s in params if s in values], named=self.named)
 
     @cached_property
     def parameters(self):

@@ -7,12 +7,16 @@ component's binding (:attr:`drivetrain.components.base.Binding.path`).  The valu
 themselves are read from the parameter set when the plan is used
 (:func:`read_values`), so one plan serves every parameter set of its structure.
 
-Two kinds of plan share this module: the model plan of a command
-(:class:`drivetrain.models.system.ModelPlan`) and the sweep plan of a sweep kernel
-(:class:`drivetrain.sweep.plan.SweepPlan`).  Both are frozen dataclasses of
-:class:`PlanData`, whose fields' types give their JSON form and its check; both are
-stored under :func:`plan_key` (model, gear, :func:`parameter_structure` of the set)
-in the ``plans`` folder of the cache directory (:mod:`drivetrain.cache`).
+Every plan holds its model's structure in one plain-data form,
+:class:`StructurePlan` (states, outputs, signals, the parameter vector's names and
+where each value comes from), beside the generated code of its job: the model plan
+of a command (:class:`drivetrain.models.system.ModelPlan`), the sweep plan of a sweep
+kernel (:class:`drivetrain.sweep.plan.SweepPlan`) and the plan of each clutch phase
+of a model with regimes (:class:`drivetrain.nonlinear.numeric.PhasePlan`).  They are
+frozen dataclasses of :class:`PlanData`, whose fields' types give their JSON form and
+its check; the first two are stored under :func:`plan_key` (model, gear,
+:func:`parameter_structure` of the set) in the ``plans`` folder of the cache
+directory (:mod:`drivetrain.cache`).
 """
 
 from __future__ import annotations
@@ -20,12 +24,15 @@ from __future__ import annotations
 import functools
 import re
 import typing
+from dataclasses import dataclass
 
 from drivetrain.errors import ModelError
+from drivetrain.signals import Signal
 
 __all__ = [
     "MAX_PLANS",
     "PlanData",
+    "StructurePlan",
     "load_plan",
     "number_structure",
     "parameter_structure",
@@ -227,6 +234,77 @@ class PlanData:
     def check(self) -> str | None:
         """What is inconsistent in the plan, or None (:meth:`from_data` refuses it then)."""
         return None
+
+
+@dataclass(frozen=True)
+class StructurePlan(PlanData):
+    """A model structure as plain data: what its generated systems are named by, and where
+    each of its parameters' values comes from (the values themselves are not part of it).
+
+    Made in one place, :attr:`drivetrain.models.model.DrivelineModel.structure_plan`.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    gear : int
+        Selected gear.
+    state_names : tuple of str
+        States in order.
+    state_units : dict of str to str
+        SI unit of each state.
+    state_components : dict of str to str
+        Component each state belongs to.
+    outputs : tuple of str
+        The model's outputs, in order (``engine_torque`` among them).
+    signals : dict of str to Signal
+        What each output is (unit, display convention).
+    params : tuple of str
+        The model's parameter symbols in the order of the parameter vector (by
+        name); a generated system takes its own parameters after them (a
+        manoeuvre segment's, a controller's).
+    parameter_sources : tuple of (str, float)
+        Where each parameter's value comes from: (attribute path, scale) with value
+        = scale * the value at the path (``("final_drive.output_inertia", 0.5)``,
+        ``("gearbox.ratios[2]", 1.0)``, ``("lash.driveshaft.width", 1.0)``;
+        :attr:`drivetrain.components.base.Binding.path`), so that one plan serves
+        every parameter set of its structure (:meth:`values`).
+    """
+
+    model: str
+    gear: int
+    state_names: tuple[str, ...]
+    state_units: dict[str, str]
+    state_components: dict[str, str]
+    outputs: tuple[str, ...]
+    signals: dict[str, Signal]
+    params: tuple[str, ...]
+    parameter_sources: tuple[tuple[str, float], ...]
+
+    WHAT = "model structure"
+
+    def check(self) -> str | None:
+        """What is inconsistent in the structure (:meth:`PlanData.check`)."""
+        if len(self.parameter_sources) != len(self.params):
+            return "a source for each parameter is missing"
+        if set(self.outputs) != set(self.signals) or set(self.state_units) != set(
+                self.state_names):
+            return "an output without a signal or a state without unit"
+        return None
+
+    def values(self, vehicle) -> tuple[float, ...]:
+        """The value [SI] of each parameter in a vehicle parameter set.
+
+        Only a named model's structure is read this way: a custom chain's parameters
+        are its components' (their paths name its component instances), and a lash
+        width is its element's, so their systems are given their values.
+
+        Raises
+        ------
+        ModelError
+            If a parameter's source is not a number of `vehicle`.
+        """
+        return read_values(vehicle, self.parameter_sources, self.model)
 
 
 def load_plan(cls, key: str):

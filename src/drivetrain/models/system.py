@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drivetrain.errors import ModelError, ParameterError, SimulationError
-from drivetrain.models.plans import PlanData, read_values
+from drivetrain.models.plans import PlanData, StructurePlan, read_values
 from drivetrain.models.steady import SteadyState
 from drivetrain.signals import Signal
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
@@ -43,70 +43,28 @@ class ModelPlan(PlanData):
 
     Attributes
     ----------
-    model : str
-        Model name.
-    gear : int
-        Selected gear.
-    state_names : tuple of str
-        States in order.
-    state_units : dict of str to str
-        SI unit of each state.
-    state_components : dict of str to str
-        Component each state belongs to.
-    outputs : tuple of str
-        Outputs of the system, in order: the model's outputs, ``engine_torque``
-        among them (the torque law's value).
-    signals : dict of str to Signal
-        What each output is.
-    params : tuple of str
-        The system's parameter names: the model's parameters, then
-        :data:`~drivetrain.simulation.segments.SEGMENT_PARAMETERS`.
-    parameter_sources : tuple of (str, float)
-        Where each of the model's parameters comes from in a vehicle parameter
-        set: (attribute path, scale) with value = scale * the value at the path
-        (``("final_drive.output_inertia", 0.5)``, ``("gearbox.ratios[2]", 1.0)``;
-        :attr:`drivetrain.components.base.Binding.path`), so that one plan serves
-        every parameter set of its structure (:meth:`parameter_values`).
+    structure : StructurePlan
+        The model's structure: states, outputs (the system's, ``engine_torque``
+        among them: the torque law's value), signals, parameters and their sources
+        (:meth:`StructurePlan.values`), so that one plan serves every parameter set
+        of its structure.
     source : str
         Source of the generated plain-Python module
-        (:class:`drivetrain.compiled.plain.PlainSystem`); its constants are the
-        per-state energy weights (:attr:`NumericModel.energy_weights`).
+        (:class:`drivetrain.compiled.plain.PlainSystem`), whose parameters are the
+        structure's, then
+        :data:`~drivetrain.simulation.segments.SEGMENT_PARAMETERS`; its constants
+        are the per-state energy weights (:attr:`NumericModel.energy_weights`).
     """
 
-    model: str
-    gear: int
-    state_names: tuple[str, ...]
-    state_units: dict[str, str]
-    state_components: dict[str, str]
-    outputs: tuple[str, ...]
-    signals: dict[str, Signal]
-    params: tuple[str, ...]
-    parameter_sources: tuple[tuple[str, float], ...]
+    structure: StructurePlan
     source: str
 
     WHAT = "model plan"
 
-    def check(self) -> str | None:
-        """What is inconsistent in the plan (:meth:`PlanData.check`)."""
-        if len(self.parameter_sources) + len(SEGMENT_PARAMETERS) != len(self.params):
-            return "a source for each parameter is missing"
-        if set(self.outputs) - set(self.signals) or set(self.state_units) != set(self.state_names):
-            return "an output without a signal or a state without unit"
-        return None
-
-    def parameter_values(self, vehicle) -> tuple[float, ...]:
-        """The value [SI] of each of the model's parameters in a vehicle parameter set.
-
-        Only a named model's plan is read this way: a custom chain's parameters are
-        its components' (their paths name its component instances), so its
-        :class:`NumericModel` is given its values, and its plan is never stored.
-
-        Raises
-        ------
-        ModelError
-            If a parameter's source is not a number of `vehicle`.
-        """
-        return read_values(vehicle, self.parameter_sources, self.model)
+    @property
+    def params(self) -> tuple[str, ...]:
+        """The system's parameter names: the structure's, then the segment's."""
+        return self.structure.params + tuple(SEGMENT_PARAMETERS)
 
 
 class NumericModel:
@@ -121,9 +79,8 @@ class NumericModel:
     system : PlainSystem, optional
         The plan's generated functions (imported from the plan's source if not given).
     values : sequence of float, optional
-        The model's parameter values [SI], one per ``plan.parameter_sources`` (the
-        first parameters of ``plan.params``); default :meth:`ModelPlan.parameter_values`
-        of `vehicle`.
+        The model's parameter values [SI], one per ``plan.structure.params``;
+        default :meth:`StructurePlan.values` of `vehicle`.
     named : bool
         True for the system of a named model as ``build_model(name, vehicle, gear)``
         builds it (what :func:`numeric_model` serves), False for that of a custom
@@ -131,6 +88,8 @@ class NumericModel:
 
     Attributes
     ----------
+    structure : StructurePlan
+        The plan's structure.
     values : tuple of float
         The model's parameter values [SI].
     named : bool
@@ -144,15 +103,16 @@ class NumericModel:
         from drivetrain.compiled.plain import PlainSystem
 
         self.plan = plan
+        self.structure = structure = plan.structure
         self.vehicle = vehicle
         self.system = system or PlainSystem.from_source(
-            plan.source, plan.state_names, plan.params, plan.outputs
+            plan.source, structure.state_names, plan.params, structure.outputs
         )
-        if self.system.n_constants != len(plan.state_names):
+        if self.system.n_constants != len(structure.state_names):
             raise ValueError("not a model plan: the module has no energy weight for each state")
-        self.values = (plan.parameter_values(vehicle) if values is None
+        self.values = (structure.values(vehicle) if values is None
                        else tuple(float(v) for v in values))
-        if len(self.values) != len(plan.parameter_sources):
+        if len(self.values) != len(structure.params):
             raise ValueError("not a model plan: a value for each parameter is missing")
         self.named = bool(named)
         self._steady: dict[float, SteadyState] = {}
@@ -161,37 +121,37 @@ class NumericModel:
     @property
     def name(self) -> str:
         """Model name."""
-        return self.plan.model
+        return self.structure.model
 
     @property
     def gear(self) -> int:
         """Selected gear."""
-        return self.plan.gear
+        return self.structure.gear
 
     @property
     def state_names(self) -> list[str]:
         """State names in order."""
-        return list(self.plan.state_names)
+        return list(self.structure.state_names)
 
     @property
     def state_units(self) -> dict[str, str]:
         """SI unit of each state."""
-        return dict(self.plan.state_units)
+        return dict(self.structure.state_units)
 
     @property
     def output_names(self) -> tuple[str, ...]:
         """Outputs of the system, ``engine_torque`` among them."""
-        return self.plan.outputs
+        return self.structure.outputs
 
     @property
     def signals(self) -> dict[str, Signal]:
         """What each output is (unit, display convention)."""
-        return dict(self.plan.signals)
+        return dict(self.structure.signals)
 
     @property
     def n_states(self) -> int:
         """Number of states."""
-        return len(self.plan.state_names)
+        return len(self.structure.state_names)
 
     @property
     def energy_weights(self) -> np.ndarray:
@@ -283,7 +243,7 @@ class NumericModel:
 
     def _solve_steady_state(self, v0: float) -> SteadyState:
         n = self.n_states
-        speed = [self.plan.outputs.index("vehicle_speed")]
+        speed = [self.structure.outputs.index("vehicle_speed")]
         z = np.zeros(n + 1)
         for _ in range(50):
             f, y, A, B, C, _ = self._linearised(z[:n], z[n], speed)
@@ -302,8 +262,8 @@ class NumericModel:
         x, u = z[:n], float(z[n])
         p = self._steady_parameters(u)
         y = self.system.outputs(np.zeros(1), x, p, self.system.derived(p))[0]
-        outs = {k: float(v) for k, v in zip(self.plan.outputs, y, strict=True)}
-        states = dict(zip(self.plan.state_names, map(float, x), strict=True))
+        outs = {k: float(v) for k, v in zip(self.structure.outputs, y, strict=True)}
+        states = dict(zip(self.structure.state_names, map(float, x), strict=True))
         return SteadyState(self.name, v0, u, states, outs, self.signals, self.state_units)
 
     # -- linearisation -----------------------------------------------------------------
@@ -327,28 +287,28 @@ class NumericModel:
         """
         from drivetrain.linear import StateSpace
 
-        unknown = [o for o in outputs if o not in self.plan.outputs]
+        unknown = [o for o in outputs if o not in self.structure.outputs]
         if unknown:
             raise ModelError(
                 f"model {self.name!r} has no output {unknown[0]!r}; known: "
-                f"{', '.join(self.plan.outputs)}"
+                f"{', '.join(self.structure.outputs)}"
             )
-        if "vehicle_speed" in self.plan.outputs:
+        if "vehicle_speed" in self.structure.outputs:
             ss0 = self.steady_state(5.0 if vehicle_speed is None else vehicle_speed)
             x0, te = ss0.state_vector, ss0.engine_torque
         else:  # no vehicle to hold at a speed (a test rig): at rest, without torque
             x0, te = np.zeros(self.n_states), 0.0
-        cols = [self.plan.outputs.index(o) for o in outputs]
+        cols = [self.structure.outputs.index(o) for o in outputs]
         _, _, A, B, C, D = self._linearised(x0, te, cols)
         ss = StateSpace(
             A, B, C, D,
-            state_names=tuple(self.plan.state_names),
+            state_names=tuple(self.structure.state_names),
             input_names=("engine_torque",),
             output_names=tuple(outputs),
-            state_units=tuple(self.plan.state_units[s] for s in self.plan.state_names),
+            state_units=tuple(self.structure.state_units[s] for s in self.structure.state_names),
             input_units=("N m",),
-            output_units=tuple(self.plan.signals[o].unit for o in outputs),
-            state_components=dict(self.plan.state_components),
+            output_units=tuple(self.structure.signals[o].unit for o in outputs),
+            state_components=dict(self.structure.state_components),
         )
         return ss.in_energy_coordinates(self.energy_weights) if energy_coordinates else ss
 
@@ -369,7 +329,7 @@ def numeric_model(name: str = "clutch-driveshaft", vehicle="textbook", gear: int
     set (which numbers are absent, zero or of which sign, and the engine map, which
     the generated torque law holds as numbers) and, as every cache key, the
     package's source and the library versions.  The plan's values are read from
-    the parameter set at load (:meth:`ModelPlan.parameter_values`: attribute paths
+    the parameter set at load (:meth:`StructurePlan.values`: attribute paths
     and scales) and its energy weights are generated functions of them, so a new
     ``--set`` value of a stiffness, damping, inertia, mass or ratio is served by
     the stored plan, without sympy.  A missing plan is made by building the model
@@ -427,14 +387,14 @@ def served_numeric_model(key: str, vehicle, read, build, *, named: bool = True
     plan = load_plan(ModelPlan, key)
     if plan is not None:
         try:
-            return NumericModel(plan, vehicle, values=read(plan.parameter_sources),
+            return NumericModel(plan, vehicle, values=read(plan.structure.parameter_sources),
                                 named=named)
         except (ValueError, KeyError, SyntaxError, AttributeError, ImportError,
                 ModelError) as exc:
             discard_entry("plans", key, str(exc))
     numeric = build()
     try:
-        reproduces = tuple(read(numeric.plan.parameter_sources)) == tuple(numeric.values)
+        reproduces = tuple(read(numeric.structure.parameter_sources)) == tuple(numeric.values)
     except ModelError:
         reproduces = False
     if reproduces:

@@ -31,8 +31,7 @@ import numpy as np
 
 from drivetrain.cache import load_kernel_module
 from drivetrain.errors import ModelError
-from drivetrain.models.plans import PlanData
-from drivetrain.signals import Signal
+from drivetrain.models.plans import PlanData, StructurePlan
 from drivetrain.simulation.maneuvers import Segment, TorqueMode
 from drivetrain.simulation.segments import SEGMENT_PARAMETERS, segment_values
 
@@ -60,23 +59,14 @@ class PhasePlan(PlanData):
 
     Attributes
     ----------
-    state_names : tuple of str
-        The structure's states ``x``.
-    state_units : dict of str to str
-        SI unit of each state.
+    structure : StructurePlan
+        The structure: its states ``x``, its own outputs (signals) and their
+        signals, its parameters in the order of the parameter vector and where each
+        value comes from (the path and scale of its binding, read by
+        :class:`~drivetrain.nonlinear.regimes.Regimes` from the vehicle set or the
+        model's non-linear elements).
     momenta : tuple of int
         Indices of the states that are momenta of inertias (``p``).
-    model_outputs : tuple of str
-        The structure's own outputs (signals), in order.
-    signals : dict of str to Signal
-        What each of them is.
-    params : tuple of str
-        The structure's parameter names, in the order of the parameter vector.
-    parameter_sources : tuple of (str, float)
-        Where each parameter's value comes from: the (path, scale) of its binding
-        (:attr:`drivetrain.components.base.Binding.path`), read by
-        :class:`~drivetrain.nonlinear.regimes.Regimes` from the vehicle set or
-        the model's non-linear elements.
     output_names : tuple of str
         Outputs of the generated functions (see :class:`PhaseSystem`).
     nc, nw : int
@@ -96,13 +86,8 @@ class PhasePlan(PlanData):
         Source of the generated plain module.
     """
 
-    state_names: tuple[str, ...]
-    state_units: dict[str, str]
+    structure: StructurePlan
     momenta: tuple[int, ...]
-    model_outputs: tuple[str, ...]
-    signals: dict[str, Signal]
-    params: tuple[str, ...]
-    parameter_sources: tuple[tuple[str, float], ...]
     output_names: tuple[str, ...]
     nc: int
     nw: int
@@ -117,11 +102,8 @@ class PhasePlan(PlanData):
     WHAT = "phase plan"
 
     def check(self) -> str | None:
-        if len(self.parameter_sources) != len(self.params):
-            return "a source for each parameter is missing"
-        if set(self.model_outputs) != set(self.signals) or set(self.state_units) != set(
-                self.state_names):
-            return "an output without a signal or a state without unit"
+        if self.output_names[:len(self.structure.outputs)] != self.structure.outputs:
+            return "the module's outputs are not the structure's"
         return None
 
 
@@ -207,7 +189,6 @@ def _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_spee
     demand = segment_torque_law(omega, engine_map)
     cb = symbol(SEGMENT_PARAMETERS[-1])
     model_params = sorted(model.parameter_values, key=lambda s: s.name)
-    bindings = model.assembly.bindings
     params = model_params + [symbol(n) for n in SEGMENT_PARAMETERS]
     ctrl_states, ctrl_rhs, torque = [], [], demand
     if control is not None:
@@ -258,14 +239,8 @@ def _phase_equations(model, nonlinear_energy, layout, engine_map, smoothing_spee
         "states": states + ctrl_states + work, "params": params, "rhs": rhs,
         "outputs": outputs, "amplitude": amplitude, "groups": groups,
         "constants": constants, "plan": dict(
-            state_names=tuple(s.name for s in states),
-            state_units=dict(model.state_units),
+            structure=model.structure_plan,
             momenta=tuple(j for j, info in enumerate(eq.state_info) if info.kind == "p"),
-            model_outputs=tuple(outs),
-            signals={n: model.signals[n] for n in outs},
-            params=tuple(s.name for s in model_params),
-            parameter_sources=tuple((bindings[s.name].path, bindings[s.name].scale)
-                                    for s in model_params),
             nc=len(ctrl_states),
             nw=len(powers),
             input_groups=tuple(input_groups),
@@ -376,7 +351,7 @@ class PhaseSystem:
     plan : PhasePlan
         The structure's numeric system (:func:`phase_plan`).
     values : sequence of float
-        The structure's parameter values [SI], one per ``plan.params``.
+        The structure's parameter values [SI], one per ``plan.structure.params``.
     smoothing_speed : float or None
         The smooth friction law's eps [rad/s] (a plan with ``smooth``); None for the
         exact law.
@@ -404,14 +379,14 @@ class PhaseSystem:
 
     def __init__(self, plan: PhasePlan, values, smoothing_speed=None):
         self.plan = plan
-        self.state_names = list(plan.state_names)
+        self.state_names = list(plan.structure.state_names)
         self.n = len(self.state_names)
         self.nc, self.nw = plan.nc, plan.nw
         self.input_groups = list(plan.input_groups)
         self.dissipation_groups = list(plan.dissipation_groups)
         self.slots = list(plan.slots)
         self._base = [float(v) for v in values]
-        if len(self._base) != len(plan.params):
+        if len(self._base) != len(plan.structure.params):
             raise ValueError("not a phase plan: a value for each parameter is missing")
         if plan.smooth != (smoothing_speed is not None):
             raise ValueError("not a phase plan of this friction law")

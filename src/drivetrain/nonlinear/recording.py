@@ -92,8 +92,8 @@ def record(
         td[idx] = values["engine_torque_demand"]
         tcl[idx] = values["clutch_friction_torque"]
         stored[idx] = values[STORED_ENERGY]
-        signals.update(comp.plan.signals)
-        for name in comp.plan.model_outputs:
+        signals.update(comp.plan.structure.signals)
+        for name in comp.plan.structure.outputs:
             outputs.setdefault(name, np.full(N, np.nan))[idx] = values[name]
         W[:, idx] = Wp
         loss[idx] = p.switch_loss

@@ -121,17 +121,17 @@ class Regimes:
     @property
     def state_units(self) -> dict[str, str]:
         """SI unit of each state of :attr:`state_names`."""
-        return dict(self.compiled(self.phases[0]).plan.state_units)
+        return dict(self.compiled(self.phases[0]).plan.structure.state_units)
 
     @property
     def output_names(self) -> tuple[str, ...]:
         """The outputs of the first clutch phase's structure, in order."""
-        return tuple(self.compiled(self.phases[0]).plan.model_outputs)
+        return tuple(self.compiled(self.phases[0]).plan.structure.outputs)
 
     @property
     def signals(self) -> dict:
         """What each output of :attr:`output_names` is (unit, meaning)."""
-        return dict(self.compiled(self.phases[0]).plan.signals)
+        return dict(self.compiled(self.phases[0]).plan.structure.signals)
 
     def state_space(
         self,
@@ -435,7 +435,8 @@ class Regimes:
         if stored is not None:
             try:
                 plans = {ph: stored.phases[ph.value] for ph in structures}
-                values = {ph: self._read_values(p.parameter_sources) for ph, p in plans.items()}
+                values = {ph: self._read_values(p.structure.parameter_sources)
+                          for ph, p in plans.items()}
                 hit = self._plans[control] = (
                     (list(stored.inputs), list(stored.losses)), plans, values)
                 return hit
@@ -453,8 +454,8 @@ class Regimes:
         values = {}
         for ph, plan in plans.items():
             bindings = self.phase_model(ph).assembly.bindings
-            values[ph] = [bindings[n].value for n in plan.params]
-        if all(self._reproduces(plan.parameter_sources, values[ph])
+            values[ph] = [bindings[n].value for n in plan.structure.params]
+        if all(self._reproduces(plan.structure.parameter_sources, values[ph])
                for ph, plan in plans.items()):
             store_plan(key, NonlinearPlan(tuple(layout[0]), tuple(layout[1]),
                                           {ph.value: plan for ph, plan in plans.items()}))
@@ -647,7 +648,7 @@ class Regimes:
         if phase != ClutchPhase.LOCKED:
             x = self.map_state(x, ClutchPhase.LOCKED, phase)
             x, te = self._smooth_friction_steady_state(x, te, vehicle_speed)
-        structure = self.compiled(phase).plan
+        structure = self.compiled(phase).plan.structure
         return SteadyState(
             self.name,
             ss.vehicle_speed,

@@ -418,9 +418,9 @@ class SweepKernel:
     system : drivetrain.compiled.CompiledSystem
     model : DrivelineModel, optional
     values : sequence of float, optional
-        The value [SI] of each of the plan's columns; default
-        :meth:`SweepPlan.column_values` of `vehicle` (a custom chain's are its
-        built model's).
+        The value [SI] of each of the plan's columns; default those of `vehicle`
+        (:meth:`~drivetrain.models.plans.StructurePlan.values` of the plan's
+        structure; a custom chain's are its built model's).
 
     Attributes
     ----------
@@ -443,25 +443,26 @@ class SweepKernel:
         self.vehicle = vehicle
         self.model = model
         self.system = system
-        self.batch = plan.numerics(plan.column_values(vehicle) if values is None else values)
+        self.batch = plan.numerics(plan.structure.values(vehicle) if values is None
+                                   else values)
         self.monitors = plan.monitors
         self.figures = tuple(f for f in RESPONSE_FIGURES if f.output in self.monitors)
-        self.modes = mode_columns(len(plan.state_names))
+        self.modes = mode_columns(len(plan.structure.state_names))
 
     @property
     def name(self) -> str:
         """Model name."""
-        return self.plan.model
+        return self.plan.structure.model
 
     @property
     def gear(self) -> int:
         """Selected gear."""
-        return self.plan.gear
+        return self.plan.structure.gear
 
     @property
     def state_names(self) -> list[str]:
         """State names in order."""
-        return list(self.plan.state_names)
+        return list(self.plan.structure.state_names)
 
     @property
     def spec(self) -> SweepSpec:
@@ -471,12 +472,12 @@ class SweepKernel:
     @property
     def signals(self) -> dict[str, Signal]:
         """What each output of the compiled system is (unit, display convention)."""
-        return self.plan.signals
+        return self.plan.structure.signals
 
     @property
     def columns(self) -> list[tuple[str, Signal]]:
         """(name, Signal) of every per-variant output column, modes first."""
-        return sweep_columns(len(self.plan.state_names), self.signals, self.monitors)
+        return sweep_columns(len(self.plan.structure.state_names), self.signals, self.monitors)
 
     def check(self, names) -> None:
         """ParameterError now (before any computing) for names this model cannot vary."""
@@ -625,7 +626,7 @@ def _store_plan_of(model, requested, plan: SweepPlan) -> None:
     try:
         if not _is_named(model):
             return
-        if plan.column_values(model.vehicle) != tuple(model.batch.numerics.base.tolist()):
+        if plan.structure.values(model.vehicle) != tuple(model.batch.numerics.base.tolist()):
             return
         key = sweep_plan_key(model.name, model.vehicle, model.gear, requested)
         if load_plan(SweepPlan, key) is None:
@@ -710,9 +711,10 @@ def kernel_from_plan(
     -----
     The plan is the one of the model, gear, monitors and
     :func:`~drivetrain.models.plans.parameter_structure` of the parameter set; the
-    kernel's values are read from the set (:meth:`SweepPlan.column_values`).  A
-    process keeps the plan and its compiled system, so a later call with other
-    values of the same structure only reads the values.
+    kernel's values are read from the set (the plan's structure,
+    :meth:`~drivetrain.models.plans.StructurePlan.values`).  A process keeps the plan
+    and its compiled system, so a later call with other values of the same structure
+    only reads the values.
     """
     if not isinstance(model, str):
         return None
@@ -730,7 +732,7 @@ def kernel_from_plan(
 
     def build():
         plan = load_plan(SweepPlan, key)
-        if plan is None or plan.model != model or plan.gear != gear:
+        if plan is None or plan.structure.model != model or plan.structure.gear != gear:
             return None
         try:
             return SweepKernel(plan, params, plan.load_system())

@@ -28,8 +28,7 @@ from functools import cached_property
 import numpy as np
 
 from drivetrain.models.numeric import BatchNumerics
-from drivetrain.models.plans import PlanData, plan_key, read_values
-from drivetrain.signals import Signal
+from drivetrain.models.plans import PlanData, StructurePlan, plan_key
 
 __all__ = ["SweepPlan", "sweep_plan_key"]
 
@@ -40,24 +39,13 @@ class SweepPlan(PlanData):
 
     Attributes
     ----------
-    model : str
-        Model name.
-    gear : int
-        Selected gear.
-    state_names : tuple of str
-        States in order.
-    outputs : tuple of str
-        The model's outputs.
-    signals : dict of str to Signal
-        What every output of the compiled system is (unit, display convention).
+    structure : StructurePlan
+        The model's structure: states, outputs, signals, and the parameter columns
+        (its parameters, the first ``len(params)`` kernel parameters) with where
+        each column's value is in a vehicle parameter set
+        (:meth:`StructurePlan.values`).
     monitors : tuple of str
         Outputs with summary figures in the kernel.
-    columns : tuple of str
-        Parameter columns of the model (the first ``len(columns)`` kernel parameters).
-    column_sources : tuple of (str, float)
-        Where each column's value is in a vehicle parameter set: (attribute path,
-        scale) with value = scale * the value at the path
-        (:attr:`drivetrain.components.base.Binding.path`; :meth:`column_values`).
     sources : dict of str to tuple of (int, float)
         Dotted parameter name -> (column, scale) pairs it writes.
     matrix_source : str
@@ -74,14 +62,8 @@ class SweepPlan(PlanData):
         State, parameter, output and monitor names of the compiled system.
     """
 
-    model: str
-    gear: int
-    state_names: tuple[str, ...]
-    outputs: tuple[str, ...]
-    signals: dict[str, Signal]
+    structure: StructurePlan
     monitors: tuple[str, ...]
-    columns: tuple[str, ...]
-    column_sources: tuple[tuple[str, float], ...]
     sources: dict[str, tuple[tuple[int, float], ...]]
     matrix_source: str
     segment_parameters: tuple[str, ...]
@@ -96,16 +78,9 @@ class SweepPlan(PlanData):
         from drivetrain.simulation.compiled import SEGMENT_PARAMETERS
 
         numerics = batch.numerics
-        bindings = model.assembly.bindings
         return cls(
-            model=model.name,
-            gear=model.gear,
-            state_names=tuple(model.state_names),
-            outputs=tuple(model.outputs),
-            signals={n: model.signals[n] for n in system.output_names},
+            structure=model.structure_plan,
             monitors=tuple(monitors),
-            columns=numerics.columns,
-            column_sources=tuple((bindings[c].path, bindings[c].scale) for c in numerics.columns),
             sources=dict(numerics.sources),
             matrix_source=numerics.system.source,
             segment_parameters=tuple(SEGMENT_PARAMETERS),
@@ -122,34 +97,24 @@ class SweepPlan(PlanData):
         """What is inconsistent in the plan (:meth:`PlanData.check`)."""
         if len(self.system_names) != 4:
             return "no kernel module"
-        if len(self.column_sources) != len(self.columns):
-            return "a source for each column is missing"
+        if self.system_names[1][:len(self.structure.params)] != self.structure.params:
+            return "the kernel's parameters are not the structure's"
         return None
-
-    def column_values(self, vehicle) -> tuple[float, ...]:
-        """The value [SI] of each column in a vehicle parameter set.
-
-        Raises
-        ------
-        ModelError
-            If a column's source is not a number of `vehicle` (only a named model's
-            plan is read this way; a custom chain's kernel is given its values).
-        """
-        return read_values(vehicle, self.column_sources, self.model)
 
     @cached_property
     def matrix_system(self):
         """The matrices' generated module (imported once per plan object)."""
         from drivetrain.compiled.plain import PlainSystem
 
-        return PlainSystem.from_source(self.matrix_source, self.state_names, self.columns,
-                                       ("vehicle_speed",))
+        structure = self.structure
+        return PlainSystem.from_source(self.matrix_source, structure.state_names,
+                                       structure.params, ("vehicle_speed",))
 
     def numerics(self, values) -> BatchNumerics:
         """Parameter matrices, state matrices and steady states of variants of the
         parameter set whose column values [SI] are `values`."""
-        return BatchNumerics(self.model, self.columns, np.array(values, dtype=float),
-                             self.sources, self.matrix_system)
+        return BatchNumerics(self.structure.model, self.structure.params,
+                             np.array(values, dtype=float), self.sources, self.matrix_system)
 
     def load_system(self):
         """The compiled system (:class:`drivetrain.compiled.CompiledSystem`) of the plan.

@@ -56,7 +56,7 @@ def test_every_value_of_a_plan_is_read_from_the_parameter_set(name):
     """Each parameter of the plan names where its value is in the set (road loads too)."""
     vehicle = load_vehicle("textbook").with_overrides(RICH)
     numeric = DrivelineModel(name, vehicle, 2).numeric
-    assert numeric.plan.parameter_values(vehicle) == numeric.values
+    assert numeric.structure.values(vehicle) == numeric.values
     bound = DrivelineModel(name, vehicle, 2).parameter_values
     assert sorted(numeric.values) == sorted(bound.values())
 
@@ -102,5 +102,5 @@ def test_a_custom_chain_runs_on_the_values_of_its_components():
     assert sorted(numeric.values) == sorted(model.parameter_values.values())
     assert 2.0e4 in numeric.values
     with pytest.raises(ModelError, match="propshaft.stiffness"):
-        numeric.plan.parameter_values(model.vehicle)
+        numeric.structure.values(model.vehicle)
     assert_allclose(numeric.energy_weights, _symbolic_weights(model), rtol=1e-12)

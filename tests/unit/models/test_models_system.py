@@ -29,15 +29,28 @@ def test_plan_round_trips_through_json(model):
     assert a.states == b.states and a.engine_torque == b.engine_torque
 
 
+def test_the_model_plan_and_the_sweep_plan_hold_one_structure(model):
+    """One plain-data form of a structure, made in one place, in every plan of a model."""
+    from drivetrain.sweep.kernel import sweep_kernel
+
+    structure = model.numeric.plan.structure
+    assert structure == model.structure_plan == sweep_kernel(model).plan.structure
+    values = model.parameter_values
+    assert structure.values(model.vehicle) == tuple(
+        values[s] for s in sorted(values, key=lambda s: s.name))
+    assert structure.params == tuple(s.name for s in model.batch.parameters)
+
+
 @pytest.mark.parametrize("damage", ["missing", "sources", "scale"])
 def test_a_damaged_plan_is_refused(model, damage):
     data = json.loads(json.dumps(model.numeric.plan.data()))
     if damage == "missing":
         del data["source"]
     elif damage == "sources":
-        data["parameter_sources"] = data["parameter_sources"][:-1]
+        data["structure"]["parameter_sources"] = data["structure"]["parameter_sources"][:-1]
     else:
-        data["parameter_sources"][0] = [data["parameter_sources"][0][0], "half"]
+        sources = data["structure"]["parameter_sources"]
+        sources[0] = [sources[0][0], "half"]
     with pytest.raises(ValueError, match="not a model plan"):
         ModelPlan.from_data(data)
 

@@ -155,3 +155,18 @@ def test_the_key_splits_what_the_laws_hold_as_numbers():
     assert len(set(keys)) == len(keys)
     other = BacklashParameters(width=0.07, contact_stiffness=12000.0)
     assert model(lash={"driveshaft": other}) == keys[1]
+
+
+def test_a_phase_plan_holds_its_phase_model_s_structure_as_every_plan_does():
+    """One plain-data form of a structure: a clutch phase's plan holds the structure plan
+    of the phase's model, which reads back the phase's values from its sources."""
+    model = build_model("clutch-driveshaft", lash=LASH, clutch_friction=ClutchFrictionParameters())
+    regimes = model.regimes
+    for phase in regimes.phases:
+        structure = regimes.compiled(phase).plan.structure
+        phase_model = regimes.phase_model(phase)
+        assert structure == phase_model.structure_plan
+        assert "lash.driveshaft.width" in dict(structure.parameter_sources)
+        values = phase_model.parameter_values
+        assert [values[s] for s in sorted(values, key=lambda s: s.name)] == [
+            b.value for b in map(phase_model.assembly.bindings.get, structure.params)]
