@@ -327,10 +327,11 @@ def test_the_sweep_command_with_lash(tmp_path, capsys):
 
 def test_a_sweep_says_so_when_its_variants_make_a_structure_to_compile(monkeypatch):
     """An explicit contact damping where the model takes the shaft's is another
-    structure: the sweep asks about its variants' ends, not only about the model's
-    own values, whether a kernel is to be compiled."""
+    structure, and so is a zero damping anywhere in a range: the sweep asks about one
+    variant of each sign pattern, not only about the model's own values, whether a
+    kernel is to be compiled."""
     from drivetrain.sweep import grid_design, run_sweep
-    from drivetrain.sweep.regimes import RegimeSweepSpec
+    from drivetrain.sweep.regimes import RegimeSweepSpec, structure_representatives
 
     model = build_model("clutch-driveshaft", lash={"driveshaft": 0.05})
     spec = RegimeSweepSpec.of(model)
@@ -338,6 +339,11 @@ def test_a_sweep_says_so_when_its_variants_make_a_structure_to_compile(monkeypat
     assert damped.regimes.plan_key() != spec.base.regimes.plan_key()
     assert spec.build({"lash.driveshaft.width": 0.02}).regimes.plan_key() == \
         spec.base.regimes.plan_key()
+    # a damper left out in the middle of a range: the one variant that says so is asked
+    dampings = np.array([[200.0], [250.0], [0.0], [300.0]])
+    keys = [spec.build({"driveshaft.damping": v}).regimes.plan_key() for (v,) in dampings]
+    assert keys[2] != keys[0] == keys[1] == keys[3]
+    assert structure_representatives(dampings).tolist() == [0, 2]
     asked = []
 
     def needs_compiling(self, method, names=(), rows=()):
@@ -350,6 +356,7 @@ def test_a_sweep_says_so_when_its_variants_make_a_structure_to_compile(monkeypat
     design = grid_design({"lash.driveshaft.width": [0.02, 0.03, 0.04]})
     result = run_sweep(design, model, maneuver=TipOut(), v0=10.0, t_end=1.2, notify=said.append,
                        progress=False)
-    assert asked == [("dopri5", ("lash.driveshaft.width",), [[0.02], [0.04]])]
+    # every width positive: one structure, asked about once
+    assert asked == [("dopri5", ("lash.driveshaft.width",), [[0.02]])]
     assert len(said) == 1 and "kernels of its clutch phases" in said[0]
     assert list(result.status) == [0, 0, 0]

@@ -25,10 +25,26 @@ import numpy as np
 from drivetrain.errors import ParameterError, SimulationError
 from drivetrain.parameters import VehicleParameters
 
-__all__ = ["RegimeSweepSpec", "LASH_FIELDS"]
+__all__ = ["RegimeSweepSpec", "LASH_FIELDS", "structure_representatives"]
 
 #: The lash parameters a variant may change, ``lash.<location>.<field>``: their units.
 LASH_FIELDS = {"width": "rad", "contact_stiffness": "N m/rad", "contact_damping": "N m s/rad"}
+
+
+def structure_representatives(values) -> np.ndarray:
+    """Indices of the first variant of each pattern of signs (zero, positive, negative) of
+    the varied values (rows of `values`).
+
+    What of a number decides a model's structure is its sign or its being zero (a zero
+    damping leaves the damper out; :func:`drivetrain.models.plans.parameter_structure`
+    keys the plans and kernels by it), so every structure the variants of a sweep make
+    is made by one of these, wherever in the range it lies.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return np.zeros(0, dtype=int)
+    _, first = np.unique(np.sign(values.reshape(len(values), -1)), axis=0, return_index=True)
+    return np.sort(first)
 
 
 @dataclass(frozen=True)
@@ -100,7 +116,8 @@ class RegimeSweepSpec:
         """True where a kernel of a clutch phase is not yet in the cache directory, for
         the model's own values or for those of the variants `rows` (values of `names`:
         a variant's value may make another structure, an explicit contact damping
-        where the model takes the shaft's)."""
+        where the model takes the shaft's, a zero that leaves an element out; pass
+        one row of each :func:`structure_representatives`)."""
         variants = [dict(zip(names, map(float, row), strict=True)) for row in rows] or [{}]
         for varied in variants:
             regimes = self.build(varied).regimes if varied else self.base.regimes

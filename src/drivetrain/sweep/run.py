@@ -21,7 +21,7 @@ from drivetrain.sweep.kernel import (
     output_columns,
     sweep_kernel,
 )
-from drivetrain.sweep.regimes import RegimeSweepSpec
+from drivetrain.sweep.regimes import RegimeSweepSpec, structure_representatives
 from drivetrain.sweep.results import SweepResult
 
 __all__ = ["run_sweep", "CHUNK_PER_THREAD", "CLUSTER_CHUNK"]
@@ -267,10 +267,10 @@ def run_sweep(
             if regimes:
                 evaluator = target
                 evaluator.check(names)
-                # the first and the last variant: a range that makes another structure
-                # (an explicit contact damping) makes it at one end
-                ends = design.values[[0, -1]] if n else design.values
-                compiling = target.needs_compiling(settings.method, names, ends)
+                # one variant of each sign pattern: a value that makes another structure
+                # (an explicit contact damping, a zero) may lie anywhere in the range
+                rows = design.values[structure_representatives(design.values)]
+                compiling = target.needs_compiling(settings.method, names, rows)
                 what = "kernels of its clutch phases (10-20 s each"
             else:
                 evaluator = kernel = kernel if kernel is not None else sweep_kernel(target)

@@ -223,3 +223,11 @@ def test_a_lash_parameter_is_a_variable_with_its_unit_and_bound():
         grid_design({"lash.driveshaft.gap": [0.01]})
     with pytest.raises(ParameterError, match=r"lash.driveshaft.width = -0.01"):
         grid_design({"lash.driveshaft.width": [-0.01, 0.02]})
+
+
+def test_one_variant_of_each_sign_pattern_stands_for_the_structures_of_a_design():
+    from drivetrain.sweep.regimes import structure_representatives
+
+    values = np.array([[1.0, 2.0], [2.0, 0.0], [3.0, 2.5], [4.0, -1.0], [5.0, 0.0], [-1.0, 1.0]])
+    assert structure_representatives(values).tolist() == [0, 1, 3, 5]
+    assert structure_representatives(np.zeros((0, 2))).tolist() == []
