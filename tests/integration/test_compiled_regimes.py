@@ -233,14 +233,14 @@ def test_a_warm_compiled_lash_command_imports_no_sympy(tmp_path):
 SWEEP = {"t_end": 2.5, "rtol": 1e-8, "atol": 1e-10}
 
 
-def _figures_of(run):
+def _figures_of(run, event_time=1.0):
     """The response figures of a run, from the event's grid point on (before it the
     run rests in its steady state)."""
-    k = int(np.searchsorted(run.time, 1.0 - 1e-9))
+    k = int(np.searchsorted(run.time, event_time - 1e-9))
     t, a = run.time[k:], run.outputs["vehicle_acceleration"][k:]
     return {"peak_acceleration": a.max(), "min_acceleration": a.min(),
             "final_acceleration": a[-1], "peak_time": t[np.argmax(a)],
-            "first_cycle_p2p": first_cycle(t, a, 1.0),
+            "first_cycle_p2p": first_cycle(t, a, event_time),
             "peak_driveshaft_twist": np.max(np.abs(run.outputs["driveshaft_twist"][k:]))}
 
 
@@ -277,6 +277,55 @@ def test_a_sweep_of_lash_widths_gives_each_variants_run_and_modes():
     kept = result.histories[3]
     assert kept.info["parameters"] == {"lash.driveshaft.width": 0.05, "clutch.damping": 15.0}
     assert len(kept.events) == len(run.events)
+
+
+def test_a_launch_sweep_of_clamp_forces_gives_each_variants_run():
+    """The clutch faces' numbers vary in a sweep: each row is that clamp force's own
+    launch (the figures from its outputs), and a harder clamp engages harder, an
+    earlier and higher peak. At rest the gearbox lash sits in its gap, so steady motion
+    is not unique and there are no modes: NaN, the figures all the same."""
+    from drivetrain.sweep import grid_design, run_sweep
+
+    design = grid_design({"clutch_friction.clamp_force": [2000.0, 4500.0]})
+    launch = {"v0": 0.0, "t_end": 2.5, "rtol": 1e-8, "atol": 1e-10}
+    result = run_sweep(design, build_model("clutch-driveshaft", **RATTLE), maneuver=Launch(),
+                       progress=False, **launch)
+    assert list(result.status) == [0, 0]
+    assert np.isnan(result.outputs["shuffle_frequency"]).all()
+    for i, (force,) in enumerate(design.values):
+        faces = ClutchFrictionParameters(clamp_force=force)
+        variant = build_model("clutch-driveshaft", **dict(RATTLE, clutch_friction=faces))
+        run = simulate(variant, Launch(), solver="dopri5", **launch)
+        for name, value in _figures_of(run, Launch().event_time).items():
+            assert_allclose(result.outputs[name][i], value, rtol=1e-9, atol=1e-12,
+                            err_msg=name)
+    peak, when = result.outputs["peak_acceleration"], result.outputs["peak_time"]
+    assert peak[1] > 1.2 * peak[0] and when[1] < when[0] - 0.2
+
+
+def test_element_parameters_are_refused_by_a_model_without_the_element(tmp_path, capsys):
+    from drivetrain.cli.main import main
+
+    out = tmp_path / "s.csv"
+    for argv, said in (
+        (["--lash", "driveshaft=0.05", "--vary", "clutch_friction.clamp_force=2000,3000"],
+         "it has no clutch_friction; sweep a model built with it (build_model(..., "
+         "clutch_friction=...), drivetrain sweep --clutch-slip)"),
+        (["--vary", "clutch_friction.clamp_force=2000,3000"],
+         "cannot be varied in a model without clutch_friction"),
+        (["--clutch-slip", "--vary", "dual_mass_flywheel.stiffness=100,200"],
+         "it has no dual_mass_flywheel; sweep a model built with it (build_model(..., "
+         "dual_mass=...))"),
+        (["--clutch-slip", "--vary", "clutch_friction.clamp_force=-1,3000"],
+         "clutch_friction.clamp_force = -1.0 is not allowed"),
+        (["--clutch-slip", "--vary", "clutch_friction.grip=1,2"],
+         "unknown parameter 'clutch_friction.grip' of clutch_friction"),
+        (["--clutch-slip", "--vary", "clutch_friction.faces=1,2"], "a sweep varies numbers"),
+    ):
+        assert main(["sweep", *argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert said in err and "Traceback" not in err, err
+    assert not out.exists()
 
 
 def test_a_vanishing_lash_sweeps_as_the_linear_model():

@@ -94,7 +94,9 @@ def add_parser(sub):
         required=True,
         metavar="NAME=START:STOP:COUNT|NAME=V1,V2,...",
         help="a varied parameter (dotted name, see 'drivetrain params', or with --lash "
-        "lash.<location>.width, .contact_stiffness, .contact_damping); START:STOP:COUNT "
+        "lash.<location>.width, .contact_stiffness, .contact_damping, with --clutch-slip "
+        "clutch_friction.clamp_force, .static_friction, .kinetic_friction, .mean_radius, "
+        ".disc_inertia); START:STOP:COUNT "
         "gives COUNT evenly spaced values including both ends, V1,V2,... explicit values, "
         "START:STOP a range for --design lhs/mc (repeatable)",
     )

@@ -24,6 +24,8 @@ from drivetrain.parameters import Bound, Kind, parameter_info
 
 __all__ = [
     "DESIGN_KINDS",
+    "ELEMENT_SECTIONS",
+    "element_hint",
     "Design",
     "Vary",
     "grid_design",
@@ -39,19 +41,57 @@ DESIGN_KINDS = ("grid", "list", "lhs", "mc")
 """Design names: cartesian grid, explicit list of variants, Latin hypercube, Monte Carlo."""
 
 
+#: Sections of the non-linear elements' own parameters a sweep of a model with them
+#: may vary besides the lash, each with the ``build_model`` keyword (and regimes'
+#: attribute) of its element: ``clutch_friction.<field>`` (the clutch faces,
+#: :class:`~drivetrain.components.clutch_friction.ClutchFrictionParameters`) and
+#: ``dual_mass_flywheel.<field>``
+#: (:class:`~drivetrain.components.dual_mass.DualMassFlywheelParameters`).
+ELEMENT_SECTIONS = {"clutch_friction": "clutch_friction", "dual_mass_flywheel": "dual_mass"}
+
+
+def element_hint(section: str) -> str:
+    """How to build a model with the element of `section` (for messages)."""
+    keyword = ELEMENT_SECTIONS[section]
+    cli = ", drivetrain sweep --clutch-slip" if keyword == "clutch_friction" else ""
+    return f"build_model(..., {keyword}=...){cli}"
+
+
+def _element_parameters(section: str):
+    """The parameters dataclass of an element section of :data:`ELEMENT_SECTIONS`."""
+    if section == "clutch_friction":
+        from drivetrain.components.clutch_friction import ClutchFrictionParameters
+
+        return ClutchFrictionParameters
+    from drivetrain.components.dual_mass import DualMassFlywheelParameters
+
+    return DualMassFlywheelParameters
+
+
 def variable_info(name: str):
     """Unit, meaning and allowed values of a name a sweep may vary: a number of the
-    vehicle set (:func:`drivetrain.parameters.parameter_info`) or a lash parameter,
+    vehicle set (:func:`drivetrain.parameters.parameter_info`), a lash parameter,
     ``lash.<location>.<field>`` (a field of
     :class:`~drivetrain.components.backlash.BacklashParameters`; a model with lash
-    at that location varies it).
+    at that location varies it), or a parameter of a non-linear element,
+    ``clutch_friction.<field>`` or ``dual_mass_flywheel.<field>``
+    (:data:`ELEMENT_SECTIONS`; a model with that element varies it).
 
     Raises
     ------
     ParameterError
         For an unknown name, with what is allowed.
     """
-    if not name.startswith("lash."):
+    section, _, field = name.partition(".")
+    if section in ELEMENT_SECTIONS:
+        fields = _element_parameters(section).field_info()
+        if field not in fields:
+            raise ParameterError(
+                f"unknown parameter {name!r} of {section}: expected {section}.<field> with "
+                f"a field of {', '.join(fields)}"
+            )
+        return fields[field]
+    if section != "lash":
         return parameter_info(name)
     from drivetrain.components.backlash import LASH_LOCATIONS, BacklashParameters
 

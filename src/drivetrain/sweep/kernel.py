@@ -374,11 +374,20 @@ def mode_columns(n_states: int) -> list[tuple[str, Signal]]:
 
 
 def _probe(vehicle: VehicleParameters, names, batch) -> None:
+    from drivetrain.sweep.designs import ELEMENT_SECTIONS, element_hint
+
     lash = [n for n in names if n.startswith("lash.")]
     if lash:
         raise ParameterError(
             f"{lash[0]} cannot be varied in a model without lash at that location: sweep "
             "a model built with it (build_model(..., lash=...), drivetrain sweep --lash)"
+        )
+    element = [n for n in names if n.partition(".")[0] in ELEMENT_SECTIONS]
+    if element:
+        section = element[0].partition(".")[0]
+        raise ParameterError(
+            f"{element[0]} cannot be varied in a model without {section}: sweep a model "
+            f"built with it ({element_hint(section)})"
         )
     probe = {n: np.array([vehicle.get(n)], float) for n in names if n != _BRAKING}
     batch.parameter_matrix(probe)

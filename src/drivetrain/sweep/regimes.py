@@ -12,7 +12,9 @@ columns of a linear one, and the same :class:`~drivetrain.sweep.SweepResult`.
 
 Besides the vehicle set's parameters, a variant may change the lash of the model's
 locations: ``lash.<location>.width``, ``.contact_stiffness`` and ``.contact_damping``
-[rad, N m/rad, N m s/rad].
+[rad, N m/rad, N m s/rad], and the numbers of the model's clutch faces and dual-mass
+flywheel: ``clutch_friction.<field>`` (the clamp force, the friction coefficients,
+...) and ``dual_mass_flywheel.<field>``.
 """
 
 from __future__ import annotations
@@ -136,14 +138,25 @@ class RegimeSweepSpec:
         for name in [n for n in varied if n.startswith("lash.")]:
             _, location, field = name.split(".")
             lash[location] = replace(lash[location], **{field: float(varied.pop(name))})
-        vehicle = self.vehicle.with_overrides(varied) if varied else self.vehicle
         config = replace(self.config, lash=tuple(lash.items()))
+        from drivetrain.sweep.designs import ELEMENT_SECTIONS
+
+        for section, attribute in ELEMENT_SECTIONS.items():
+            fields = {n.partition(".")[2]: float(varied.pop(n))
+                      for n in [n for n in varied if n.partition(".")[0] == section]}
+            if fields:  # the dataclass checks the values as it is made
+                config = replace(config, **{attribute: replace(getattr(config, attribute),
+                                                               **fields)})
+        vehicle = self.vehicle.with_overrides(varied) if varied else self.vehicle
         return model_with_regimes(Regimes(self.model, vehicle, self.gear, config))
 
     def check(self, names) -> None:
         """ParameterError for a name a variant cannot change: a number of the vehicle
-        set, or a lash parameter of one of the model's lash locations
-        (:func:`drivetrain.sweep.designs.variable_info` checked the names)."""
+        set, a lash parameter of one of the model's lash locations, or a parameter of
+        an element the model has (:func:`drivetrain.sweep.designs.variable_info`
+        checked the names)."""
+        from drivetrain.sweep.designs import ELEMENT_SECTIONS, element_hint
+
         locations = dict(self.config.lash)
         for name in names:
             if name.startswith("lash.") and name.split(".")[1] not in locations:
@@ -152,6 +165,13 @@ class RegimeSweepSpec:
                     f"{name} cannot be varied in this model: its lash parameters are "
                     f"{', '.join(allowed) or 'none (it has no lash)'}"
                 )
+            section = name.partition(".")[0]
+            if section in ELEMENT_SECTIONS:
+                if getattr(self.config, ELEMENT_SECTIONS[section]) is None:
+                    raise ParameterError(
+                        f"{name} cannot be varied in this model: it has no {section}; "
+                        f"sweep a model built with it ({element_hint(section)})"
+                    )
 
     def evaluate(self, names, values, settings, keep=(), num_threads=None) -> dict:
         """Modes and response figures of a chunk of variants (the columns of
@@ -188,16 +208,21 @@ class RegimeSweepSpec:
             varied = dict(zip(names, map(float, row), strict=True))
             try:
                 model = self.build(varied)
-                A = model.state_space(vehicle_speed=settings.v0).A
-                freq, damp = oscillatory_modes(np.asarray(A)[None], count)
                 result = simulate(
                     model, settings.maneuver, solver=settings.method, v0=settings.v0,
                     t_end=settings.t_end, dt=settings.dt, rtol=settings.rtol,
                     atol=settings.atol, max_steps=settings.max_steps,
                 )
-            except (SimulationError, ParameterError, np.linalg.LinAlgError):
+            except (SimulationError, ParameterError):
                 status[i] = 1  # the figures stay NaN, as for a failed batch variant
                 continue
+            try:
+                A = model.state_space(vehicle_speed=settings.v0).A
+                freq, damp = oscillatory_modes(np.asarray(A)[None], count)
+            except (SimulationError, np.linalg.LinAlgError):
+                # no unique steady motion at v0 (a lash in its gap at rest, before a
+                # launch): no modes, the run's figures all the same
+                freq = damp = np.full((1, count), np.nan)
             for k in range(count):
                 out[modes[2 * k]][i] = freq[0, k] / (2.0 * math.pi)
                 out[modes[2 * k + 1]][i] = damp[0, k]

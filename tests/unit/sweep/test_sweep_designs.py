@@ -231,3 +231,23 @@ def test_one_variant_of_each_sign_pattern_stands_for_the_structures_of_a_design(
     values = np.array([[1.0, 2.0], [2.0, 0.0], [3.0, 2.5], [4.0, -1.0], [5.0, 0.0], [-1.0, 1.0]])
     assert structure_representatives(values).tolist() == [0, 1, 3, 5]
     assert structure_representatives(np.zeros((0, 2))).tolist() == []
+
+
+def test_a_variant_changes_the_numbers_of_the_model_s_own_elements():
+    from drivetrain.components.dual_mass import DualMassFlywheelParameters
+    from drivetrain.models import build_model
+    from drivetrain.sweep.designs import variable_info
+    from drivetrain.sweep.regimes import RegimeSweepSpec
+
+    flywheel = DualMassFlywheelParameters(primary_inertia=0.14, secondary_inertia=0.08,
+                                          stiffness=350.0, damping=1.5)
+    spec = RegimeSweepSpec.of(build_model("clutch-driveshaft", dual_mass=flywheel))
+    variant = spec.build({"dual_mass_flywheel.stiffness": 333.0, "clutch.damping": 7.0})
+    assert variant.regimes.dual_mass.stiffness == 333.0 and variant.regimes.dual_mass.damping == 1.5
+    assert variant.vehicle.clutch.damping == 7.0
+    # another value, the same structure: its kernels serve the variant
+    assert variant.regimes.plan_key() == spec.base.regimes.plan_key()
+    with pytest.raises(ParameterError, match="dual_mass_flywheel.stiffness"):
+        spec.build({"dual_mass_flywheel.stiffness": -1.0})
+    info = variable_info("clutch_friction.clamp_force")
+    assert info.unit == "N" and info.bound.name == "POSITIVE"
