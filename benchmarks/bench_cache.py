@@ -3,10 +3,12 @@
 Every layer that drivetrain keeps is measured against its absence in the same run:
 
 * the on-disk entries (``drivetrain.cache``), as whole processes of the commands that
-  use them: ``drivetrain simulate --out f.csv`` (derived equations), a repeated
+  use them: ``drivetrain simulate --out f.csv`` without its model plan (derived
+  equations: a warm one runs from its plan and reads none), a repeated
   ``drivetrain sweep`` (its sweep plan), and a sweep of new parameter values without
   a plan (plans are kept per structure, so they are removed first: derived
-  equations, model matrices, the recorded kernel source and numba's machine code),
+  equations, the recorded generated sources (the kernel's and the matrices' module)
+  and numba's machine code),
   for the 5-state model and the 7-state ``full`` model.
   "Without" deletes that kind of entry before each run and keeps every other;
 * the derived equations also as the time of ``build_model`` in a fresh process;
@@ -19,8 +21,9 @@ Every layer that drivetrain keeps is measured against its absence in the same ru
   anew; a named model's run takes its stored sweep plan instead), the sweep kernel
   of a model or plan (repeated ``run_sweep``), and the rigid-ratio derivation of
   Problem 6.7;
-* a layer that was removed, for the record: an in-memory table of parsed parameter
-  sets.
+* layers that were removed, for the record: an in-memory table of parsed parameter
+  sets, and the model matrices on disk (a sweep's matrices are a generated module,
+  cached with the other generated sources).
 
 Processes are timed as the best of five runs (with and without alternating), wall
 time and CPU time (user + system, which other load on the machine moves less); the
@@ -175,12 +178,13 @@ def run(args, root: Path) -> None:
     rows.append(("sweep plan (disk)", "drivetrain sweep, repeated",
                  *compare(sweep, env, remove("plans"), repeat)))
     for model, sim, new in ((MODEL, simulate, other), ("full", simulate_full, other_full)):
-        rows.append(("equations (disk)", f"simulate --out f.csv, {model}",
-                     *compare(sim, env, remove("equations"), repeat)))
-        for kind, label in (("equations", "equations (disk)"),
-                            ("matrices", "model matrices (disk)")):
-            rows.append((label, f"sweep, new values, {model}", *without_plan(new, kind)))
-    rows.append(("kernel source (disk)", f"sweep, new values, {MODEL}",
+        # a warm simulate runs from its model plan and reads no equations: without the
+        # plan in both arms, what the equations save a simulate of a new structure
+        rows.append(("equations (disk)", f"simulate --out f.csv, no plan, {model}",
+                     *without_plan(sim, "equations")))
+        rows.append(("equations (disk)", f"sweep, new values, {model}",
+                     *without_plan(new, "equations")))
+    rows.append(("generated sources (disk)", f"sweep, new values, {MODEL}",
                  *without_plan(other, "sources")))
     if not args.quick:
         base = rows[-1][2]
@@ -287,6 +291,9 @@ def run(args, root: Path) -> None:
     print(f"  parsed parameter sets in memory: load_vehicle('textbook') takes "
           f"{t_vehicle * 1e3:.1f} ms; a command loads its set once or twice, and the "
           f"simulate process above takes {rows[1][2][0]:.2f} s")
+    print("  model matrices on disk: the matrices of a sweep are the constants of a generated "
+          "module for arrays, recorded with the other generated sources (the 'generated sources' "
+          "row)")
 
 
 if __name__ == "__main__":
