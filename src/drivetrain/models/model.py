@@ -324,6 +324,9 @@ class DrivelineModel:
         # serves every parameter value of a structure (and engine map)
         params, system = remember("plain systems", system_key(self), build)
         plan = ModelPlan(structure=self.structure_plan, source=system.source)
+        if plan.params != tuple(system.param_names):  # pragma: no cover - one order
+            raise ModelError(f"model {self.name!r}: the generated system's parameters are "
+                             "not in the order of the structure's")
         values = self.parameter_values
         return NumericModel(plan, self.vehicle, system,
                             values=[values[s] for s in params if s in values], named=self.named)
