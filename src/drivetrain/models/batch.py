@@ -73,7 +73,8 @@ class BatchModel:
         (:class:`~drivetrain.compiled.plain.PlainSystem` for arrays).
 
         Its constants are the entries of A, B, d(vehicle speed)/dx and the constant
-        forcing c, row by row (:meth:`BatchNumerics.matrices_of`), as functions of
+        forcing c, row by row (read back in that order by
+        :class:`BatchNumerics`), as functions of
         the parameter columns; its right-hand side and output are the model's, with
         the engine torque as input.  Generated once per structure (the code
         generator's cache of sources).
